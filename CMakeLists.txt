@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.16)
+project(sonar_nn_mapping CXX)
+
+# Debian's catkin needs the system Python (a pyenv python3 earlier on PATH lacks catkin_pkg).
+if(NOT PYTHON_EXECUTABLE)
+  set(PYTHON_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python used by catkin" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(CLI11 REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES sonar_nn_core
+)
+
+# ---- core library: no ROS header anywhere ----------------------------------------------
+add_library(sonar_nn_core
+  src/world/plant.cpp
+  src/world/plant_io.cpp
+  src/world/targets.cpp
+  src/world/presets.cpp
+  src/world/ground_truth.cpp
+  src/world/floorplan_import.cpp
+  src/io/files.cpp
+  src/io/map_server.cpp
+  src/io/picture.cpp
+)
+target_include_directories(sonar_nn_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(sonar_nn_core PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
+set_target_properties(sonar_nn_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# ---- command line ----------------------------------------------------------------------
+add_library(sonar_nn_cli STATIC
+  src/cli/cli.cpp
+  src/cli/plant_command.cpp
+)
+target_include_directories(sonar_nn_cli PUBLIC src/cli)
+target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_core CLI11::CLI11)
+
+add_executable(sonar_nn src/cli/main.cpp)
+target_link_libraries(sonar_nn sonar_nn_cli)
+
+install(TARGETS sonar_nn_core sonar_nn
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch params DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# ---- tests -----------------------------------------------------------------------------
+if(CATKIN_ENABLE_TESTING)
+  set(SONAR_NN_TESTS
+    plant_io
+    targets
+    ground_truth
+    presets
+    floorplan_import
+    plant_cli
+  )
+  foreach(name ${SONAR_NN_TESTS})
+    catkin_add_gtest(${name}_test test/${name}_test.cpp
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(${name}_test sonar_nn_cli sonar_nn_core gtest_main)
+    target_compile_definitions(${name}_test PRIVATE
+      SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  endforeach()
+endif()

@@ -1,0 +1,21 @@
+// Small file helpers: whole-file reads and atomic writes (temp file, then rename).
+#pragma once
+
+#include <string>
+
+namespace sonar_nn {
+
+/// Reads a whole file. Throws InputError naming the file when it cannot be read.
+std::string readTextFile(const std::string& path);
+
+/// Writes `content` to `path` through a temporary file in the same directory and a rename,
+/// so a reader never sees a half-written file. Throws std::runtime_error on failure.
+void writeFileAtomically(const std::string& path, const std::string& content);
+
+/// Creates a directory and its parents if missing. Throws std::runtime_error on failure.
+void makeDirectories(const std::string& path);
+
+/// The directory part of a path ("a/b/c.yaml" -> "a/b"; "c.yaml" -> ".").
+std::string parentDirectory(const std::string& path);
+
+}  // namespace sonar_nn

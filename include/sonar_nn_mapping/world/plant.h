@@ -1,0 +1,79 @@
+// A plant: the indoor space the robot maps (walls, obstacles, surfaces), with exact geometry.
+#pragma once
+
+#include <Eigen/Core>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sonar_nn {
+
+using Vec2 = Eigen::Vector2d;
+
+/// Planar pose: position in metres, heading in radians (counter-clockwise from +x).
+struct Pose2 {
+  double x = 0.0;
+  double y = 0.0;
+  double phi = 0.0;
+};
+
+/// Surface roughness in [0, 1]: 0 is a perfectly smooth (specular) surface such as
+/// varnished wood, glass or tiles; 1 is a rough (diffuse) surface such as granular paint or
+/// brick. Values in between interpolate the sonar behaviour.
+struct Surface {
+  static constexpr double kSmooth = 0.0;
+  static constexpr double kRough = 1.0;
+  double roughness = kSmooth;
+};
+
+/// A wall: one straight line segment; both faces reflect.
+struct Wall {
+  Vec2 a = Vec2::Zero();
+  Vec2 b = Vec2::Zero();
+  Surface surface;
+  double length() const { return (b - a).norm(); }
+};
+
+/// A free-standing cylinder (pillar, bin, table leg).
+struct Cylinder {
+  Vec2 centre = Vec2::Zero();
+  double radius_m = 0.0;
+  Surface surface;
+};
+
+/// A free-standing closed polygon (box, cabinet); vertices in order, implicitly closed.
+struct PolygonObstacle {
+  std::vector<Vec2> vertices;
+  Surface surface;
+};
+
+/// The whole plant. Walls, cylinders and polygons are the reflecting geometry; corners
+/// and edges are derived from it (see targets.h), never stored.
+struct Plant {
+  std::string name;
+  std::string description;
+  std::vector<Wall> walls;
+  std::vector<Cylinder> cylinders;
+  std::vector<PolygonObstacle> polygons;
+  std::optional<Pose2> start;
+  std::vector<Vec2> waypoints;
+
+  /// Every reflecting straight segment: the walls and the polygon obstacles' sides.
+  std::vector<Wall> allSegments() const;
+  /// Axis-aligned bounding box of all geometry (min corner, max corner).
+  std::pair<Vec2, Vec2> bounds() const;
+};
+
+/// Distance from point p to the segment [a, b].
+double distanceToSegment(const Vec2& p, const Vec2& a, const Vec2& b);
+
+/// True when p lies inside the (implicitly closed) polygon, by the even-odd rule.
+bool pointInPolygon(const Vec2& p, const std::vector<Vec2>& vertices);
+
+/// Smallest distance from p to any reflecting surface (walls, polygon sides, cylinders).
+double distanceToNearestSurface(const Plant& plant, const Vec2& p);
+
+/// True when p is inside a solid obstacle (cylinder or polygon).
+bool insideObstacle(const Plant& plant, const Vec2& p);
+
+}  // namespace sonar_nn

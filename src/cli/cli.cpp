@@ -1,0 +1,40 @@
+#include "cli.h"
+
+#include <iostream>
+
+#include "sonar_nn_mapping/io/error.h"
+
+namespace sonar_nn::cli {
+
+int run(int argc, const char* const* argv) {
+  CLI::App app{
+      "sonar_nn: occupancy-grid mapping from sonar with a learned sensor model.\n"
+      "Run 'sonar_nn <command> --help' for the options of each command."};
+  app.require_subcommand(1);
+  Action action;
+  addPlantCommand(app, action);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    action();
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << std::endl;
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << std::endl;
+    return 1;
+  }
+  return 0;
+}
+
+int run(const std::vector<std::string>& args) {
+  std::vector<const char*> argv{"sonar_nn"};
+  for (const auto& a : args) argv.push_back(a.c_str());
+  return run(static_cast<int>(argv.size()), argv.data());
+}
+
+}  // namespace sonar_nn::cli

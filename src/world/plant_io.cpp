@@ -1,0 +1,270 @@
+#include "sonar_nn_mapping/world/plant_io.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <set>
+#include <sstream>
+
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/files.h"
+
+namespace sonar_nn {
+namespace {
+
+constexpr double kMinWallLength_m = 1e-3;
+
+// Builds messages of the form "file:line: field: what".
+class Context {
+ public:
+  explicit Context(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
+                         const std::string& what) const {
+    std::ostringstream msg;
+    msg << source_;
+    if (node.IsDefined() && node.Mark().line >= 0) msg << ":" << node.Mark().line + 1;
+    msg << ": " << (field.empty() ? "" : field + ": ") << what;
+    throw InputError(msg.str());
+  }
+
+  void checkKeys(const YAML::Node& map, const std::string& field,
+                 const std::set<std::string>& allowed) const {
+    if (!map.IsMap()) fail(map, field, "expected a mapping");
+    for (const auto& kv : map) {
+      const std::string key = kv.first.as<std::string>();
+      if (!allowed.count(key)) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        fail(kv.first, field, "unknown key '" + key + "' (allowed: " + list + ")");
+      }
+    }
+  }
+
+  YAML::Node required(const YAML::Node& map, const std::string& key,
+                      const std::string& field) const {
+    const YAML::Node n = map[key];
+    if (!n) fail(map, field, "missing required key '" + key + "'");
+    return n;
+  }
+
+  double number(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsScalar()) fail(node, field, "expected a number");
+    double v = 0.0;
+    try {
+      v = node.as<double>();
+    } catch (const YAML::Exception&) {
+      fail(node, field, "'" + node.Scalar() + "' is not a number");
+    }
+    if (!std::isfinite(v)) fail(node, field, "must be finite");
+    return v;
+  }
+
+  Vec2 point(const YAML::Node& node, const std::string& field) const {
+    if (!node.IsSequence() || node.size() != 2) fail(node, field, "expected a point [x, y]");
+    return Vec2(number(node[0], field + "[0]"), number(node[1], field + "[1]"));
+  }
+
+  Surface surface(const YAML::Node& map, const std::string& field) const {
+    const YAML::Node n = map["surface"];
+    if (!n) return Surface{};
+    if (!n.IsScalar()) fail(n, field + ".surface", "expected smooth, rough or a number in [0, 1]");
+    try {
+      return parseSurface(n.Scalar(), "");
+    } catch (const InputError& e) {
+      fail(n, field + ".surface", e.what());
+    }
+  }
+
+ private:
+  std::string source_;
+};
+
+std::string indexed(const std::string& list, size_t i) {
+  return list + "[" + std::to_string(i) + "]";
+}
+
+void parseWalls(const Context& ctx, const YAML::Node& list, Plant& plant) {
+  if (!list.IsSequence()) ctx.fail(list, "walls", "expected a list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node w = list[i];
+    const std::string field = indexed("walls", i);
+    ctx.checkKeys(w, field, {"from", "to", "points", "surface"});
+    const Surface surface = ctx.surface(w, field);
+    std::vector<Vec2> chain;
+    if (w["points"]) {
+      if (w["from"] || w["to"]) ctx.fail(w, field, "give either from/to or points, not both");
+      const YAML::Node pts = w["points"];
+      if (!pts.IsSequence() || pts.size() < 2) {
+        ctx.fail(pts, field + ".points", "expected a list of at least two points");
+      }
+      for (size_t k = 0; k < pts.size(); ++k) chain.push_back(ctx.point(pts[k], indexed(field + ".points", k)));
+    } else {
+      chain.push_back(ctx.point(ctx.required(w, "from", field), field + ".from"));
+      chain.push_back(ctx.point(ctx.required(w, "to", field), field + ".to"));
+    }
+    for (size_t k = 0; k + 1 < chain.size(); ++k) {
+      Wall wall{chain[k], chain[k + 1], surface};
+      if (wall.length() < kMinWallLength_m) {
+        ctx.fail(w, field, "zero-length wall (its two ends coincide)");
+      }
+      plant.walls.push_back(wall);
+    }
+  }
+}
+
+void parseCylinders(const Context& ctx, const YAML::Node& list, Plant& plant) {
+  if (!list.IsSequence()) ctx.fail(list, "cylinders", "expected a list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node c = list[i];
+    const std::string field = indexed("cylinders", i);
+    ctx.checkKeys(c, field, {"centre", "radius", "surface"});
+    Cylinder cyl;
+    cyl.centre = ctx.point(ctx.required(c, "centre", field), field + ".centre");
+    cyl.radius_m = ctx.number(ctx.required(c, "radius", field), field + ".radius");
+    if (cyl.radius_m <= 0.0) ctx.fail(c["radius"], field + ".radius", "must be > 0");
+    cyl.surface = ctx.surface(c, field);
+    plant.cylinders.push_back(cyl);
+  }
+}
+
+void parsePolygons(const Context& ctx, const YAML::Node& list, Plant& plant) {
+  if (!list.IsSequence()) ctx.fail(list, "polygons", "expected a list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node p = list[i];
+    const std::string field = indexed("polygons", i);
+    ctx.checkKeys(p, field, {"points", "surface"});
+    const YAML::Node pts = ctx.required(p, "points", field);
+    if (!pts.IsSequence()) ctx.fail(pts, field + ".points", "expected a list of points");
+    std::vector<Vec2> vertices;
+    for (size_t k = 0; k < pts.size(); ++k) vertices.push_back(ctx.point(pts[k], indexed(field + ".points", k)));
+    if (vertices.size() < 4 || (vertices.front() - vertices.back()).norm() > kMinWallLength_m) {
+      ctx.fail(pts, field + ".points",
+               "open polygon: list at least three vertices and repeat the first as the last point");
+    }
+    vertices.pop_back();
+    for (size_t k = 0; k < vertices.size(); ++k) {
+      if ((vertices[k] - vertices[(k + 1) % vertices.size()]).norm() < kMinWallLength_m) {
+        ctx.fail(pts[k], indexed(field + ".points", k), "zero-length side (repeated vertex)");
+      }
+    }
+    plant.polygons.push_back(PolygonObstacle{vertices, ctx.surface(p, field)});
+  }
+}
+
+YAML::Node flowPoint(const Vec2& p) {
+  YAML::Node n;
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  n.push_back(p.x());
+  n.push_back(p.y());
+  return n;
+}
+
+}  // namespace
+
+Surface parseSurface(const std::string& text, const std::string& where) {
+  const std::string prefix = where.empty() ? "" : where + ": ";
+  if (text == "smooth") return Surface{Surface::kSmooth};
+  if (text == "rough") return Surface{Surface::kRough};
+  size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || text.empty()) {
+    throw InputError(prefix + "'" + text + "' is not a surface: use smooth, rough or a roughness in [0, 1]");
+  }
+  if (!(v >= 0.0 && v <= 1.0)) throw InputError(prefix + "roughness " + text + " is outside [0, 1]");
+  return Surface{v};
+}
+
+std::string surfaceToString(const Surface& surface) {
+  if (surface.roughness == Surface::kSmooth) return "smooth";
+  if (surface.roughness == Surface::kRough) return "rough";
+  std::ostringstream s;
+  s.precision(17);
+  s << surface.roughness;
+  return s.str();
+}
+
+Plant parsePlantYaml(const std::string& yaml_text, const std::string& source_name) {
+  const Context ctx(source_name);
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml_text);
+  } catch (const YAML::ParserException& e) {
+    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  }
+  if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping with a plant (name, walls, ...)");
+  ctx.checkKeys(root, "", {"name", "description", "walls", "cylinders", "polygons", "start", "waypoints"});
+
+  Plant plant;
+  if (root["name"]) plant.name = root["name"].as<std::string>();
+  if (root["description"]) plant.description = root["description"].as<std::string>();
+  if (root["walls"]) parseWalls(ctx, root["walls"], plant);
+  if (root["cylinders"]) parseCylinders(ctx, root["cylinders"], plant);
+  if (root["polygons"]) parsePolygons(ctx, root["polygons"], plant);
+  if (plant.walls.empty() && plant.polygons.empty() && plant.cylinders.empty()) {
+    throw InputError(source_name + ": the plant has no walls or obstacles");
+  }
+  if (const YAML::Node s = root["start"]) {
+    if (!s.IsSequence() || s.size() != 3) ctx.fail(s, "start", "expected a pose [x, y, phi]");
+    plant.start = Pose2{ctx.number(s[0], "start[0]"), ctx.number(s[1], "start[1]"), ctx.number(s[2], "start[2]")};
+  }
+  if (const YAML::Node wp = root["waypoints"]) {
+    if (!wp.IsSequence()) ctx.fail(wp, "waypoints", "expected a list of points");
+    for (size_t k = 0; k < wp.size(); ++k) plant.waypoints.push_back(ctx.point(wp[k], indexed("waypoints", k)));
+  }
+  return plant;
+}
+
+Plant loadPlant(const std::string& path) { return parsePlantYaml(readTextFile(path), path); }
+
+std::string plantToYaml(const Plant& plant) {
+  YAML::Node root;
+  root["name"] = plant.name;
+  if (!plant.description.empty()) root["description"] = plant.description;
+  for (const auto& w : plant.walls) {
+    YAML::Node n;
+    n.SetStyle(YAML::EmitterStyle::Flow);
+    n["from"] = flowPoint(w.a);
+    n["to"] = flowPoint(w.b);
+    n["surface"] = surfaceToString(w.surface);
+    root["walls"].push_back(n);
+  }
+  for (const auto& c : plant.cylinders) {
+    YAML::Node n;
+    n.SetStyle(YAML::EmitterStyle::Flow);
+    n["centre"] = flowPoint(c.centre);
+    n["radius"] = c.radius_m;
+    n["surface"] = surfaceToString(c.surface);
+    root["cylinders"].push_back(n);
+  }
+  for (const auto& p : plant.polygons) {
+    YAML::Node n;
+    n.SetStyle(YAML::EmitterStyle::Flow);
+    for (const auto& v : p.vertices) n["points"].push_back(flowPoint(v));
+    n["points"].push_back(flowPoint(p.vertices.front()));
+    n["surface"] = surfaceToString(p.surface);
+    root["polygons"].push_back(n);
+  }
+  if (plant.start) {
+    YAML::Node s;
+    s.SetStyle(YAML::EmitterStyle::Flow);
+    s.push_back(plant.start->x);
+    s.push_back(plant.start->y);
+    s.push_back(plant.start->phi);
+    root["start"] = s;
+  }
+  for (const auto& p : plant.waypoints) root["waypoints"].push_back(flowPoint(p));
+
+  YAML::Emitter out;
+  out.SetDoublePrecision(17);
+  out << YAML::Comment("sonar_nn_mapping plant: metres and radians; surface is smooth, rough or a roughness in [0, 1]");
+  out << YAML::Newline << root;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace sonar_nn
