@@ -19,6 +19,8 @@ find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(CLI11 REQUIRED)
+find_package(mrpt-obs REQUIRED)
+find_package(mrpt-maps REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -36,17 +38,27 @@ add_library(sonar_nn_core
   src/io/files.cpp
   src/io/map_server.cpp
   src/io/picture.cpp
+  src/io/yaml_fields.cpp
+  src/io/params_path.cpp
+  src/io/rawlog.cpp
+  src/world/raycast.cpp
+  src/sensor/robot_config.cpp
+  src/sensor/sonar_model.cpp
+  src/sim/trajectory.cpp
+  src/sim/simulator.cpp
 )
 target_include_directories(sonar_nn_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(sonar_nn_core PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
+target_link_libraries(sonar_nn_core PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS} mrpt::obs mrpt::maps)
+target_compile_definitions(sonar_nn_core PRIVATE SONAR_NN_SOURCE_PARAMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/params")
 set_target_properties(sonar_nn_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # ---- command line ----------------------------------------------------------------------
 add_library(sonar_nn_cli STATIC
   src/cli/cli.cpp
   src/cli/plant_command.cpp
+  src/cli/simulate_command.cpp
 )
 target_include_directories(sonar_nn_cli PUBLIC src/cli)
 target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_core CLI11::CLI11)
@@ -70,6 +82,9 @@ if(CATKIN_ENABLE_TESTING)
     presets
     floorplan_import
     plant_cli
+    robot_config
+    sonar_model
+    simulator
   )
   foreach(name ${SONAR_NN_TESTS})
     catkin_add_gtest(${name}_test test/${name}_test.cpp

@@ -13,6 +13,7 @@ int run(int argc, const char* const* argv) {
   app.require_subcommand(1);
   Action action;
   addPlantCommand(app, action);
+  addSimulateCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -18,5 +18,6 @@ int run(const std::vector<std::string>& args);
 /// Each subcommand adds itself to the app and sets `action` to what runs when chosen.
 using Action = std::function<void()>;
 void addPlantCommand(CLI::App& app, Action& action);
+void addSimulateCommand(CLI::App& app, Action& action);
 
 }  // namespace sonar_nn::cli

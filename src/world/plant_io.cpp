@@ -8,63 +8,17 @@
 
 #include "sonar_nn_mapping/io/error.h"
 #include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/io/yaml_fields.h"
 
 namespace sonar_nn {
 namespace {
 
 constexpr double kMinWallLength_m = 1e-3;
 
-// Builds messages of the form "file:line: field: what".
-class Context {
+// Adds surface parsing to the shared field reader.
+class Context : public YamlFields {
  public:
-  explicit Context(std::string source) : source_(std::move(source)) {}
-
-  [[noreturn]] void fail(const YAML::Node& node, const std::string& field,
-                         const std::string& what) const {
-    std::ostringstream msg;
-    msg << source_;
-    if (node.IsDefined() && node.Mark().line >= 0) msg << ":" << node.Mark().line + 1;
-    msg << ": " << (field.empty() ? "" : field + ": ") << what;
-    throw InputError(msg.str());
-  }
-
-  void checkKeys(const YAML::Node& map, const std::string& field,
-                 const std::set<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, field, "expected a mapping");
-    for (const auto& kv : map) {
-      const std::string key = kv.first.as<std::string>();
-      if (!allowed.count(key)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, field, "unknown key '" + key + "' (allowed: " + list + ")");
-      }
-    }
-  }
-
-  YAML::Node required(const YAML::Node& map, const std::string& key,
-                      const std::string& field) const {
-    const YAML::Node n = map[key];
-    if (!n) fail(map, field, "missing required key '" + key + "'");
-    return n;
-  }
-
-  double number(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsScalar()) fail(node, field, "expected a number");
-    double v = 0.0;
-    try {
-      v = node.as<double>();
-    } catch (const YAML::Exception&) {
-      fail(node, field, "'" + node.Scalar() + "' is not a number");
-    }
-    if (!std::isfinite(v)) fail(node, field, "must be finite");
-    return v;
-  }
-
-  Vec2 point(const YAML::Node& node, const std::string& field) const {
-    if (!node.IsSequence() || node.size() != 2) fail(node, field, "expected a point [x, y]");
-    return Vec2(number(node[0], field + "[0]"), number(node[1], field + "[1]"));
-  }
-
+  using YamlFields::YamlFields;
   Surface surface(const YAML::Node& map, const std::string& field) const {
     const YAML::Node n = map["surface"];
     if (!n) return Surface{};
@@ -75,14 +29,9 @@ class Context {
       fail(n, field + ".surface", e.what());
     }
   }
-
- private:
-  std::string source_;
 };
 
-std::string indexed(const std::string& list, size_t i) {
-  return list + "[" + std::to_string(i) + "]";
-}
+std::string indexed(const std::string& list, size_t i) { return indexedField(list, i); }
 
 void parseWalls(const Context& ctx, const YAML::Node& list, Plant& plant) {
   if (!list.IsSequence()) ctx.fail(list, "walls", "expected a list");
@@ -191,13 +140,7 @@ std::string surfaceToString(const Surface& surface) {
 
 Plant parsePlantYaml(const std::string& yaml_text, const std::string& source_name) {
   const Context ctx(source_name);
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::ParserException& e) {
-    throw InputError(source_name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
-  if (!root.IsMap()) throw InputError(source_name + ": expected a YAML mapping with a plant (name, walls, ...)");
+  const YAML::Node root = ctx.loadRoot(yaml_text);
   ctx.checkKeys(root, "", {"name", "description", "walls", "cylinders", "polygons", "start", "waypoints"});
 
   Plant plant;

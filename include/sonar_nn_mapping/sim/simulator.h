@@ -1,0 +1,50 @@
+// The simulated robot: drives a trajectory, fires its sonar banks, keeps odometry.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "sonar_nn_mapping/sensor/robot_config.h"
+#include "sonar_nn_mapping/sensor/sonar_model.h"
+#include "sonar_nn_mapping/sim/trajectory.h"
+
+namespace sonar_nn {
+
+struct SonarReading {
+  int sonar_index = 0;  ///< index into RobotConfig::sonars
+  int sensor_id = 0;
+  double range_m = 0.0;
+};
+
+/// One bank firing: the sonars that fired together, at one instant and pose.
+struct Firing {
+  double t = 0.0;      ///< seconds since the start of the run
+  Pose2 true_pose;     ///< exact robot pose
+  Pose2 odometry;      ///< odometry pose (equal to true_pose without odometry noise)
+  std::vector<SonarReading> readings;
+};
+
+struct SimulatedRun {
+  std::vector<Firing> firings;
+  size_t rings = 0;
+};
+
+struct SimulationOptions {
+  std::uint64_t seed = 0;
+  /// Odometry noise (Probabilistic Robotics, sample_motion_model_odometry): a1 rotation
+  /// from rotation, a2 rotation from translation, a3 translation from translation,
+  /// a4 translation from rotation. Zero: odometry is exact.
+  std::array<double, 4> odometry_noise{0.0, 0.0, 0.0, 0.0};
+};
+
+/// Pose of a sonar in the world for a robot pose.
+Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount);
+
+/// Runs the trajectory from start to end, firing bank after bank at the config's rate.
+/// `progress` (optional) is called with the fraction done.
+SimulatedRun simulateRun(const Plant& plant, const RobotConfig& robot, const Trajectory& trajectory,
+                         const SimulationOptions& options, const std::function<void(double)>& progress = {});
+
+}  // namespace sonar_nn

@@ -1,0 +1,150 @@
+#include "sonar_nn_mapping/io/rawlog.h"
+
+#include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/maps/CSimpleMap.h>
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationRange.h>
+#include <mrpt/obs/CRawlog.h>
+#include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/poses/CPose3DPDFGaussian.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <sstream>
+#include <unistd.h>
+
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/files.h"
+
+namespace sonar_nn {
+namespace {
+
+using mrpt::obs::CObservationOdometry;
+using mrpt::obs::CObservationRange;
+
+mrpt::Clock::time_point stamp(double t) { return mrpt::Clock::fromDouble(kSimulationEpoch_s + t); }
+
+CObservationRange::Ptr rangeObservation(const Firing& f, const RobotConfig& robot,
+                                        const std::vector<SonarReading>& readings) {
+  auto obs = CObservationRange::Create();
+  obs->sensorLabel = kSonarLabel;
+  obs->timestamp = stamp(f.t);
+  obs->minSensorDistance = static_cast<float>(robot.range.min_m);
+  obs->maxSensorDistance = static_cast<float>(robot.range.max_m);
+  obs->sensorConeApperture = static_cast<float>(2.0 * robot.beam.main_lobe_half_angle_rad);
+  for (const auto& r : readings) {
+    const SonarMount& m = robot.sonars[r.sonar_index];
+    CObservationRange::TMeasurement meas;
+    meas.sensorID = static_cast<uint16_t>(m.id);
+    meas.sensorPose = mrpt::math::TPose3D(m.x_m, m.y_m, 0.0, m.yaw_rad, 0.0, 0.0);
+    meas.sensedDistance = static_cast<float>(r.range_m);
+    obs->sensedData.push_back(meas);
+  }
+  return obs;
+}
+
+std::string temporaryName(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
+
+void commit(const std::string& tmp, const std::string& path) {
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot be written: " + ec.message());
+  }
+}
+
+}  // namespace
+
+void writeRunRawlog(const std::string& path, const SimulatedRun& run, const RobotConfig& robot) {
+  const std::string tmp = temporaryName(path);
+  {
+    mrpt::io::CFileGZOutputStream out;
+    if (!out.open(tmp)) throw std::runtime_error(path + ": cannot be opened for writing");
+    auto archive = mrpt::serialization::archiveFrom(out);
+    for (const auto& f : run.firings) {
+      auto odo = CObservationOdometry::Create();
+      odo->sensorLabel = kOdometryLabel;
+      odo->timestamp = stamp(f.t);
+      odo->odometry = mrpt::poses::CPose2D(f.odometry.x, f.odometry.y, f.odometry.phi);
+      archive << *odo;
+      archive << *rangeObservation(f, robot, f.readings);
+    }
+  }
+  commit(tmp, path);
+}
+
+void writeRunSimplemap(const std::string& path, const SimulatedRun& run, const RobotConfig& robot) {
+  mrpt::maps::CSimpleMap map;
+  for (const auto& f : run.firings) {
+    auto sf = mrpt::obs::CSensoryFrame::Create();
+    for (const auto& r : f.readings) sf->insert(rangeObservation(f, robot, {r}));
+    auto pose = mrpt::poses::CPose3DPDFGaussian::Create();
+    pose->mean = mrpt::poses::CPose3D(f.true_pose.x, f.true_pose.y, 0.0, f.true_pose.phi, 0.0, 0.0);
+    map.insert(pose, sf);
+  }
+  const std::string tmp = temporaryName(path);
+  if (!map.saveToFile(tmp)) {
+    std::remove(tmp.c_str());
+    throw std::runtime_error(path + ": cannot be written");
+  }
+  commit(tmp, path);
+}
+
+void writeTruthPath(const std::string& path, const SimulatedRun& run) {
+  std::ostringstream out;
+  out << "# t x y phi  (seconds since the run's start; metres; radians) - true robot poses\n";
+  out << std::setprecision(10);
+  for (const auto& f : run.firings) out << f.t << " " << f.true_pose.x << " " << f.true_pose.y << " " << f.true_pose.phi << "\n";
+  writeFileAtomically(path, out.str());
+}
+
+std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  mrpt::io::CFileGZInputStream in;
+  if (!in.open(path)) throw InputError(path + ": cannot be opened for reading");
+  auto archive = mrpt::serialization::archiveFrom(in);
+  std::vector<mrpt::obs::CObservation::Ptr> out;
+  mrpt::poses::CPose2D accumulated;
+  size_t entry = 0;
+  for (;;) {
+    mrpt::obs::CActionCollection::Ptr actions;
+    mrpt::obs::CSensoryFrame::Ptr frame;
+    mrpt::obs::CObservation::Ptr obs;
+    const size_t record = entry;
+    try {
+      if (!mrpt::obs::CRawlog::getActionObservationPairOrObservation(archive, actions, frame, obs, entry)) break;
+    } catch (const std::exception& e) {
+      std::string what = e.what();
+      const auto nl = what.find('\n');
+      if (nl != std::string::npos) what.resize(nl);
+      throw InputError(path + ": record " + std::to_string(record) + ": truncated or corrupt rawlog (" + what + ")");
+    }
+    if (obs) {
+      out.push_back(obs);
+      continue;
+    }
+    if (actions) {
+      if (auto move = actions->getBestMovementEstimation()) {
+        accumulated = accumulated + move->poseChange->getMeanVal();
+      }
+      auto odo = CObservationOdometry::Create();
+      odo->sensorLabel = kOdometryLabel;
+      odo->odometry = accumulated;
+      if (frame && frame->size() > 0) odo->timestamp = (*frame->begin())->timestamp;
+      out.push_back(odo);
+    }
+    if (frame) {
+      for (const auto& o : *frame) out.push_back(o);
+    }
+  }
+  return out;
+}
+
+}  // namespace sonar_nn
