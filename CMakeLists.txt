@@ -46,6 +46,12 @@ add_library(sonar_nn_core
   src/sensor/sonar_model.cpp
   src/sim/trajectory.cpp
   src/sim/simulator.cpp
+  src/nn/mlp.cpp
+  src/nn/features.cpp
+  src/nn/sensor_net.cpp
+  src/nn/training.cpp
+  src/mapping/mlp_model.cpp
+  src/mapping/cone_model.cpp
 )
 target_include_directories(sonar_nn_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -59,6 +65,7 @@ add_library(sonar_nn_cli STATIC
   src/cli/cli.cpp
   src/cli/plant_command.cpp
   src/cli/simulate_command.cpp
+  src/cli/train_command.cpp
 )
 target_include_directories(sonar_nn_cli PUBLIC src/cli)
 target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_core CLI11::CLI11)
@@ -85,6 +92,9 @@ if(CATKIN_ENABLE_TESTING)
     robot_config
     sonar_model
     simulator
+    mlp
+    features
+    shipped_model
   )
   foreach(name ${SONAR_NN_TESTS})
     catkin_add_gtest(${name}_test test/${name}_test.cpp

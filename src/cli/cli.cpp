@@ -14,6 +14,7 @@ int run(int argc, const char* const* argv) {
   Action action;
   addPlantCommand(app, action);
   addSimulateCommand(app, action);
+  addTrainCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

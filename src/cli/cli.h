@@ -19,5 +19,6 @@ int run(const std::vector<std::string>& args);
 using Action = std::function<void()>;
 void addPlantCommand(CLI::App& app, Action& action);
 void addSimulateCommand(CLI::App& app, Action& action);
+void addTrainCommand(CLI::App& app, Action& action);
 
 }  // namespace sonar_nn::cli

@@ -53,7 +53,7 @@ double YamlFields::number(const YAML::Node& node, const std::string& field) cons
   } catch (const YAML::Exception&) {
     fail(node, field, "'" + node.Scalar() + "' is not a number");
   }
-  if (!std::isfinite(v)) fail(node, field, "must be finite");
+  if (!std::isfinite(v)) fail(node, field, "must be finite (NaN and Inf are not allowed)");
   return v;
 }
 

@@ -1,0 +1,25 @@
+// Inverse sensor models: one ring of sonar readings -> P(occupied) over the local map.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "sonar_nn_mapping/mapping/local_map.h"
+
+namespace sonar_nn {
+
+/// P(occupied) given to the robot's own footprint cells: free.
+constexpr double kFootprintPOcc = 0.2;
+
+/// The interface every local-map sensor model implements; the mapper does not know which
+/// one it drives.
+class InverseSensorModel {
+ public:
+  virtual ~InverseSensorModel() = default;
+  virtual std::string name() const = 0;
+  virtual const LocalMapGeometry& geometry() const = 0;
+  /// Fills `out` (sized to geometry()) from the ring's readings (one per sonar index).
+  virtual void fillLocalMap(const SonarRing& ring, LocalMap& out) const = 0;
+};
+
+}  // namespace sonar_nn

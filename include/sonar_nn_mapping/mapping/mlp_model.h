@@ -1,0 +1,29 @@
+// The learned inverse sensor model: the network evaluated at every local-map cell centre.
+#pragma once
+
+#include "sonar_nn_mapping/mapping/inverse_model.h"
+#include "sonar_nn_mapping/nn/sensor_net.h"
+
+namespace sonar_nn {
+
+class MlpInverseModel : public InverseSensorModel {
+ public:
+  /// Throws InputError when the model was trained for another sonar layout.
+  MlpInverseModel(SensorNet model, const RobotConfig& robot, const LocalMapGeometry& geometry = {},
+                  const std::string& model_source = "model");
+  std::string name() const override { return "mlp"; }
+  const LocalMapGeometry& geometry() const override { return geometry_; }
+  /// One batched forward pass over all non-footprint cells (no allocation per call).
+  void fillLocalMap(const SonarRing& ring, LocalMap& out) const override;
+  const SensorNet& model() const { return model_; }
+
+ private:
+  SensorNet model_;
+  LocalMapGeometry geometry_;
+  std::vector<int> cells_;               ///< local-map indices evaluated (not the footprint)
+  std::vector<PointFeatures> features_;  ///< their fixed point features
+  mutable Eigen::MatrixXd inputs_;
+  mutable Eigen::RowVectorXd outputs_;
+};
+
+}  // namespace sonar_nn

@@ -1,0 +1,147 @@
+// sonar_nn train: learn the inverse sensor model from simulated plants.
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli.h"
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/mapping/cone_model.h"
+#include "sonar_nn_mapping/mapping/mlp_model.h"
+#include "sonar_nn_mapping/nn/training.h"
+
+namespace sonar_nn::cli {
+namespace {
+
+constexpr std::uint64_t kFirstTestSeed = 1000;
+
+struct TrainCliOptions {
+  std::string robot;
+  std::string out;
+  std::uint64_t seed = 1;
+  int epochs = TrainingOptions{}.epochs;
+  std::string hidden = "32,32";
+  std::string activation = "tanh";
+  std::string encoding = "mirrored";
+  int plants = TrainingOptions{}.train_plants;
+  int views = TrainingOptions{}.views_per_plant;
+  int test_plants = 5;
+};
+
+std::vector<int> parseHidden(const std::string& text) {
+  std::vector<int> sizes;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    size_t used = 0;
+    int v = 0;
+    try {
+      v = std::stoi(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size()) throw InputError("--hidden: '" + item + "' is not a whole number");
+    sizes.push_back(v);
+  }
+  return sizes;
+}
+
+std::string fixed(double v, int digits = 3) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+void runTrain(const TrainCliOptions& c) {
+  const RobotConfig robot = loadRobotConfig(c.robot.empty() ? shippedParamsFile("b21.yaml") : c.robot);
+  if (c.out.empty()) throw InputError("--out is required");
+  if (c.views < 1) throw InputError("--views: must be >= 1");
+  if (c.test_plants < 0 || c.test_plants > 100) throw InputError("--test-plants: must be in [0, 100]");
+  TrainingOptions o;
+  o.seed = c.seed;
+  o.epochs = c.epochs;
+  o.hidden = parseHidden(c.hidden);
+  o.activation = parseActivation(c.activation);
+  o.encoding = parseEncoding(c.encoding);
+  o.train_plants = c.plants;
+  o.validation_plants = std::max(2, c.plants / 4);
+  o.views_per_plant = c.views;
+
+  const auto started = std::chrono::steady_clock::now();
+  std::cout << "train: robot " << robot.name << " (" << robot.sonars.size() << " sonars), encoding "
+            << encodingName(o.encoding) << ", hidden " << c.hidden << " " << c.activation << ", seed " << o.seed << std::endl;
+  SensorNet model = trainSensorNet(
+      robot, o, [](const std::string& s) { std::cout << s << std::endl; },
+      [&](const EpochReport& r) {
+        std::cout << "  epoch " << std::setw(2) << r.epoch << "/" << o.epochs << ": train loss " << fixed(r.train_loss, 4)
+                  << ", validation loss " << fixed(r.validation_loss, 4) << ", validation accuracy "
+                  << fixed(r.validation_accuracy) << (r.improved ? "  *" : "") << std::endl;
+      });
+
+  if (c.test_plants > 0) {
+    // Held-out test plants (seeds from 1000, never used in training or model selection),
+    // the same layouts once with smooth and once with rough walls.
+    const MlpInverseModel mlp(model, robot, o.geometry);
+    const ConeInverseModel cone(robot, o.geometry);
+    std::cout << "test plants: random seeds " << kFirstTestSeed << "-" << kFirstTestSeed + c.test_plants - 1
+              << ", smooth and rough; observable cells of the local map\n";
+    std::cout << "  surface  model  accuracy  balanced  AUC    cells\n";
+    for (SurfaceMix mix : {SurfaceMix::kSmooth, SurfaceMix::kRough}) {
+      std::vector<LabelledView> views;
+      for (int i = 0; i < c.test_plants; ++i) {
+        const std::uint64_t seed = kFirstTestSeed + i;
+        auto v = sampleViews(makeRandomPlant(seed, mix), robot, o.geometry, o.views_per_plant, seed * 104729 + 3);
+        views.insert(views.end(), v.begin(), v.end());
+      }
+      for (const InverseSensorModel* m : {static_cast<const InverseSensorModel*>(&mlp), static_cast<const InverseSensorModel*>(&cone)}) {
+        const LocalMapQuality q = scoreLocalMaps(*m, views);
+        const std::string key = "test_" + surfaceMixName(mix) + "_" + m->name();
+        model.provenance.emplace_back(key + "_accuracy", fixed(q.accuracy, 4));
+        model.provenance.emplace_back(key + "_balanced_accuracy", fixed(q.balanced_accuracy, 4));
+        model.provenance.emplace_back(key + "_auc", fixed(q.auc, 4));
+        std::cout << "  " << std::left << std::setw(8) << surfaceMixName(mix) << " " << std::setw(6) << m->name()
+                  << std::right << " " << fixed(q.accuracy) << "     " << fixed(q.balanced_accuracy) << "     " << fixed(q.auc)
+                  << "  " << q.cells << "\n";
+      }
+    }
+    model.provenance.emplace_back("test_plants", "random seeds " + std::to_string(kFirstTestSeed) + "-" +
+                                                     std::to_string(kFirstTestSeed + c.test_plants - 1) + ", smooth and rough");
+  }
+  std::ostringstream command;
+  command << "sonar_nn train --robot " << (c.robot.empty() ? "params/b21.yaml" : c.robot) << " --seed " << c.seed
+          << " --epochs " << c.epochs << " --hidden " << c.hidden << " --plants " << c.plants << " --views " << c.views
+          << " --activation " << c.activation << " --encoding " << c.encoding;
+  model.provenance.emplace_back("command", command.str());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  model.provenance.emplace_back("total_seconds", fixed(seconds, 1));
+  saveSensorNet(c.out, model);
+  std::cout << "wrote " << c.out << " (" << fixed(seconds, 1) << " s)\n";
+}
+
+}  // namespace
+
+void addTrainCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<TrainCliOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "train",
+      "Train the learned inverse sensor model (MLP) from simulated random plants (seeds 0-999),\n"
+      "report it on held-out test plants (seeds from 1000) next to the classic cone model, and save it.");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--out", o->out, "Model file to write (YAML)")->required();
+  cmd->add_option("--seed", o->seed, "Seed for initial weights, shuffling and the simulated readings")->capture_default_str();
+  cmd->add_option("--epochs", o->epochs, "Maximum epochs (early stopping on validation loss)")->capture_default_str();
+  cmd->add_option("--hidden", o->hidden, "Sizes of the hidden layers, comma-separated")->capture_default_str();
+  cmd->add_option("--activation", o->activation, "Hidden activation: tanh, relu or sigmoid")->capture_default_str();
+  cmd->add_option("--encoding", o->encoding, "Feature encoding: mirrored or ordered (see README)")->capture_default_str();
+  cmd->add_option("--plants", o->plants, "Training plants (random seeds 0..N-1); validation uses N/4 from seed 500")
+      ->capture_default_str();
+  cmd->add_option("--views", o->views, "Robot poses sampled per plant")->capture_default_str();
+  cmd->add_option("--test-plants", o->test_plants, "Held-out test plants per surface (seeds from 1000); 0 skips")
+      ->capture_default_str();
+  cmd->callback([&action, o] { action = [o] { runTrain(*o); }; });
+}
+
+}  // namespace sonar_nn::cli

@@ -1,0 +1,372 @@
+#include "sonar_nn_mapping/nn/training.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <iomanip>
+#include <numeric>
+#include <random>
+#include <sstream>
+
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/sensor/sonar_model.h"
+#include "sonar_nn_mapping/sim/simulator.h"
+#include "sonar_nn_mapping/world/ground_truth.h"
+#include "sonar_nn_mapping/world/raycast.h"
+
+namespace sonar_nn {
+namespace {
+
+constexpr std::uint64_t kValidationSeedBase = 500;
+constexpr std::uint64_t kFirstEvaluationSeed = 1000;
+
+Vec2 toWorld(const Pose2& pose, const Vec2& local) {
+  const double c = std::cos(pose.phi), s = std::sin(pose.phi);
+  return Vec2(pose.x + c * local.x() - s * local.y(), pose.y + s * local.x() + c * local.y());
+}
+
+std::vector<CellLabel> labelWithCaster(const Plant& plant, const RayCaster& caster, const TruthGrid& truth,
+                                       const Pose2& pose, const LocalMapGeometry& geometry, double occupied_within_m) {
+  std::vector<CellLabel> labels(geometry.count(), CellLabel::kUnobservable);
+  const Vec2 centre(pose.x, pose.y);
+  for (int j = 0; j < geometry.cells; ++j) {
+    for (int i = 0; i < geometry.cells; ++i) {
+      if (geometry.isFootprint(i, j)) continue;
+      const Vec2 q = toWorld(pose, geometry.cellCentre(i, j));
+      const double d = distanceToNearestSurface(plant, q);
+      const Vec2 towards_robot = (centre - q).normalized();
+      CellLabel label = CellLabel::kUnobservable;
+      if (d <= occupied_within_m) {
+        if (caster.clearLine(centre, q + towards_robot * (occupied_within_m + 0.03), 1e-4)) label = CellLabel::kOccupied;
+      } else {
+        const int ix = truth.xToIndex(q.x()), iy = truth.yToIndex(q.y());
+        const bool interior = truth.contains(ix, iy) && truth.at(ix, iy) == TruthCell::kFree;
+        if (interior && !insideObstacle(plant, q) && caster.clearLine(centre, q, 1e-4)) label = CellLabel::kFree;
+      }
+      labels[geometry.index(i, j)] = label;
+    }
+  }
+  return labels;
+}
+
+double meanRoughness(const Plant& plant) {
+  double sum = 0, len = 0;
+  for (const auto& w : plant.allSegments()) {
+    sum += w.surface.roughness * w.length();
+    len += w.length();
+  }
+  return len > 0 ? sum / len : 0.0;
+}
+
+std::string nowIso() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  std::ostringstream s;
+  s << std::put_time(&tm, "%Y-%m-%dT%H:%M:%SZ");
+  return s.str();
+}
+
+double accuracyOf(const Eigen::RowVectorXd& p, const Eigen::RowVectorXd& target) {
+  size_t right = 0, n = 0;
+  for (Eigen::Index i = 0; i < p.size(); ++i) {
+    if (target(i) == 0.5) continue;
+    ++n;
+    right += (target(i) == 1.0 && p(i) > 0.5) || (target(i) == 0.0 && p(i) < 0.5);
+  }
+  return n ? static_cast<double>(right) / n : 0.0;
+}
+
+}  // namespace
+
+std::vector<CellLabel> labelLocalMap(const Plant& plant, const TruthGrid& truth, const Pose2& pose,
+                                     const LocalMapGeometry& geometry, double occupied_within_m) {
+  return labelWithCaster(plant, RayCaster(plant), truth, pose, geometry, occupied_within_m);
+}
+
+std::vector<LabelledView> sampleViews(const Plant& plant, const RobotConfig& robot, const LocalMapGeometry& geometry,
+                                      int count, std::uint64_t seed) {
+  const TruthGrid truth = rasteriseTruth(plant, RasterOptions{0.05, 0.5});
+  const RayCaster caster(plant);
+  const SonarModel model(plant, robot.beam, robot.range);
+  const auto [lo, hi] = plant.bounds();
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> ux(lo.x(), hi.x()), uy(lo.y(), hi.y()), uphi(-M_PI, M_PI);
+  const double roughness = meanRoughness(plant);
+  std::vector<LabelledView> views;
+  int attempts = 0;
+  while (static_cast<int>(views.size()) < count && attempts < 1000 * count) {
+    ++attempts;
+    const Vec2 p(ux(rng), uy(rng));
+    const int ix = truth.xToIndex(p.x()), iy = truth.yToIndex(p.y());
+    if (!truth.contains(ix, iy) || truth.at(ix, iy) != TruthCell::kFree || insideObstacle(plant, p)) continue;
+    if (distanceToNearestSurface(plant, p) < robot.robot_radius_m + 0.02) continue;
+    const Pose2 pose{p.x(), p.y(), uphi(rng)};
+    LabelledView v;
+    v.roughness = roughness;
+    for (const auto& mount : robot.sonars) {
+      const Pose2 s = sonarWorldPose(pose, mount);
+      v.ring.range_m.push_back(model.reading(Vec2(s.x, s.y), s.phi, rng));
+    }
+    v.labels = labelWithCaster(plant, caster, truth, pose, geometry, 0.07);
+    views.push_back(std::move(v));
+  }
+  return views;
+}
+
+SampleSet buildSamples(const std::vector<LabelledView>& views, const RobotConfig& robot, const LocalMapGeometry& geometry,
+                       FeatureEncoding encoding) {
+  std::vector<PointFeatures> cell_features(geometry.count());
+  for (int j = 0; j < geometry.cells; ++j)
+    for (int i = 0; i < geometry.cells; ++i)
+      cell_features[geometry.index(i, j)] = describePoint(geometry.cellCentre(i, j), robot.sonars, encoding);
+  SampleSet s;
+  size_t n = 0;
+  for (const auto& v : views) {
+    for (int k = 0; k < geometry.count(); ++k) {
+      const int ci = k % geometry.cells, cj = k / geometry.cells;
+      if (geometry.isFootprint(ci, cj)) continue;
+      ++n;
+      const CellLabel l = v.labels[k];
+      s.occupied += l == CellLabel::kOccupied;
+      s.free += l == CellLabel::kFree;
+      s.unobservable += l == CellLabel::kUnobservable;
+    }
+  }
+  s.features.resize(kFeatureCount, static_cast<Eigen::Index>(n));
+  s.target.resize(static_cast<Eigen::Index>(n));
+  s.weight.resize(static_cast<Eigen::Index>(n));
+  // Equal total weight per class (a class that does not occur gets none).
+  auto classWeight = [&](size_t c) { return c ? static_cast<double>(n) / (3.0 * c) : 0.0; };
+  const double w_occ = classWeight(s.occupied), w_free = classWeight(s.free), w_unobs = classWeight(s.unobservable);
+  Eigen::Index col = 0;
+  for (const auto& v : views) {
+    for (int k = 0; k < geometry.count(); ++k) {
+      const int ci = k % geometry.cells, cj = k / geometry.cells;
+      if (geometry.isFootprint(ci, cj)) continue;
+      writeFeatures(cell_features[k], v.ring.range_m, s.features.col(col));
+      switch (v.labels[k]) {
+        case CellLabel::kOccupied:
+          s.target(col) = 1.0;
+          s.weight(col) = w_occ;
+          break;
+        case CellLabel::kFree:
+          s.target(col) = 0.0;
+          s.weight(col) = w_free;
+          break;
+        case CellLabel::kUnobservable:
+          s.target(col) = 0.5;
+          s.weight(col) = w_unobs;
+          break;
+      }
+      ++col;
+    }
+  }
+  return s;
+}
+
+SurfaceMix surfaceForSeed(std::uint64_t seed) {
+  switch (seed % 3) {
+    case 0: return SurfaceMix::kSmooth;
+    case 1: return SurfaceMix::kRough;
+    default: return SurfaceMix::kMixed;
+  }
+}
+
+std::vector<std::uint64_t> trainingSeeds(const TrainingOptions& o) {
+  if (o.train_plants < 1 || o.train_plants > static_cast<int>(kValidationSeedBase)) {
+    throw InputError("--plants: must be between 1 and " + std::to_string(kValidationSeedBase) + " (training seeds 0-499)");
+  }
+  std::vector<std::uint64_t> s(o.train_plants);
+  std::iota(s.begin(), s.end(), 0);
+  return s;
+}
+
+std::vector<std::uint64_t> validationSeeds(const TrainingOptions& o) {
+  const int n = std::max(1, o.validation_plants);
+  if (kValidationSeedBase + n > kFirstEvaluationSeed) throw InputError("too many validation plants (seeds 500-999)");
+  std::vector<std::uint64_t> s(n);
+  std::iota(s.begin(), s.end(), kValidationSeedBase);
+  return s;
+}
+
+SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o,
+                         const std::function<void(const std::string&)>& log,
+                         const std::function<void(const EpochReport&)>& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& s) {
+    if (log) log(s);
+  };
+  if (o.epochs < 1) throw InputError("--epochs: must be >= 1");
+  if (o.hidden.empty()) throw InputError("--hidden: give at least one hidden layer size");
+  for (int h : o.hidden) {
+    if (h < 1 || h > 1024) throw InputError("--hidden: layer sizes must be in [1, 1024]");
+  }
+  auto makeViews = [&](const std::vector<std::uint64_t>& seeds, const char* what) {
+    std::vector<LabelledView> views;
+    for (size_t i = 0; i < seeds.size(); ++i) {
+      const Plant plant = makeRandomPlant(seeds[i], surfaceForSeed(seeds[i]));
+      auto v = sampleViews(plant, robot, o.geometry, o.views_per_plant, seeds[i] * 7919 + o.seed);
+      views.insert(views.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
+      if ((i + 1) % 10 == 0 || i + 1 == seeds.size()) {
+        say(std::string("  ") + what + " plants simulated: " + std::to_string(i + 1) + "/" + std::to_string(seeds.size()));
+      }
+    }
+    return views;
+  };
+  const auto train_seeds = trainingSeeds(o), val_seeds = validationSeeds(o);
+  say("generating training data: " + std::to_string(train_seeds.size()) + " plants (seeds 0-" +
+      std::to_string(train_seeds.back()) + "), validation " + std::to_string(val_seeds.size()) + " plants (seeds " +
+      std::to_string(val_seeds.front()) + "-" + std::to_string(val_seeds.back()) + "), " + std::to_string(o.views_per_plant) +
+      " views each");
+  SampleSet train = buildSamples(makeViews(train_seeds, "training"), robot, o.geometry, o.encoding);
+  SampleSet val = buildSamples(makeViews(val_seeds, "validation"), robot, o.geometry, o.encoding);
+  say("samples: training " + std::to_string(train.size()) + " (occupied " + std::to_string(train.occupied) + ", free " +
+      std::to_string(train.free) + ", unobservable " + std::to_string(train.unobservable) + "), validation " +
+      std::to_string(val.size()));
+
+  SensorNet model;
+  model.encoding = o.encoding;
+  model.robot_name = robot.name;
+  for (const auto& s : robot.sonars) model.sensor_yaw_rad.push_back(s.yaw_rad);
+  model.input_mean = train.features.rowwise().mean();
+  model.input_scale =
+      ((train.features.colwise() - model.input_mean).array().square().rowwise().mean()).sqrt().max(1e-6).matrix();
+  auto scale = [&](Eigen::MatrixXd& x) { x = (x.colwise() - model.input_mean).array().colwise() / model.input_scale.array(); };
+  scale(train.features);
+  scale(val.features);
+
+  std::vector<int> sizes{kFeatureCount};
+  sizes.insert(sizes.end(), o.hidden.begin(), o.hidden.end());
+  sizes.push_back(1);
+  Mlp net(sizes, o.activation, o.seed);
+  AdamOptimizer adam(net, o.learning_rate);
+  Mlp::Gradients grad;
+  std::mt19937_64 rng(o.seed + 17);
+  std::vector<Eigen::Index> order(train.size());
+  std::iota(order.begin(), order.end(), 0);
+  const Eigen::Index batch = o.batch_size;
+  Eigen::MatrixXd bx(kFeatureCount, batch);
+  Eigen::RowVectorXd bt(batch), bw(batch);
+  Eigen::RowVectorXd val_p(val.size());
+
+  Mlp best = net;
+  double best_val = std::numeric_limits<double>::infinity();
+  double best_acc = 0.0;
+  int best_epoch = 0, since_best = 0, epochs_run = 0;
+  for (int epoch = 1; epoch <= o.epochs; ++epoch) {
+    std::shuffle(order.begin(), order.end(), rng);
+    double train_loss = 0.0;
+    int batches = 0;
+    for (Eigen::Index start = 0; start + batch <= static_cast<Eigen::Index>(order.size()); start += batch) {
+      for (Eigen::Index k = 0; k < batch; ++k) {
+        const Eigen::Index i = order[start + k];
+        bx.col(k) = train.features.col(i);
+        bt(k) = train.target(i);
+        bw(k) = train.weight(i);
+      }
+      train_loss += net.lossAndGradient(bx, bt, bw, o.weight_decay, grad);
+      adam.step(net, grad);
+      ++batches;
+    }
+    EpochReport r;
+    r.epoch = epoch;
+    r.train_loss = batches ? train_loss / batches : 0.0;
+    r.validation_loss = net.loss(val.features, val.target, val.weight);
+    net.forward(val.features, val_p);
+    r.validation_accuracy = accuracyOf(val_p, val.target);
+    r.improved = r.validation_loss < best_val - 1e-5;
+    epochs_run = epoch;
+    if (r.improved) {
+      best_val = r.validation_loss;
+      best_acc = r.validation_accuracy;
+      best = net;
+      best_epoch = epoch;
+      since_best = 0;
+    } else {
+      ++since_best;
+    }
+    if (progress) progress(r);
+    if (since_best >= o.patience) {
+      say("early stop: no validation improvement for " + std::to_string(o.patience) + " epochs");
+      break;
+    }
+  }
+  model.net = best;
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  std::ostringstream hidden;
+  for (size_t i = 0; i < o.hidden.size(); ++i) hidden << (i ? "," : "") << o.hidden[i];
+  auto fmt = [](double v) {
+    std::ostringstream s;
+    s << std::setprecision(6) << v;
+    return s.str();
+  };
+  model.provenance = {
+      {"date", nowIso()},
+      {"seed", std::to_string(o.seed)},
+      {"hidden", hidden.str()},
+      {"activation", activationName(o.activation)},
+      {"training_plants", "random seeds 0-" + std::to_string(train_seeds.back()) + " (surfaces cycle smooth, rough, mixed)"},
+      {"validation_plants", "random seeds " + std::to_string(val_seeds.front()) + "-" + std::to_string(val_seeds.back())},
+      {"views_per_plant", std::to_string(o.views_per_plant)},
+      {"training_samples", std::to_string(train.size())},
+      {"validation_samples", std::to_string(val.size())},
+      {"epochs_run", std::to_string(epochs_run)},
+      {"best_epoch", std::to_string(best_epoch)},
+      {"validation_loss", fmt(best_val)},
+      {"validation_accuracy", fmt(best_acc)},
+      {"training_seconds", fmt(seconds)},
+  };
+  return model;
+}
+
+double rocAuc(const std::vector<double>& positive_scores, const std::vector<double>& negative_scores) {
+  if (positive_scores.empty() || negative_scores.empty()) return 0.5;
+  std::vector<std::pair<double, int>> all;
+  all.reserve(positive_scores.size() + negative_scores.size());
+  for (double s : positive_scores) all.emplace_back(s, 1);
+  for (double s : negative_scores) all.emplace_back(s, 0);
+  std::sort(all.begin(), all.end());
+  double rank_sum = 0.0;
+  for (size_t i = 0; i < all.size();) {
+    size_t j = i;
+    while (j < all.size() && all[j].first == all[i].first) ++j;
+    const double mean_rank = (i + 1 + j) / 2.0;  // ranks i+1 .. j
+    for (size_t k = i; k < j; ++k) rank_sum += all[k].second ? mean_rank : 0.0;
+    i = j;
+  }
+  const double np = static_cast<double>(positive_scores.size()), nn = static_cast<double>(negative_scores.size());
+  return (rank_sum - np * (np + 1) / 2.0) / (np * nn);
+}
+
+LocalMapQuality scoreLocalMaps(const InverseSensorModel& model, const std::vector<LabelledView>& views) {
+  LocalMap map(model.geometry());
+  std::vector<double> pos, neg;
+  size_t right = 0, right_occ = 0, right_free = 0;
+  for (const auto& v : views) {
+    model.fillLocalMap(v.ring, map);
+    for (size_t k = 0; k < v.labels.size(); ++k) {
+      if (v.labels[k] == CellLabel::kUnobservable) continue;
+      const double p = map.p_occ[k];
+      if (v.labels[k] == CellLabel::kOccupied) {
+        pos.push_back(p);
+        right_occ += p > 0.5;
+      } else {
+        neg.push_back(p);
+        right_free += p < 0.5;
+      }
+    }
+  }
+  LocalMapQuality q;
+  q.cells = pos.size() + neg.size();
+  right = right_occ + right_free;
+  q.accuracy = q.cells ? static_cast<double>(right) / q.cells : 0.0;
+  q.balanced_accuracy = 0.5 * ((pos.empty() ? 0.0 : static_cast<double>(right_occ) / pos.size()) +
+                               (neg.empty() ? 0.0 : static_cast<double>(right_free) / neg.size()));
+  q.auc = rocAuc(pos, neg);
+  return q;
+}
+
+}  // namespace sonar_nn

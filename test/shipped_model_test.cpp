@@ -1,0 +1,92 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cli.h"
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/mapping/mlp_model.h"
+#include "sonar_nn_mapping/nn/training.h"
+#include "sonar_nn_mapping/sensor/sonar_model.h"
+#include "sonar_nn_mapping/sim/simulator.h"
+#include "test_util.h"
+
+namespace sonar_nn {
+namespace {
+
+const std::string kParams = std::string(SONAR_NN_SOURCE_DIR) + "/params/";
+
+// The robot at the origin facing +x, a wall across its path at x = 1 m.
+LocalMap viewOfWall(const MlpInverseModel& model, const RobotConfig& robot, double roughness) {
+  Plant p;
+  p.walls.push_back(Wall{Vec2(1.0, -3.0), Vec2(1.0, 3.0), Surface{roughness}});
+  const SonarModel sonar(p, robot.beam, robot.range);
+  SonarRing ring;
+  std::mt19937_64 rng(1);
+  for (const auto& m : robot.sonars) {
+    const Pose2 s = sonarWorldPose(Pose2{}, m);
+    ring.range_m.push_back(sonar.reading(Vec2(s.x, s.y), s.phi, rng));
+  }
+  LocalMap map;
+  model.fillLocalMap(ring, map);
+  return map;
+}
+
+TEST(ShippedModel, LoadsAndGivesSensibleOutputsInFrontOfARoughWall) {
+  const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
+  const MlpInverseModel model(loadSensorNet(kParams + "b21_mlp.yaml"), b21);
+  const LocalMap map = viewOfWall(model, b21, 1.0);
+  const LocalMapGeometry& g = map.geometry;
+  // Cell i = 20 spans x in [0.96, 1.08]: the wall's cell. Cells 15 and 16 (x 0.36-0.60) are
+  // half way to it. Rows 11 and 12 straddle the robot's axis.
+  for (int j : {11, 12}) {
+    const double at_wall = map.p_occ[g.index(20, j)];
+    const double half_way = std::max(map.p_occ[g.index(15, j)], map.p_occ[g.index(16, j)]);
+    std::printf("[ figures  ] row %d: P(occ) at the wall %.3f, half way %.3f\n", j, at_wall, half_way);
+    EXPECT_GT(at_wall, 0.8);
+    EXPECT_LT(half_way, 0.2);
+  }
+}
+
+TEST(Training, ShortTrainingLearnsAndBeatsChance) {
+  const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
+  TrainingOptions o;
+  o.train_plants = 4;
+  o.validation_plants = 2;
+  o.views_per_plant = 6;
+  o.epochs = 3;
+  o.hidden = {8, 8};
+  std::vector<EpochReport> reports;
+  const SensorNet model = trainSensorNet(b21, o, {}, [&](const EpochReport& r) { reports.push_back(r); });
+  ASSERT_EQ(reports.size(), 3u);
+  EXPECT_LT(reports.back().validation_loss, reports.front().validation_loss + 1e-9);
+  EXPECT_GT(reports.back().validation_accuracy, 0.6);
+  EXPECT_EQ(model.net.sizes(), (std::vector<int>{9, 8, 8, 1}));
+  // Deterministic for a seed.
+  const SensorNet again = trainSensorNet(b21, o);
+  EXPECT_TRUE(again.net.layers()[0].weights == model.net.layers()[0].weights);
+}
+
+TEST(Training, SeedRangesKeepEvaluationSeedsOut) {
+  TrainingOptions o;
+  o.train_plants = 48;
+  o.validation_plants = 12;
+  for (auto s : trainingSeeds(o)) EXPECT_LT(s, 500u);
+  for (auto s : validationSeeds(o)) {
+    EXPECT_GE(s, 500u);
+    EXPECT_LT(s, 1000u);
+  }
+  o.train_plants = 600;
+  EXPECT_THROW(trainingSeeds(o), InputError);
+}
+
+TEST(TrainCli, BadOptionsExitTwoAndWriteNothing) {
+  const std::string dir = test::scratchDir("traincli");
+  EXPECT_EQ(cli::run({"train", "--out", dir + "/a.yaml", "--hidden", "8,x"}), 2);
+  EXPECT_EQ(cli::run({"train", "--out", dir + "/b.yaml", "--plants", "700"}), 2);
+  EXPECT_EQ(cli::run({"train", "--out", dir + "/c.yaml", "--activation", "swish"}), 2);
+  EXPECT_EQ(cli::run({"train", "--out", dir + "/d.yaml", "--robot", dir + "/none.yaml"}), 2);
+  EXPECT_TRUE(test::isEmptyOrMissing(dir));
+}
+
+}  // namespace
+}  // namespace sonar_nn
