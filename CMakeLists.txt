@@ -21,10 +21,11 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(CLI11 REQUIRED)
 find_package(mrpt-obs REQUIRED)
 find_package(mrpt-maps REQUIRED)
+find_package(nlohmann_json REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES sonar_nn_core
+  LIBRARIES sonar_nn_core sonar_nn_mrpt_plugin
 )
 
 # ---- core library: no ROS header anywhere ----------------------------------------------
@@ -52,6 +53,10 @@ add_library(sonar_nn_core
   src/nn/training.cpp
   src/mapping/mlp_model.cpp
   src/mapping/cone_model.cpp
+  src/mapping/oracle_model.cpp
+  src/mapping/resample.cpp
+  src/mapping/ring_assembler.cpp
+  src/eval/map_score.cpp
 )
 target_include_directories(sonar_nn_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -60,20 +65,30 @@ target_link_libraries(sonar_nn_core PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS}
 target_compile_definitions(sonar_nn_core PRIVATE SONAR_NN_SOURCE_PARAMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/params")
 set_target_properties(sonar_nn_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# ---- the MRPT map plugin: loading it registers sonar_nn::SonarGridMap ('mlpSonarGrid') ----
+add_library(sonar_nn_mrpt_plugin SHARED
+  src/mapping/sonar_grid_map.cpp
+  src/mapping/map_export.cpp
+  src/mapping/replay.cpp
+)
+target_link_libraries(sonar_nn_mrpt_plugin PUBLIC sonar_nn_core mrpt::maps)
+
 # ---- command line ----------------------------------------------------------------------
 add_library(sonar_nn_cli STATIC
   src/cli/cli.cpp
   src/cli/plant_command.cpp
   src/cli/simulate_command.cpp
   src/cli/train_command.cpp
+  src/cli/map_command.cpp
+  src/cli/eval_command.cpp
 )
 target_include_directories(sonar_nn_cli PUBLIC src/cli)
-target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_core CLI11::CLI11)
+target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_mrpt_plugin sonar_nn_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 
 add_executable(sonar_nn src/cli/main.cpp)
 target_link_libraries(sonar_nn sonar_nn_cli)
 
-install(TARGETS sonar_nn_core sonar_nn
+install(TARGETS sonar_nn_core sonar_nn_mrpt_plugin sonar_nn
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -15,6 +15,8 @@ int run(int argc, const char* const* argv) {
   addPlantCommand(app, action);
   addSimulateCommand(app, action);
   addTrainCommand(app, action);
+  addMapCommand(app, action);
+  addEvalCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

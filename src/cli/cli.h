@@ -20,5 +20,7 @@ using Action = std::function<void()>;
 void addPlantCommand(CLI::App& app, Action& action);
 void addSimulateCommand(CLI::App& app, Action& action);
 void addTrainCommand(CLI::App& app, Action& action);
+void addMapCommand(CLI::App& app, Action& action);
+void addEvalCommand(CLI::App& app, Action& action);
 
 }  // namespace sonar_nn::cli

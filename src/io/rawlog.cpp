@@ -106,11 +106,18 @@ void writeTruthPath(const std::string& path, const SimulatedRun& run) {
 }
 
 std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path) {
+  RawlogContents c = readRawlogPartial(path);
+  if (!c.error.empty()) throw InputError(c.error);
+  return std::move(c.observations);
+}
+
+RawlogContents readRawlogPartial(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   mrpt::io::CFileGZInputStream in;
   if (!in.open(path)) throw InputError(path + ": cannot be opened for reading");
   auto archive = mrpt::serialization::archiveFrom(in);
-  std::vector<mrpt::obs::CObservation::Ptr> out;
+  RawlogContents contents;
+  auto& out = contents.observations;
   mrpt::poses::CPose2D accumulated;
   size_t entry = 0;
   for (;;) {
@@ -124,7 +131,8 @@ std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path) {
       std::string what = e.what();
       const auto nl = what.find('\n');
       if (nl != std::string::npos) what.resize(nl);
-      throw InputError(path + ": record " + std::to_string(record) + ": truncated or corrupt rawlog (" + what + ")");
+      contents.error = path + ": record " + std::to_string(record) + ": truncated or corrupt rawlog (" + what + ")";
+      break;
     }
     if (obs) {
       out.push_back(obs);
@@ -144,7 +152,7 @@ std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path) {
       for (const auto& o : *frame) out.push_back(o);
     }
   }
-  return out;
+  return contents;
 }
 
 }  // namespace sonar_nn

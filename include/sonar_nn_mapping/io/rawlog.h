@@ -37,4 +37,12 @@ void writeTruthPath(const std::string& path, const SimulatedRun& run);
 /// truncated or corrupt file throws InputError naming the file and the record index.
 std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path);
 
+/// As readRawlog, but keeps what was read before an error: `error` is empty when the whole
+/// file was read, else the InputError message (file and record index).
+struct RawlogContents {
+  std::vector<mrpt::obs::CObservation::Ptr> observations;
+  std::string error;
+};
+RawlogContents readRawlogPartial(const std::string& path);
+
 }  // namespace sonar_nn

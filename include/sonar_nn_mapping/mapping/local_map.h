@@ -36,9 +36,11 @@ struct LocalMap {
 };
 
 /// One ring of sonar readings at one robot pose: range per sonar index of the robot config
-/// (no echo = the maximum range).
+/// (no echo = the maximum range), the robot's pose in the map frame and the time.
 struct SonarRing {
   std::vector<double> range_m;
+  Pose2 pose;
+  double time_s = 0.0;
 };
 
 }  // namespace sonar_nn

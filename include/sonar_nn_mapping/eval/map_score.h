@@ -1,0 +1,41 @@
+// Scoring an occupancy map against a plant's exact ground truth.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sonar_nn_mapping/world/ground_truth.h"
+
+namespace sonar_nn {
+
+struct ScoreOptions {
+  double radius_m = 1.44;          ///< score cells within this distance of the true trajectory
+  double occupied_threshold = 0.65;  ///< P(occ) >= this: the map calls the cell occupied
+  double free_threshold = 0.35;      ///< P(occ) <= this: free; in between: unknown
+  double wall_tolerance_m = -1.0;  ///< < 0: one cell of the truth raster
+};
+
+/// The figures of a map (DOMAIN §6), on the truth raster's cells within the radius:
+struct MapScore {
+  double wall_recall = 0;        ///< OCC cells with a map-occupied cell within the tolerance
+  double wall_precision = 0;     ///< map-occupied cells with a true OCC cell within the tolerance
+  double free_recall = 0;        ///< FREE cells the map calls free
+  double false_free_rate = 0;    ///< of the cells called free, the share that are OCC or OUT
+  double balanced_accuracy = 0;  ///< (wall recall + free recall) / 2, unknown counting as wrong
+  double auc = 0;                ///< ROC AUC of P(occ), OCC vs FREE
+  double brier = 0;              ///< mean (P(occ) - truth)^2 over OCC and FREE cells
+  size_t cells_scored = 0;       ///< OCC, FREE and OUT cells within the radius
+};
+
+/// Reads `t x y phi` lines ('#' comments); throws InputError naming the file and line.
+std::vector<Vec2> loadTrajectoryPoints(const std::string& path);
+
+/// Scores `p_occ` (any resolution and origin: it is sampled at each truth cell's centre;
+/// outside the map counts as unknown, 0.5) against `truth` near `trajectory`.
+MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std::vector<Vec2>& trajectory,
+                  const ScoreOptions& options = {});
+
+/// P(occ) of the map at a world point (0.5 outside).
+double sampleOccupancy(const Raster<double>& p_occ, const Vec2& p);
+
+}  // namespace sonar_nn

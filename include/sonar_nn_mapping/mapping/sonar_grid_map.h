@@ -1,0 +1,145 @@
+// The MRPT occupancy-grid map plugin: a COccupancyGridMap2D whose CObservationRange
+// insertion assembles rings and fuses a sensor model's local map into the grid.
+#pragma once
+
+#include <mrpt/config/CLoadableOptions.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/obs/CObservationRange.h>
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "sonar_nn_mapping/mapping/inverse_model.h"
+#include "sonar_nn_mapping/mapping/ring_assembler.h"
+
+namespace sonar_nn {
+
+class SonarGridMap;
+
+/// Turns a complete ring into grid updates. Implementations: the local-map models (MLP,
+/// cone, oracle: Eq. 4 then Bayes) and MRPT's own sonar insertion.
+class RingInserter {
+ public:
+  virtual ~RingInserter() = default;
+  virtual std::string name() const = 0;
+  virtual void insert(const SonarRing& ring, SonarGridMap& grid) = 0;
+};
+
+/// Fuses an inverse model's local map into the grid: Eq. 4 per global cell under the local
+/// map, then Bayes' rule on an exact (floating-point) log-odds layer that is written to
+/// MRPT's 8-bit cells after every ring.
+class LocalMapInserter : public RingInserter {
+ public:
+  explicit LocalMapInserter(std::shared_ptr<const InverseSensorModel> model) : model_(std::move(model)), local_(model_->geometry()) {}
+  std::string name() const override { return model_->name(); }
+  void insert(const SonarRing& ring, SonarGridMap& grid) override;
+  const LocalMap& lastLocalMap() const { return local_; }
+
+ private:
+  std::shared_ptr<const InverseSensorModel> model_;
+  LocalMap local_;
+};
+
+/// MRPT's stock sonar insertion (COccupancyGridMap2D::insertObservation with a
+/// CObservationRange), fed one observation per sonar, since MRPT uses the first entry's
+/// sensor pose for every entry of an observation.
+class MrptStockInserter : public RingInserter {
+ public:
+  explicit MrptStockInserter(const RobotConfig& robot) : robot_(robot) {}
+  std::string name() const override { return "mrpt"; }
+  void insert(const SonarRing& ring, SonarGridMap& grid) override;
+
+ private:
+  RobotConfig robot_;
+};
+
+/// Counters of what happened to the readings offered to the map.
+struct InsertionStats {
+  size_t readings_used = 0;
+  size_t rings = 0;
+  std::map<std::string, size_t> skipped;  ///< reason -> readings
+  size_t rings_dropped_for_motion = 0;
+  size_t no_echo = 0;     ///< +Inf or >= max range: used as no echo (REP 117)
+  size_t too_close = 0;   ///< -Inf: used as the minimum range (REP 117)
+};
+
+class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
+  DEFINE_SERIALIZABLE(SonarGridMap, sonar_nn)
+
+ public:
+  /// Options of the sonar insertion, loadable from an MRPT .ini section (`_insertOpts`).
+  struct TSonarOptions : public mrpt::config::CLoadableOptions {
+    std::string sensor_model = "mlp";  ///< mlp, cone or mrpt (the oracle needs a plant: API only)
+    std::string nn_model_file;         ///< empty: the shipped params/b21_mlp.yaml
+    std::string robot_config_file;     ///< empty: the shipped params/b21.yaml
+    int local_map_cells = 24;
+    double local_map_cell_m = 0.12;
+    double max_log_odds = 10.0;        ///< the exact layer saturates here (P = 0.99995)
+    RingPolicy ring;
+    void loadFromConfigFile(const mrpt::config::CConfigFileBase& source, const std::string& section) override;
+    void saveToConfigFile(mrpt::config::CConfigFileBase& target, const std::string& section) const override;
+  };
+
+  SonarGridMap(float min_x = -10.0f, float max_x = 10.0f, float min_y = -10.0f, float max_y = 10.0f,
+               float resolution = 0.05f);
+
+  TSonarOptions sonarOptions;
+
+  /// Uses this robot and inserter instead of loading them from sonarOptions.
+  void configure(const RobotConfig& robot, std::shared_ptr<RingInserter> inserter);
+  /// Loads robot and model from sonarOptions (done on first insertion if not configured).
+  void configureFromOptions();
+  bool isConfigured() const { return static_cast<bool>(inserter_); }
+  const RobotConfig& robot() const { return robot_; }
+  RingInserter& inserter() { return *inserter_; }
+
+  /// Adds one sonar reading (sonar index, robot pose, time); inserts a ring when complete.
+  void addReading(int sonar_index, double range_m, const Pose2& robot_pose, double time_s);
+  /// Inserts a complete ring directly.
+  void insertRing(const SonarRing& ring);
+
+  /// Bayes-fuses P(occupied) into a cell through the exact log-odds layer.
+  void fuseOccupancy(int ix, int iy, double p_occ);
+  /// Writes the exact layer's touched cells into MRPT's cells.
+  void flushToCells();
+  /// The exact log-odds of occupancy of a cell (0 = unknown).
+  double occupancyLogOdds(int ix, int iy) const;
+  /// MRPT's own CObservationRange insertion into this grid.
+  void insertStock(const mrpt::obs::CObservationRange& obs, const mrpt::poses::CPose3D& robot_pose);
+
+  InsertionStats& stats() { return stats_; }
+  const InsertionStats& stats() const { return stats_; }
+
+  MAP_DEFINITION_START(SonarGridMap)
+  float min_x{-10.0f}, max_x{10.0f}, min_y{-10.0f}, max_y{10.0f}, resolution{0.05f};
+  mrpt::maps::COccupancyGridMap2D::TInsertionOptions insertionOpts;
+  SonarGridMap::TSonarOptions sonarOpts;
+  MAP_DEFINITION_END(SonarGridMap)
+
+ protected:
+  bool internal_insertObservation(const mrpt::obs::CObservation& obs,
+                                  const std::optional<const mrpt::poses::CPose3D>& robot_pose) override;
+  void internal_clear() override;
+
+ private:
+  void ensureLayer();
+  RobotConfig robot_;
+  std::shared_ptr<RingInserter> inserter_;
+  std::unique_ptr<RingAssembler> assembler_;
+  std::vector<float> log_odds_;
+  std::vector<int> touched_;
+  std::vector<char> is_touched_;
+  InsertionStats stats_;
+};
+
+/// Builds the inserter for a model name: "mlp" (needs `nn_model_file`), "cone", "mrpt", or
+/// "oracle" (needs `plant`). Throws InputError for an unknown name or an incompatible model.
+std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
+                                           const std::string& nn_model_file, const LocalMapGeometry& geometry,
+                                           const Plant* plant = nullptr);
+
+/// Makes sure the plugin's classes are registered with MRPT (also done when the library loads).
+void registerSonarGridMap();
+
+}  // namespace sonar_nn

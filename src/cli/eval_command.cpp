@@ -1,0 +1,130 @@
+// sonar_nn eval: score a map against ground truth; sonar_nn montage: pictures side by side.
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "cli.h"
+#include "sonar_nn_mapping/eval/map_score.h"
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/map_server.h"
+#include "sonar_nn_mapping/io/picture.h"
+
+namespace sonar_nn::cli {
+namespace {
+
+struct EvalOptions {
+  std::string map;
+  std::string truth;
+  std::string trajectory;
+  ScoreOptions score;
+  std::string picture;
+  std::string title;
+};
+
+// The map drawn on the truth raster's frame, truth walls in red, the scored region outlined.
+cv::Mat mapPicture(const Raster<double>& p_occ, const TruthGrid& truth, const std::vector<Vec2>& path,
+                   const std::string& title) {
+  const double span = std::max(truth.width, truth.height) * truth.resolution_m;
+  const double ppm = std::clamp(600.0 / span, 20.0, 200.0);
+  const Vec2 lo = truth.origin;
+  const Vec2 hi = truth.origin + Vec2(truth.width, truth.height) * truth.resolution_m;
+  Canvas canvas(lo, hi + Vec2(0.0, 30.0 / ppm), ppm);
+  cv::Mat& img = canvas.image();
+  for (int row = 0; row < img.rows; ++row) {
+    for (int col = 0; col < img.cols; ++col) {
+      const Vec2 p = lo + Vec2((col + 0.5) / ppm, (img.rows - 1 - row + 0.5) / ppm);
+      if (p.y() > hi.y()) continue;
+      const double occ = sampleOccupancy(p_occ, p);
+      const auto v = static_cast<std::uint8_t>(std::lround(255 * (1 - occ)));
+      img.at<cv::Vec3b>(row, col) = cv::Vec3b(v, v, v);
+      const int ix = truth.xToIndex(p.x()), iy = truth.yToIndex(p.y());
+      if (truth.contains(ix, iy) && truth.at(ix, iy) == TruthCell::kOcc && occ < 0.65) {
+        img.at<cv::Vec3b>(row, col) = cv::Vec3b(120, 120, 255);  // a true wall the map misses
+      }
+    }
+  }
+  canvas.polyline(path, cv::Scalar(0, 170, 0), 1);
+  canvas.textAt(cv::Point(6, 20), title, cv::Scalar(0, 0, 0), 0.55);
+  return img;
+}
+
+void runEval(const EvalOptions& o) {
+  const LoadedMap map = loadMapServer(o.map);
+  const TruthGrid truth = loadTruth(o.truth);
+  const std::vector<Vec2> path = loadTrajectoryPoints(o.trajectory);
+  if (!(o.score.radius_m > 0)) throw InputError("--radius: must be > 0");
+  if (!(o.score.free_threshold < o.score.occupied_threshold)) throw InputError("--free-threshold must be below --occupied-threshold");
+  const MapScore s = scoreMap(map.occupancy_probability, truth, path, o.score);
+  nlohmann::json j;
+  j["wall_recall"] = s.wall_recall;
+  j["wall_precision"] = s.wall_precision;
+  j["free_recall"] = s.free_recall;
+  j["false_free_rate"] = s.false_free_rate;
+  j["balanced_accuracy"] = s.balanced_accuracy;
+  j["auc"] = s.auc;
+  j["brier"] = s.brier;
+  j["cells_scored"] = s.cells_scored;
+  std::cout << j.dump(2) << std::endl;
+  std::cerr << std::fixed << std::setprecision(3) << "map " << o.map << " (radius " << o.score.radius_m << " m)\n"
+            << "  wall recall       " << s.wall_recall << "\n  wall precision    " << s.wall_precision
+            << "\n  free recall       " << s.free_recall << "\n  false-free rate   " << s.false_free_rate
+            << "\n  balanced accuracy " << s.balanced_accuracy << "\n  AUC               " << s.auc
+            << "\n  Brier             " << s.brier << "\n  cells scored      " << s.cells_scored << std::endl;
+  if (!o.picture.empty()) {
+    std::ostringstream title;
+    title << (o.title.empty() ? o.map : o.title) << std::fixed << std::setprecision(2) << "  bal.acc " << s.balanced_accuracy
+          << "  false-free " << s.false_free_rate;
+    writePng(o.picture, mapPicture(map.occupancy_probability, truth, path, title.str()));
+  }
+}
+
+void runMontage(const std::vector<std::string>& inputs, const std::string& out) {
+  std::vector<cv::Mat> pictures;
+  for (const auto& f : inputs) {
+    cv::Mat m = cv::imread(f, cv::IMREAD_COLOR);
+    if (m.empty()) throw InputError(f + ": not a readable image");
+    pictures.push_back(m);
+  }
+  // Scale every picture to the first one's height.
+  const int height = pictures.front().rows;
+  for (auto& p : pictures) {
+    if (p.rows != height) cv::resize(p, p, cv::Size(p.cols * height / p.rows, height), 0, 0, cv::INTER_AREA);
+  }
+  writePng(out, sideBySide(pictures, 12));
+  std::cout << "wrote " << out << "\n";
+}
+
+}  // namespace
+
+void addEvalCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval",
+      "Score a map (map_server YAML) against a plant's ground truth near the true trajectory: prints JSON\n"
+      "(wall_recall, wall_precision, free_recall, false_free_rate, balanced_accuracy, auc, brier, cells_scored)\n"
+      "on stdout and a table on stderr. Map and truth may differ in resolution and origin.");
+  cmd->add_option("--map", o->map, "Map YAML (map_server format), e.g. DIR/map.yaml from 'sonar_nn map'")->required();
+  cmd->add_option("--truth", o->truth, "Ground truth YAML from 'sonar_nn plant' (truth.yaml)")->required();
+  cmd->add_option("--trajectory", o->trajectory, "True path 't x y phi' per line (truth_path.txt)")->required();
+  cmd->add_option("--radius", o->score.radius_m, "Score cells within this distance of the path (m); default the local map's half width")
+      ->capture_default_str();
+  cmd->add_option("--occupied-threshold", o->score.occupied_threshold, "P(occ) at or above: occupied")->capture_default_str();
+  cmd->add_option("--free-threshold", o->score.free_threshold, "P(occ) at or below: free")->capture_default_str();
+  cmd->add_option("--wall-tolerance", o->score.wall_tolerance_m, "Wall match tolerance in metres (default: one truth cell)");
+  cmd->add_option("--picture", o->picture, "Also write a PNG of the map on the truth's frame (missed walls in red)");
+  cmd->add_option("--title", o->title, "Title for --picture");
+  cmd->callback([&action, o] { action = [o] { runEval(*o); }; });
+
+  auto inputs = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  CLI::App* montage = app.add_subcommand("montage", "Put PNG pictures side by side (scaled to the first one's height).");
+  montage->add_option("--out", *out, "Output PNG")->required();
+  montage->add_option("pictures", *inputs, "Input pictures, left to right")->required();
+  montage->callback([&action, inputs, out] { action = [inputs, out] { runMontage(*inputs, *out); }; });
+}
+
+}  // namespace sonar_nn::cli

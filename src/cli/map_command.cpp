@@ -1,0 +1,139 @@
+// sonar_nn map: replay a rawlog into an occupancy grid with a chosen sensor model.
+#include <mrpt/config/CConfigFile.h>
+#include <mrpt/maps/CMultiMetricMap.h>
+#include <mrpt/maps/TMetricMapInitializer.h>
+
+#include <chrono>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/mapping/map_export.h"
+#include "sonar_nn_mapping/mapping/replay.h"
+#include "sonar_nn_mapping/world/plant_io.h"
+
+namespace sonar_nn::cli {
+namespace {
+
+struct MapOptions {
+  std::string rawlog;
+  std::string model = "mlp";
+  std::string nn_model;
+  std::string robot;
+  std::string config;
+  std::string plant;
+  double resolution_m = 0.05;
+  double margin_m = 3.0;
+  bool keep_partial = false;
+  std::string out;
+};
+
+// A map from an MRPT .ini map list (section [map]) holding one mlpSonarGrid.
+std::shared_ptr<SonarGridMap> mapFromIni(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
+  mrpt::config::CConfigFile ini(path);
+  mrpt::maps::TSetOfMetricMapInitializers inits;
+  inits.loadFromConfigFile(ini, "map");
+  auto multi = std::make_shared<mrpt::maps::CMultiMetricMap>(inits);
+  for (const auto& m : multi->maps) {
+    if (auto grid = std::dynamic_pointer_cast<SonarGridMap>(m)) return grid;
+  }
+  throw InputError(path + ": section [map] defines no mlpSonarGrid map (mlpSonarGrid_count=1)");
+}
+
+void runMap(const MapOptions& o) {
+  const auto started = std::chrono::steady_clock::now();
+  if (o.out.empty()) throw InputError("--out is required");
+  if (!(o.resolution_m > 0.0 && o.resolution_m <= 1.0)) throw InputError("--resolution: must be in (0, 1] metres");
+  const RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  std::unique_ptr<Plant> plant;
+  if (!o.plant.empty()) plant = std::make_unique<Plant>(loadPlant(o.plant));
+
+  std::cout << "map: reading " << o.rawlog << std::endl;
+  RawlogContents contents = readRawlogPartial(o.rawlog);
+  if (!contents.error.empty()) {
+    if (!o.keep_partial) throw InputError(contents.error + " (use --keep-partial to map what was read)");
+    std::cout << "warning: " << contents.error << "; mapping the " << contents.observations.size()
+              << " observations read before it (--keep-partial)" << std::endl;
+  }
+  const PoseExtent extent = odometryExtent(contents.observations, o.margin_m);
+  if (extent.poses == 0) throw InputError(o.rawlog + ": no odometry in the rawlog: no pose for any reading");
+
+  std::shared_ptr<SonarGridMap> map;
+  if (!o.config.empty()) {
+    map = mapFromIni(o.config);
+    map->configureFromOptions();
+  } else {
+    map = std::make_shared<SonarGridMap>(extent.lo.x(), extent.hi.x(), extent.lo.y(), extent.hi.y(), o.resolution_m);
+    map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get()));
+  }
+  std::cout << "map: " << contents.observations.size() << " observations, model " << map->inserter().name() << ", "
+            << map->getSizeX() << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
+  replayObservations(contents.observations, *map, [](double f) {
+    std::cout << "  replay: " << static_cast<int>(f * 100) << "%" << std::endl;
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  const InsertionStats& s = map->stats();
+  nlohmann::json summary;
+  summary["rawlog"] = o.rawlog;
+  summary["model"] = map->inserter().name();
+  summary["nn_model"] = map->inserter().name() == "mlp" ? (o.nn_model.empty() ? shippedParamsFile("b21_mlp.yaml") : o.nn_model) : "";
+  summary["robot"] = robot.name;
+  summary["observations"] = contents.observations.size();
+  summary["readings_used"] = s.readings_used;
+  size_t skipped = 0;
+  nlohmann::json reasons = nlohmann::json::object();
+  for (const auto& [why, n] : s.skipped) {
+    reasons[why] = n;
+    skipped += n;
+  }
+  summary["readings_skipped"] = skipped;
+  summary["skipped_reasons"] = reasons;
+  summary["readings_no_echo"] = s.no_echo;
+  summary["readings_too_close"] = s.too_close;
+  summary["rings"] = s.rings;
+  summary["rings_dropped_for_motion"] = s.rings_dropped_for_motion;
+  summary["resolution_m"] = map->getResolution();
+  summary["size_cells"] = {map->getSizeX(), map->getSizeY()};
+  summary["wall_clock_s"] = seconds;
+  summary["partial"] = !contents.error.empty();
+  if (!contents.error.empty()) summary["error"] = contents.error;
+
+  makeDirectories(o.out);
+  writeMapFiles(o.out, *map);
+  writeFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
+  std::cout << "map: " << s.rings << " rings from " << s.readings_used << " readings (" << skipped << " skipped) in "
+            << std::fixed << std::setprecision(2) << seconds << " s; wrote " << o.out
+            << "/map.png, map.yaml, map.pgm, map.gridmap.gz, summary.json\n";
+}
+
+}  // namespace
+
+void addMapCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<MapOptions>();
+  CLI::App* cmd = app.add_subcommand("map", "Replay a rawlog (observation-only or action/sensory-frame) into an occupancy grid.");
+  cmd->add_option("--rawlog", o->rawlog, "Rawlog to replay")->required();
+  cmd->add_option("--model", o->model, "Sensor model: mlp (learned), mrpt (MRPT's stock sonar insertion), cone, oracle")
+      ->capture_default_str();
+  cmd->add_option("--nn-model", o->nn_model, "Learned model file (default: the shipped params/b21_mlp.yaml)");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--config", o->config,
+                  "MRPT .ini with the map list in section [map] (mlpSonarGrid_count=1 ...); overrides --model and --resolution");
+  cmd->add_option("--plant", o->plant, "Plant file: required by --model oracle (ideal ranges ray-cast in its geometry)");
+  cmd->add_option("--resolution", o->resolution_m, "Grid resolution in metres")->capture_default_str();
+  cmd->add_option("--margin", o->margin_m, "Map margin around the odometry's extent, metres")->capture_default_str();
+  cmd->add_flag("--keep-partial", o->keep_partial,
+                "On a truncated or corrupt rawlog, map what was read (summary.json says partial) instead of failing");
+  cmd->add_option("--out", o->out, "Output directory: map.png, map.yaml + map.pgm, map.gridmap.gz, summary.json")->required();
+  cmd->callback([&action, o] { action = [o] { runMap(*o); }; });
+}
+
+}  // namespace sonar_nn::cli

@@ -1,0 +1,135 @@
+#include "sonar_nn_mapping/eval/map_score.h"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <sstream>
+
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/nn/training.h"
+
+namespace sonar_nn {
+
+std::vector<Vec2> loadTrajectoryPoints(const std::string& path) {
+  std::istringstream in(readTextFile(path));
+  std::vector<Vec2> points;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    std::istringstream fields(line);
+    std::vector<double> v;
+    std::string token;
+    while (fields >> token) {
+      size_t used = 0;
+      double x = 0;
+      try {
+        x = std::stod(token, &used);
+      } catch (const std::exception&) {
+        used = 0;
+      }
+      if (used != token.size() || !std::isfinite(x)) {
+        throw InputError(path + ":" + std::to_string(n) + ": '" + token + "' is not a number");
+      }
+      v.push_back(x);
+    }
+    if (v.empty()) continue;
+    if (v.size() != 4) throw InputError(path + ":" + std::to_string(n) + ": expected 't x y phi'");
+    points.emplace_back(v[1], v[2]);
+  }
+  if (points.empty()) throw InputError(path + ": no trajectory points");
+  return points;
+}
+
+double sampleOccupancy(const Raster<double>& p_occ, const Vec2& p) {
+  const int ix = p_occ.xToIndex(p.x()), iy = p_occ.yToIndex(p.y());
+  return p_occ.contains(ix, iy) ? p_occ.at(ix, iy) : 0.5;
+}
+
+MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std::vector<Vec2>& trajectory,
+                  const ScoreOptions& o) {
+  const int w = truth.width, h = truth.height;
+  const double res = truth.resolution_m;
+  // Distance of every truth cell from the trajectory.
+  cv::Mat path_mask(h, w, CV_8UC1, cv::Scalar(255));
+  for (size_t i = 0; i < trajectory.size(); ++i) {
+    const Vec2 a = trajectory[i], b = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
+    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (res / 2))));
+    for (int k = 0; k <= steps; ++k) {
+      const Vec2 p = a + (b - a) * (static_cast<double>(k) / steps);
+      const int ix = truth.xToIndex(p.x()), iy = truth.yToIndex(p.y());
+      if (truth.contains(ix, iy)) path_mask.at<std::uint8_t>(iy, ix) = 0;
+    }
+  }
+  cv::Mat distance;
+  cv::distanceTransform(path_mask, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
+  const double tol = o.wall_tolerance_m < 0 ? res : o.wall_tolerance_m;
+  const int tol_cells = static_cast<int>(std::floor(tol / res + 1e-9));
+
+  std::vector<double> p(truth.cells.size(), 0.5);
+  std::vector<char> in_region(truth.cells.size(), 0), called_occ(truth.cells.size(), 0);
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      const size_t k = static_cast<size_t>(iy) * w + ix;
+      in_region[k] = distance.at<float>(iy, ix) * res <= o.radius_m;
+      p[k] = sampleOccupancy(p_occ, truth.cellCentre(ix, iy));
+      called_occ[k] = p[k] >= o.occupied_threshold;
+    }
+  }
+  auto nearby = [&](int ix, int iy, auto&& predicate) {
+    for (int dy = -tol_cells; dy <= tol_cells; ++dy)
+      for (int dx = -tol_cells; dx <= tol_cells; ++dx) {
+        const int x = ix + dx, y = iy + dy;
+        if (truth.contains(x, y) && std::hypot(dx, dy) * res <= tol + 1e-9 && predicate(static_cast<size_t>(y) * w + x))
+          return true;
+      }
+    return false;
+  };
+
+  size_t occ = 0, occ_hit = 0, free_cells = 0, free_hit = 0, called_free = 0, false_free = 0, called_occupied = 0,
+         occ_precise = 0;
+  double brier = 0;
+  std::vector<double> pos, neg;
+  MapScore s;
+  for (int iy = 0; iy < h; ++iy) {
+    for (int ix = 0; ix < w; ++ix) {
+      const size_t k = static_cast<size_t>(iy) * w + ix;
+      if (!in_region[k]) continue;
+      ++s.cells_scored;
+      const TruthCell t = truth.cells[k];
+      const bool is_free = p[k] <= o.free_threshold;
+      if (is_free) {
+        ++called_free;
+        false_free += t != TruthCell::kFree;
+      }
+      if (called_occ[k]) {
+        ++called_occupied;
+        occ_precise += nearby(ix, iy, [&](size_t j) { return truth.cells[j] == TruthCell::kOcc; });
+      }
+      if (t == TruthCell::kOcc) {
+        ++occ;
+        occ_hit += nearby(ix, iy, [&](size_t j) { return called_occ[j] != 0; });
+        pos.push_back(p[k]);
+        brier += (p[k] - 1.0) * (p[k] - 1.0);
+      } else if (t == TruthCell::kFree) {
+        ++free_cells;
+        free_hit += is_free;
+        neg.push_back(p[k]);
+        brier += p[k] * p[k];
+      }
+    }
+  }
+  auto ratio = [](size_t a, size_t b) { return b ? static_cast<double>(a) / b : 0.0; };
+  s.wall_recall = ratio(occ_hit, occ);
+  s.wall_precision = ratio(occ_precise, called_occupied);
+  s.free_recall = ratio(free_hit, free_cells);
+  s.false_free_rate = ratio(false_free, called_free);
+  s.balanced_accuracy = (s.wall_recall + s.free_recall) / 2.0;
+  s.auc = rocAuc(pos, neg);
+  s.brier = (occ + free_cells) ? brier / (occ + free_cells) : 0.0;
+  return s;
+}
+
+}  // namespace sonar_nn

@@ -1,0 +1,297 @@
+#include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+
+#include <mrpt/config/CConfigFileBase.h>
+#include <mrpt/core/initializer.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/rtti/CObject.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <cmath>
+#include <ostream>
+
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/mapping/cone_model.h"
+#include "sonar_nn_mapping/mapping/mlp_model.h"
+#include "sonar_nn_mapping/mapping/oracle_model.h"
+#include "sonar_nn_mapping/mapping/resample.h"
+
+namespace sonar_nn {
+
+IMPLEMENTS_SERIALIZABLE(SonarGridMap, COccupancyGridMap2D, sonar_nn)
+
+}  // namespace sonar_nn
+
+MAP_DEFINITION_REGISTER("sonar_nn::SonarGridMap,mlpSonarGrid", sonar_nn::SonarGridMap)
+
+namespace sonar_nn {
+
+// ---- inserters -------------------------------------------------------------------------
+
+void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
+  model_->fillLocalMap(ring, local_);
+  const LocalMapGeometry& g = local_.geometry;
+  const double half = g.halfWidth();
+  const double reach = half * std::sqrt(2.0);
+  const double c = std::cos(ring.pose.phi), s = std::sin(ring.pose.phi);
+  const int ix0 = std::max(0, grid.x2idx(ring.pose.x - reach)), ix1 = std::min<int>(grid.getSizeX() - 1, grid.x2idx(ring.pose.x + reach));
+  const int iy0 = std::max(0, grid.y2idx(ring.pose.y - reach)), iy1 = std::min<int>(grid.getSizeY() - 1, grid.y2idx(ring.pose.y + reach));
+  for (int iy = iy0; iy <= iy1; ++iy) {
+    for (int ix = ix0; ix <= ix1; ++ix) {
+      const double dx = grid.idx2x(ix) - ring.pose.x, dy = grid.idx2y(iy) - ring.pose.y;
+      const Vec2 local(c * dx + s * dy, -s * dx + c * dy);
+      if (std::abs(local.x()) > half || std::abs(local.y()) > half) continue;
+      double p = 0.5;
+      if (resampleEq4(local_, local, p) && p != 0.5) grid.fuseOccupancy(ix, iy, p);
+    }
+  }
+  grid.flushToCells();
+}
+
+void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
+  const mrpt::poses::CPose3D pose(ring.pose.x, ring.pose.y, 0.0, ring.pose.phi, 0.0, 0.0);
+  for (size_t i = 0; i < robot_.sonars.size(); ++i) {
+    const SonarMount& m = robot_.sonars[i];
+    mrpt::obs::CObservationRange obs;
+    obs.minSensorDistance = static_cast<float>(robot_.range.min_m);
+    obs.maxSensorDistance = static_cast<float>(robot_.range.max_m);
+    obs.sensorConeApperture = static_cast<float>(2.0 * robot_.beam.main_lobe_half_angle_rad);
+    mrpt::obs::CObservationRange::TMeasurement meas;
+    meas.sensorID = static_cast<uint16_t>(m.id);
+    meas.sensorPose = mrpt::math::TPose3D(m.x_m, m.y_m, 0.0, m.yaw_rad, 0.0, 0.0);
+    meas.sensedDistance = static_cast<float>(ring.range_m[i]);
+    obs.sensedData.push_back(meas);
+    grid.insertStock(obs, pose);
+  }
+}
+
+std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
+                                           const std::string& nn_model_file, const LocalMapGeometry& geometry,
+                                           const Plant* plant) {
+  if (model == "mlp") {
+    const std::string file = nn_model_file.empty() ? shippedParamsFile("b21_mlp.yaml") : nn_model_file;
+    return std::make_shared<LocalMapInserter>(
+        std::make_shared<MlpInverseModel>(loadSensorNet(file), robot, geometry, file));
+  }
+  if (model == "cone") return std::make_shared<LocalMapInserter>(std::make_shared<ConeInverseModel>(robot, geometry));
+  if (model == "mrpt") return std::make_shared<MrptStockInserter>(robot);
+  if (model == "oracle") {
+    if (!plant) throw InputError("--model oracle needs the plant (--plant FILE): it ray-casts the true geometry");
+    return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*plant, robot, geometry));
+  }
+  throw InputError("unknown sensor model '" + model + "' (known: mlp, mrpt, cone, oracle)");
+}
+
+// ---- the map ---------------------------------------------------------------------------
+
+SonarGridMap::SonarGridMap(float min_x, float max_x, float min_y, float max_y, float resolution)
+    : COccupancyGridMap2D(min_x, max_x, min_y, max_y, resolution) {}
+
+void SonarGridMap::TSonarOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& source,
+                                                     const std::string& section) {
+  sensor_model = source.read_string(section, "sensor_model", sensor_model);
+  nn_model_file = source.read_string(section, "model_file", nn_model_file);
+  robot_config_file = source.read_string(section, "robot_config", robot_config_file);
+  local_map_cells = source.read_int(section, "local_map_cells", local_map_cells);
+  local_map_cell_m = source.read_double(section, "local_map_cell_size", local_map_cell_m);
+  max_log_odds = source.read_double(section, "max_log_odds", max_log_odds);
+  ring.max_ring_translation_m = source.read_double(section, "max_ring_translation", ring.max_ring_translation_m);
+  ring.max_ring_rotation_rad =
+      source.read_double(section, "max_ring_rotation_deg", ring.max_ring_rotation_rad * 180 / M_PI) * M_PI / 180;
+  ring.max_ring_age_s = source.read_double(section, "max_ring_age", ring.max_ring_age_s);
+}
+
+void SonarGridMap::TSonarOptions::saveToConfigFile(mrpt::config::CConfigFileBase& target,
+                                                   const std::string& section) const {
+  target.write(section, "sensor_model", sensor_model);
+  target.write(section, "model_file", nn_model_file);
+  target.write(section, "robot_config", robot_config_file);
+  target.write(section, "local_map_cells", local_map_cells);
+  target.write(section, "local_map_cell_size", local_map_cell_m);
+  target.write(section, "max_log_odds", max_log_odds);
+  target.write(section, "max_ring_translation", ring.max_ring_translation_m);
+  target.write(section, "max_ring_rotation_deg", ring.max_ring_rotation_rad * 180 / M_PI);
+  target.write(section, "max_ring_age", ring.max_ring_age_s);
+}
+
+void SonarGridMap::configure(const RobotConfig& robot, std::shared_ptr<RingInserter> inserter) {
+  robot_ = robot;
+  inserter_ = std::move(inserter);
+  assembler_ = std::make_unique<RingAssembler>(robot_, sonarOptions.ring);
+}
+
+void SonarGridMap::configureFromOptions() {
+  const RobotConfig robot =
+      loadRobotConfig(sonarOptions.robot_config_file.empty() ? shippedParamsFile("b21.yaml") : sonarOptions.robot_config_file);
+  LocalMapGeometry g;
+  g.cells = sonarOptions.local_map_cells;
+  g.cell_m = sonarOptions.local_map_cell_m;
+  if (g.cells < 4 || g.cells > 400 || !(g.cell_m > 0)) throw InputError("local map: cells must be in [4, 400] and the cell size > 0");
+  configure(robot, makeInserter(sonarOptions.sensor_model, robot, sonarOptions.nn_model_file, g));
+}
+
+void SonarGridMap::ensureLayer() {
+  const size_t n = static_cast<size_t>(getSizeX()) * getSizeY();
+  if (log_odds_.size() != n) {
+    log_odds_.assign(n, 0.0f);
+    is_touched_.assign(n, 0);
+    touched_.clear();
+  }
+}
+
+void SonarGridMap::fuseOccupancy(int ix, int iy, double p_occ) {
+  ensureLayer();
+  const size_t k = static_cast<size_t>(iy) * getSizeX() + ix;
+  const double l = std::clamp(bayesUpdate(log_odds_[k], p_occ), -sonarOptions.max_log_odds, sonarOptions.max_log_odds);
+  log_odds_[k] = static_cast<float>(l);
+  if (!is_touched_[k]) {
+    is_touched_[k] = 1;
+    touched_.push_back(static_cast<int>(k));
+  }
+}
+
+void SonarGridMap::flushToCells() {
+  const int w = static_cast<int>(getSizeX());
+  for (int k : touched_) {
+    setCell_nocheck(k % w, k / w, static_cast<float>(1.0 - fromLogOdds(log_odds_[k])));
+    is_touched_[k] = 0;
+  }
+  touched_.clear();
+}
+
+double SonarGridMap::occupancyLogOdds(int ix, int iy) const {
+  const size_t k = static_cast<size_t>(iy) * getSizeX() + ix;
+  return k < log_odds_.size() ? log_odds_[k] : 0.0;
+}
+
+void SonarGridMap::insertStock(const mrpt::obs::CObservationRange& obs, const mrpt::poses::CPose3D& robot_pose) {
+  COccupancyGridMap2D::internal_insertObservation(obs, robot_pose);
+}
+
+void SonarGridMap::insertRing(const SonarRing& ring) {
+  if (!inserter_) configureFromOptions();
+  inserter_->insert(ring, *this);
+  ++stats_.rings;
+}
+
+void SonarGridMap::addReading(int sonar_index, double range_m, const Pose2& robot_pose, double time_s) {
+  if (!inserter_) configureFromOptions();
+  ++stats_.readings_used;
+  if (auto ring = assembler_->add(sonar_index, range_m, robot_pose, time_s)) insertRing(*ring);
+  stats_.rings_dropped_for_motion = assembler_->ringsDropped();
+}
+
+bool SonarGridMap::internal_insertObservation(const mrpt::obs::CObservation& obs,
+                                              const std::optional<const mrpt::poses::CPose3D>& robot_pose) {
+  const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(&obs);
+  if (!range) {
+    if (dynamic_cast<const mrpt::obs::CObservationOdometry*>(&obs)) return false;
+    return COccupancyGridMap2D::internal_insertObservation(obs, robot_pose);
+  }
+  if (!inserter_) configureFromOptions();
+  if (!robot_pose) {
+    stats_.skipped["no pose available"] += range->sensedData.size();
+    return false;
+  }
+  const Pose2 pose{robot_pose->x(), robot_pose->y(), robot_pose->yaw()};
+  const double t = mrpt::Clock::toDouble(range->timestamp);
+  for (const auto& m : range->sensedData) {
+    const int index = assembler_->indexOfSensorId(m.sensorID);
+    if (index < 0) {
+      ++stats_.skipped["sensor id not in the robot config"];
+      continue;
+    }
+    double r = m.sensedDistance;
+    if (std::isnan(r)) {
+      ++stats_.skipped["NaN range (invalid, REP 117)"];
+      continue;
+    }
+    if (r == -std::numeric_limits<double>::infinity()) {
+      ++stats_.too_close;
+      r = robot_.range.min_m;
+    } else if (r < 0.0) {
+      ++stats_.skipped["negative range"];
+      continue;
+    } else if (r >= robot_.range.max_m) {  // includes +Inf: no echo within range
+      ++stats_.no_echo;
+      r = robot_.range.max_m;
+    }
+    addReading(index, r, pose, t);
+  }
+  return true;
+}
+
+void SonarGridMap::internal_clear() {
+  COccupancyGridMap2D::internal_clear();
+  log_odds_.clear();
+  touched_.clear();
+  is_touched_.clear();
+  stats_ = InsertionStats{};
+}
+
+uint8_t SonarGridMap::serializeGetVersion() const { return 0; }
+
+void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
+  COccupancyGridMap2D::serializeTo(out);
+  out << sonarOptions.sensor_model << sonarOptions.nn_model_file << sonarOptions.robot_config_file
+      << static_cast<int32_t>(sonarOptions.local_map_cells) << sonarOptions.local_map_cell_m << sonarOptions.max_log_odds;
+  out << static_cast<uint64_t>(log_odds_.size());
+  for (float l : log_odds_) out << l;
+}
+
+void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t version) {
+  if (version != 0) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
+  COccupancyGridMap2D::serializeFrom(in, COccupancyGridMap2D::serializeGetVersion());
+  int32_t cells = 0;
+  in >> sonarOptions.sensor_model >> sonarOptions.nn_model_file >> sonarOptions.robot_config_file >> cells >>
+      sonarOptions.local_map_cell_m >> sonarOptions.max_log_odds;
+  sonarOptions.local_map_cells = cells;
+  uint64_t n = 0;
+  in >> n;
+  log_odds_.resize(n);
+  for (auto& l : log_odds_) in >> l;
+  is_touched_.assign(n, 0);
+  touched_.clear();
+  inserter_.reset();
+  assembler_.reset();
+}
+
+// ---- the map definition (.ini route) -----------------------------------------------------
+
+SonarGridMap::TMapDefinition::TMapDefinition() = default;
+
+void SonarGridMap::TMapDefinition::loadFromConfigFile_map_specific(const mrpt::config::CConfigFileBase& source,
+                                                                   const std::string& prefix) {
+  const std::string creation = prefix + "_creationOpts";
+  min_x = source.read_float(creation, "min_x", min_x);
+  max_x = source.read_float(creation, "max_x", max_x);
+  min_y = source.read_float(creation, "min_y", min_y);
+  max_y = source.read_float(creation, "max_y", max_y);
+  resolution = source.read_float(creation, "resolution", resolution);
+  sonarOpts.nn_model_file = source.read_string(creation, "model_file", sonarOpts.nn_model_file);
+  sonarOpts.robot_config_file = source.read_string(creation, "robot_config", sonarOpts.robot_config_file);
+  sonarOpts.local_map_cells = source.read_int(creation, "local_map_cells", sonarOpts.local_map_cells);
+  sonarOpts.local_map_cell_m = source.read_double(creation, "local_map_cell_size", sonarOpts.local_map_cell_m);
+  insertionOpts.loadFromConfigFile(source, prefix + "_insertOpts");
+  sonarOpts.loadFromConfigFile(source, prefix + "_insertOpts");
+}
+
+void SonarGridMap::TMapDefinition::dumpToTextStream_map_specific(std::ostream& out) const {
+  out << "  min_x=" << min_x << " max_x=" << max_x << " min_y=" << min_y << " max_y=" << max_y
+      << " resolution=" << resolution << "\n  sensor_model=" << sonarOpts.sensor_model
+      << " model_file=" << sonarOpts.nn_model_file << " local_map_cells=" << sonarOpts.local_map_cells << "\n";
+}
+
+mrpt::maps::CMetricMap* SonarGridMap::internal_CreateFromMapDefinition(const mrpt::maps::TMetricMapInitializer& def_base) {
+  const auto& def = dynamic_cast<const SonarGridMap::TMapDefinition&>(def_base);
+  auto* map = new SonarGridMap(def.min_x, def.max_x, def.min_y, def.max_y, def.resolution);
+  map->insertionOptions = def.insertionOpts;
+  map->sonarOptions = def.sonarOpts;
+  return map;
+}
+
+void registerSonarGridMap() { mrpt::rtti::registerClass(CLASS_ID(SonarGridMap)); }
+
+}  // namespace sonar_nn
+
+MRPT_INITIALIZER(sonar_nn_register_sonar_grid_map) { sonar_nn::registerSonarGridMap(); }
