@@ -72,6 +72,8 @@ add_library(sonar_nn_mrpt_plugin SHARED
   src/mapping/replay.cpp
 )
 target_link_libraries(sonar_nn_mrpt_plugin PUBLIC sonar_nn_core mrpt::maps)
+# Loadable on its own (LD_PRELOAD, --plugins): find sonar_nn_core beside it.
+set_target_properties(sonar_nn_mrpt_plugin PROPERTIES INSTALL_RPATH "$ORIGIN")
 
 # ---- command line ----------------------------------------------------------------------
 add_library(sonar_nn_cli STATIC
@@ -87,6 +89,7 @@ target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_mrpt_plugin sonar_nn_core CLI
 
 add_executable(sonar_nn src/cli/main.cpp)
 target_link_libraries(sonar_nn sonar_nn_cli)
+set_target_properties(sonar_nn PROPERTIES INSTALL_RPATH "$ORIGIN/..")
 
 install(TARGETS sonar_nn_core sonar_nn_mrpt_plugin sonar_nn
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -110,12 +113,14 @@ if(CATKIN_ENABLE_TESTING)
     mlp
     features
     shipped_model
+    mapping
   )
   foreach(name ${SONAR_NN_TESTS})
     catkin_add_gtest(${name}_test test/${name}_test.cpp
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(${name}_test sonar_nn_cli sonar_nn_core gtest_main)
     target_compile_definitions(${name}_test PRIVATE
-      SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+      SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+      SONAR_NN_PLUGIN_PATH="$<TARGET_FILE:sonar_nn_mrpt_plugin>")
   endforeach()
 endif()

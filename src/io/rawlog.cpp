@@ -7,7 +7,6 @@
 #include <mrpt/obs/CActionRobotMovement2D.h>
 #include <mrpt/obs/CObservationOdometry.h>
 #include <mrpt/obs/CObservationRange.h>
-#include <mrpt/obs/CRawlog.h>
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/poses/CPose3DPDFGaussian.h>
 #include <mrpt/serialization/CArchive.h>
@@ -119,37 +118,44 @@ RawlogContents readRawlogPartial(const std::string& path) {
   RawlogContents contents;
   auto& out = contents.observations;
   mrpt::poses::CPose2D accumulated;
-  size_t entry = 0;
-  for (;;) {
-    mrpt::obs::CActionCollection::Ptr actions;
-    mrpt::obs::CSensoryFrame::Ptr frame;
-    mrpt::obs::CObservation::Ptr obs;
-    const size_t record = entry;
+  for (size_t record = 0;; ++record) {
+    const uint64_t start = in.getPosition();
+    mrpt::serialization::CSerializable::Ptr object;
     try {
-      if (!mrpt::obs::CRawlog::getActionObservationPairOrObservation(archive, actions, frame, obs, entry)) break;
+      object = archive.ReadObject();
     } catch (const std::exception& e) {
+      // A clean end of file stops before any byte of a new record; anything else is a
+      // truncated or corrupt record.
+      if (in.getPosition() == start) break;
       std::string what = e.what();
-      const auto nl = what.find('\n');
+      const auto nl = what.find_first_of("\n");
       if (nl != std::string::npos) what.resize(nl);
       contents.error = path + ": record " + std::to_string(record) + ": truncated or corrupt rawlog (" + what + ")";
       break;
     }
-    if (obs) {
+    if (auto obs = std::dynamic_pointer_cast<mrpt::obs::CObservation>(object)) {
       out.push_back(obs);
-      continue;
-    }
-    if (actions) {
-      if (auto move = actions->getBestMovementEstimation()) {
-        accumulated = accumulated + move->poseChange->getMeanVal();
-      }
+    } else if (auto actions = std::dynamic_pointer_cast<mrpt::obs::CActionCollection>(object)) {
+      if (auto move = actions->getBestMovementEstimation()) accumulated = accumulated + move->poseChange->getMeanVal();
       auto odo = CObservationOdometry::Create();
       odo->sensorLabel = kOdometryLabel;
       odo->odometry = accumulated;
-      if (frame && frame->size() > 0) odo->timestamp = (*frame->begin())->timestamp;
       out.push_back(odo);
-    }
-    if (frame) {
+    } else if (auto frame = std::dynamic_pointer_cast<mrpt::obs::CSensoryFrame>(object)) {
       for (const auto& o : *frame) out.push_back(o);
+      // The odometry placed before the frame takes the frame's time.
+      if (frame->size() > 0) {
+        for (auto it = out.rbegin(); it != out.rend(); ++it) {
+          if (auto odo = std::dynamic_pointer_cast<CObservationOdometry>(*it); odo && odo->timestamp == mrpt::Clock::time_point()) {
+            odo->timestamp = (*frame->begin())->timestamp;
+            break;
+          }
+        }
+      }
+    } else {
+      contents.error = path + ": record " + std::to_string(record) + ": unexpected object of class " +
+                       object->GetRuntimeClass()->className + " (not an observation, action or sensory frame)";
+      break;
     }
   }
   return contents;

@@ -49,6 +49,15 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
 }
 
 void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
+  // MRPT's sonar insertion writes its cones without checking the grid's bounds: grow the
+  // grid first so that every cone fits (MRPT keeps the contents when resizing).
+  const double reach = robot_.range.max_m + 0.5;
+  if (ring.pose.x - reach < grid.getXMin() || ring.pose.x + reach > grid.getXMax() ||
+      ring.pose.y - reach < grid.getYMin() || ring.pose.y + reach > grid.getYMax()) {
+    grid.resizeGrid(std::min<float>(grid.getXMin(), ring.pose.x - reach), std::max<float>(grid.getXMax(), ring.pose.x + reach),
+                    std::min<float>(grid.getYMin(), ring.pose.y - reach), std::max<float>(grid.getYMax(), ring.pose.y + reach),
+                    0.5f, false);
+  }
   const mrpt::poses::CPose3D pose(ring.pose.x, ring.pose.y, 0.0, ring.pose.phi, 0.0, 0.0);
   for (size_t i = 0; i < robot_.sonars.size(); ++i) {
     const SonarMount& m = robot_.sonars[i];
@@ -132,6 +141,9 @@ void SonarGridMap::configureFromOptions() {
 
 void SonarGridMap::ensureLayer() {
   const size_t n = static_cast<size_t>(getSizeX()) * getSizeY();
+  if (!log_odds_.empty() && log_odds_.size() != n) {
+    throw std::logic_error("SonarGridMap: the grid was resized after learned-model insertions began");
+  }
   if (log_odds_.size() != n) {
     log_odds_.assign(n, 0.0f);
     is_touched_.assign(n, 0);
@@ -222,7 +234,8 @@ bool SonarGridMap::internal_insertObservation(const mrpt::obs::CObservation& obs
 }
 
 void SonarGridMap::internal_clear() {
-  COccupancyGridMap2D::internal_clear();
+  // MRPT's own clear() resets a grid to 20 m x 20 m; keep the configured limits instead.
+  setSize(getXMin(), getXMax(), getYMin(), getYMax(), getResolution(), 0.5f);
   log_odds_.clear();
   touched_.clear();
   is_touched_.clear();

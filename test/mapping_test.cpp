@@ -1,0 +1,401 @@
+#include <gtest/gtest.h>
+
+#include <mrpt/config/CConfigFileMemory.h>
+#include <mrpt/io/CFileGZInputStream.h>
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/maps/CMultiMetricMap.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationRange.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "sonar_nn_mapping/eval/map_score.h"
+#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/io/map_server.h"
+#include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/mapping/map_export.h"
+#include "sonar_nn_mapping/mapping/replay.h"
+#include "sonar_nn_mapping/mapping/resample.h"
+#include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+#include "sonar_nn_mapping/world/plant_io.h"
+#include "sonar_nn_mapping/world/presets.h"
+#include "test_util.h"
+
+namespace sonar_nn {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kParams = std::string(SONAR_NN_SOURCE_DIR) + "/params/";
+
+LocalMap rampMap() {
+  LocalMap m;  // p = 0.01 * i + 0.001 * j: every cell different
+  for (int j = 0; j < m.geometry.cells; ++j)
+    for (int i = 0; i < m.geometry.cells; ++i) m.p_occ[m.geometry.index(i, j)] = 0.2 + 0.01 * i + 0.001 * j;
+  return m;
+}
+
+TEST(Eq4, MatchesHandComputedValues) {
+  const LocalMap m = rampMap();
+  const LocalMapGeometry& g = m.geometry;
+  double p = 0;
+  // A point coinciding with cell (13, 5)'s centre takes that cell's value.
+  ASSERT_TRUE(resampleEq4(m, g.cellCentre(13, 5), p));
+  EXPECT_DOUBLE_EQ(p, 0.2 + 0.13 + 0.005);
+  // The point midway between the centres of cells (3,4), (4,4), (3,5), (4,5): equal weights.
+  ASSERT_TRUE(resampleEq4(m, (g.cellCentre(3, 4) + g.cellCentre(4, 5)) / 2, p));
+  EXPECT_NEAR(p, (0.2 + 0.03 + 0.004 + 0.2 + 0.04 + 0.004 + 0.2 + 0.03 + 0.005 + 0.2 + 0.04 + 0.005) / 4, 1e-12);
+  // A quarter of a cell from (3, 4) towards (4, 4) on the row: distances 0.03, 0.09,
+  // hypot(0.03, 0.12), hypot(0.09, 0.12); weights 1/d.
+  const Vec2 q = g.cellCentre(3, 4) + Vec2(0.03, 0.0);
+  ASSERT_TRUE(resampleEq4(m, q, p));
+  const double d[4] = {0.03, 0.09, std::hypot(0.03, 0.12), std::hypot(0.09, 0.12)};
+  const double v[4] = {0.234, 0.244, 0.235, 0.245};
+  double num = 0, den = 0;
+  for (int k = 0; k < 4; ++k) {
+    num += v[k] / d[k];
+    den += 1 / d[k];
+  }
+  EXPECT_NEAR(p, num / den, 1e-12);
+  // Outside the ring of cell centres there are not four neighbours.
+  EXPECT_FALSE(resampleEq4(m, Vec2(1.43, 0.0), p));
+}
+
+TEST(Bayes, HalfLeavesACellAndRepeatedEvidenceSaturates) {
+  SonarGridMap grid(-1, 1, -1, 1, 0.1f);
+  grid.fuseOccupancy(3, 3, 0.5);
+  grid.flushToCells();
+  EXPECT_DOUBLE_EQ(grid.occupancyLogOdds(3, 3), 0.0);
+  EXPECT_NEAR(grid.getCell(3, 3), 0.5, 1e-2);
+  double previous = 0.0;
+  for (int k = 0; k < 40; ++k) {
+    grid.fuseOccupancy(3, 3, 0.7);
+    const double l = grid.occupancyLogOdds(3, 3);
+    EXPECT_GE(l, previous);
+    previous = l;
+  }
+  EXPECT_NEAR(previous, grid.sonarOptions.max_log_odds, 1e-6);
+  grid.flushToCells();
+  EXPECT_LT(grid.getCell(3, 3), 0.01) << "MRPT stores P(free)";
+}
+
+// MRPT keeps P(free) as 8-bit log-odds. Weak evidence (outputs near 0.5) sent straight to
+// MRPT's updateCell is lost to quantisation; the exact layer keeps it.
+TEST(Bayes, WeakEvidenceSurvivesThe8BitGrid) {
+  SonarGridMap ours(-1, 1, -1, 1, 0.1f);
+  mrpt::maps::COccupancyGridMap2D naive(-1, 1, -1, 1, 0.1f);
+  for (int k = 0; k < 100; ++k) {
+    ours.fuseOccupancy(2, 2, 0.51);
+    ours.fuseOccupancy(5, 5, 0.49);
+    naive.updateCell(2, 2, 1.0f - 0.51f);
+  }
+  ours.flushToCells();
+  const double p_ours = 1.0 - ours.getCell(2, 2);
+  const double p_naive = 1.0 - naive.getCell(2, 2);
+  const double exact = fromLogOdds(100 * logOdds(0.51));  // 0.982
+  std::printf("[ figures  ] 100 x P(occ)=0.51: exact %.4f, exact layer -> cell %.4f, MRPT updateCell -> %.4f\n", exact,
+              p_ours, p_naive);
+  EXPECT_NEAR(p_ours, exact, 0.01);  // one 8-bit quantisation, not a hundred
+  EXPECT_NEAR(1.0 - ours.getCell(5, 5), 1.0 - exact, 0.01);
+  // Balanced evidence cancels exactly.
+  for (int k = 0; k < 50; ++k) {
+    ours.fuseOccupancy(7, 7, 0.51);
+    naive.updateCell(7, 7, 1.0f - 0.51f);
+  }
+  for (int k = 0; k < 50; ++k) {
+    ours.fuseOccupancy(7, 7, 0.49);
+    naive.updateCell(7, 7, 1.0f - 0.49f);
+  }
+  ours.flushToCells();
+  std::printf("[ figures  ] 50 x 0.51 then 50 x 0.49: exact layer -> %.4f, MRPT updateCell -> %.4f\n",
+              1.0 - ours.getCell(7, 7), 1.0 - naive.getCell(7, 7));
+  EXPECT_NEAR(ours.occupancyLogOdds(7, 7), 0.0, 1e-4);
+  EXPECT_NEAR(1.0 - ours.getCell(7, 7), 0.5, 0.01);
+}
+
+// A scene model: walls are where the world says; fills the local map from the ring's pose.
+class SceneModel : public InverseSensorModel {
+ public:
+  std::string name() const override { return "scene"; }
+  const LocalMapGeometry& geometry() const override { return g_; }
+  void fillLocalMap(const SonarRing& ring, LocalMap& out) const override {
+    out = LocalMap(g_);
+    const double c = std::cos(ring.pose.phi), s = std::sin(ring.pose.phi);
+    for (int j = 0; j < g_.cells; ++j)
+      for (int i = 0; i < g_.cells; ++i) {
+        const Vec2 l = g_.cellCentre(i, j);
+        const Vec2 w(ring.pose.x + c * l.x() - s * l.y(), ring.pose.y + s * l.x() + c * l.y());
+        out.p_occ[g_.index(i, j)] = std::abs(w.y() - 0.9) < 0.1 ? 0.9 : 0.3;  // a wall along y = 0.9
+      }
+  }
+
+ private:
+  LocalMapGeometry g_;
+};
+
+TEST(Mapping, HeadingDoesNotChangeTheGlobalMap) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  std::vector<Raster<double>> maps;
+  for (double heading_deg : {0.0, 37.0, 90.0}) {
+    SonarGridMap grid(-2, 2, -2, 2, 0.05f);
+    grid.configure(robot, std::make_shared<LocalMapInserter>(std::make_shared<SceneModel>()));
+    SonarRing ring;
+    ring.range_m.assign(24, 1.0);
+    ring.pose = Pose2{0.0, 0.0, heading_deg * M_PI / 180};
+    grid.insertRing(ring);
+    maps.push_back(occupancyRaster(grid));
+  }
+  // Compare on the disc every heading's local map covers (radius 1.4 m).
+  for (size_t m = 1; m < maps.size(); ++m) {
+    double worst = 0, sum = 0;
+    int n = 0;
+    for (int iy = 0; iy < maps[0].height; ++iy)
+      for (int ix = 0; ix < maps[0].width; ++ix) {
+        if (maps[0].cellCentre(ix, iy).norm() > 1.4) continue;
+        const double d = std::abs(maps[m].at(ix, iy) - maps[0].at(ix, iy));
+        worst = std::max(worst, d);
+        sum += d;
+        ++n;
+      }
+    std::printf("[ figures  ] heading %s vs 0 deg: mean |dP| %.4f, max %.3f\n", m == 1 ? "37" : "90", sum / n, worst);
+    EXPECT_LT(sum / n, 0.03);  // stated tolerance: mean difference below 0.03 (12 cm cells resampled at 5 cm)
+    EXPECT_LT(worst, 0.65);    // only cells on the wall's edge can flip
+  }
+  // The wall is where the scene has it, at every heading.
+  for (const auto& m : maps) EXPECT_GT(m.at(m.xToIndex(0.3), m.yToIndex(0.9)), 0.65);  // called occupied after one view
+}
+
+TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {
+  mrpt::config::CConfigFileMemory ini;
+  ini.write("map", "mlpSonarGrid_count", 1);
+  ini.write("map_mlpSonarGrid_00_creationOpts", "min_x", -3.0);
+  ini.write("map_mlpSonarGrid_00_creationOpts", "max_x", 4.0);
+  ini.write("map_mlpSonarGrid_00_creationOpts", "resolution", 0.1);
+  ini.write("map_mlpSonarGrid_00_creationOpts", "model_file", kParams + "b21_mlp.yaml");
+  ini.write("map_mlpSonarGrid_00_creationOpts", "robot_config", kParams + "b21.yaml");
+  ini.write("map_mlpSonarGrid_00_insertOpts", "sensor_model", "mlp");
+  mrpt::maps::TSetOfMetricMapInitializers inits;
+  inits.loadFromConfigFile(ini, "map");
+  mrpt::maps::CMultiMetricMap multi(inits);
+  ASSERT_EQ(multi.maps.size(), 1u);
+  auto grid = std::dynamic_pointer_cast<SonarGridMap>(multi.maps[0]);
+  ASSERT_TRUE(grid);
+  EXPECT_FLOAT_EQ(grid->getXMin(), -3.0f);
+  EXPECT_FLOAT_EQ(grid->getResolution(), 0.1f);
+  // Insert one full ring in front of a wall through the multi-map.
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  mrpt::obs::CObservationRange obs;
+  obs.maxSensorDistance = 6.0f;
+  for (const auto& m : robot.sonars) {
+    mrpt::obs::CObservationRange::TMeasurement meas;
+    meas.sensorID = static_cast<uint16_t>(m.id);
+    meas.sensorPose = mrpt::math::TPose3D(m.x_m, m.y_m, 0, m.yaw_rad, 0, 0);
+    meas.sensedDistance = m.id == 0 ? 0.74f : 6.0f;
+    obs.sensedData.push_back(meas);
+  }
+  EXPECT_TRUE(multi.insertObservation(obs, mrpt::poses::CPose3D()));
+  EXPECT_EQ(grid->stats().rings, 1u);
+  EXPECT_NE(grid->getCell(grid->x2idx(0.5), grid->y2idx(0.0)), 0.5f);
+}
+
+TEST(Mapping, SerializedPluginMapReadsBack) {
+  registerSonarGridMap();
+  SonarGridMap grid(-1, 1, -1, 1, 0.1f);
+  grid.fuseOccupancy(4, 6, 0.8);
+  grid.flushToCells();
+  const std::string path = test::scratchDir("ser") + "/g.bin";
+  {
+    mrpt::io::CFileGZOutputStream out(path);
+    mrpt::serialization::archiveFrom(out) << grid;
+  }
+  mrpt::io::CFileGZInputStream in(path);
+  mrpt::serialization::CSerializable::Ptr obj;
+  mrpt::serialization::archiveFrom(in) >> obj;
+  auto back = std::dynamic_pointer_cast<SonarGridMap>(obj);
+  ASSERT_TRUE(back);
+  EXPECT_FLOAT_EQ(static_cast<float>(back->occupancyLogOdds(4, 6)), static_cast<float>(grid.occupancyLogOdds(4, 6)));
+  EXPECT_EQ(back->getSizeX(), grid.getSizeX());
+}
+
+// A small simulated run, end to end, with a stated bar.
+struct SimRun {
+  std::string dir;
+};
+
+SimRun simulated(const std::string& preset) {
+  SimRun r{test::scratchDir("e2e_" + preset)};
+  EXPECT_EQ(cli::run({"plant", "--preset", preset, "--out", r.dir + "/plant"}), 0);
+  EXPECT_EQ(cli::run({"simulate", "--plant", r.dir + "/plant/plant.yaml", "--robot", kParams + "b21.yaml", "--out", r.dir + "/run"}), 0);
+  return r;
+}
+
+MapScore mapAndScore(const SimRun& r, const std::string& model) {
+  const std::string out = r.dir + "/map_" + model;
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--model", model, "--robot", kParams + "b21.yaml",
+                      "--nn-model", kParams + "b21_mlp.yaml", "--plant", r.dir + "/plant/plant.yaml", "--out", out}),
+            0);
+  const LoadedMap map = loadMapServer(out + "/map.yaml");
+  return scoreMap(map.occupancy_probability, loadTruth(r.dir + "/plant/truth.yaml"),
+                  loadTrajectoryPoints(r.dir + "/run/truth_path.txt"));
+}
+
+TEST(EndToEnd, SmoothCorridorMappedByTheMlpBeatsMrptStock) {
+  const SimRun r = simulated("corridor2");
+  const MapScore mlp = mapAndScore(r, "mlp");
+  const MapScore mrpt = mapAndScore(r, "mrpt");
+  std::printf("[ figures  ] corridor2 MLP: wall recall %.3f precision %.3f, false-free %.3f, balanced %.3f\n", mlp.wall_recall,
+              mlp.wall_precision, mlp.false_free_rate, mlp.balanced_accuracy);
+  std::printf("[ figures  ] corridor2 MRPT stock: wall recall %.3f precision %.3f, false-free %.3f, balanced %.3f\n",
+              mrpt.wall_recall, mrpt.wall_precision, mrpt.false_free_rate, mrpt.balanced_accuracy);
+  // Stated bar: the learned map keeps the smooth walls.
+  EXPECT_GT(mlp.balanced_accuracy, 0.8);
+  EXPECT_GT(mlp.wall_recall, 0.8);
+  EXPECT_LT(mlp.false_free_rate, 0.15);
+  EXPECT_GT(mlp.balanced_accuracy, mrpt.balanced_accuracy);
+  EXPECT_LT(mlp.false_free_rate, mrpt.false_free_rate / 2);
+  // The written files: map_server pair read by MRPT's tool, gridmap, summary.
+  const std::string out = r.dir + "/map_mlp";
+  for (const char* f : {"map.png", "map.yaml", "map.pgm", "map.gridmap.gz", "summary.json"}) EXPECT_TRUE(fs::exists(out + "/" + f)) << f;
+  EXPECT_EQ(std::system(("cd " + out + " && ros-map-yaml2mrpt -q -w -i map.yaml > /dev/null 2>&1").c_str()), 0);
+  const auto summary = nlohmann::json::parse(readTextFile(out + "/summary.json"));
+  EXPECT_GT(summary["rings"].get<int>(), 50);
+  EXPECT_EQ(summary["readings_skipped"].get<int>(), 0);
+  EXPECT_FALSE(summary["partial"].get<bool>());
+}
+
+TEST(EndToEnd, ObservationsToMapLoadsThePlugin) {
+  const SimRun r = simulated("plant1");
+  const std::string plugin = std::string(SONAR_NN_PLUGIN_PATH);
+  const std::string ini = r.dir + "/map.ini";
+  std::ofstream(ini) << "[MappingApplication]\nmlpSonarGrid_count=1\n[MappingApplication_mlpSonarGrid_00_creationOpts]\n"
+                        "min_x=-1\nmax_x=6\nmin_y=-1\nmax_y=5\nresolution=0.05\nmodel_file=" << kParams << "b21_mlp.yaml\n"
+                     << "robot_config=" << kParams << "b21.yaml\n";
+  const std::string cmd = "LD_PRELOAD=" + plugin + " observations2map " + ini + " " + r.dir + "/run/run.simplemap " + r.dir +
+                          "/o2m < /dev/null > " + r.dir + "/o2m.log 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << readTextFile(r.dir + "/o2m.log");
+  EXPECT_TRUE(fs::exists(r.dir + "/o2m_sonar_nn__SonarGridMap_00.png"));
+  // The saved grid has walls and free space.
+  mrpt::io::CFileGZInputStream in(r.dir + "/o2m_gridmap_no00.gridmap");
+  mrpt::serialization::CSerializable::Ptr obj;
+  mrpt::serialization::archiveFrom(in) >> obj;  // observations2map saved our class: RTTI must know it
+  auto grid = std::dynamic_pointer_cast<SonarGridMap>(obj);
+  ASSERT_TRUE(grid);
+  EXPECT_LT(grid->getPos(0.0, 1.8), 0.35) << "P(free) at the west wall";
+  EXPECT_GT(grid->getPos(2.4, 1.8), 0.65) << "P(free) in the room";
+}
+
+void writeRawlog(const std::string& path, const std::vector<std::pair<bool, std::vector<float>>>& records) {
+  // Each record: (odometry first?, ranges of sonars 0..n-1 in one observation).
+  mrpt::io::CFileGZOutputStream out(path);
+  auto a = mrpt::serialization::archiveFrom(out);
+  double t = 1.7e9;
+  for (const auto& [odometry, ranges] : records) {
+    if (odometry) {
+      mrpt::obs::CObservationOdometry odo;
+      odo.timestamp = mrpt::Clock::fromDouble(t);
+      odo.odometry = mrpt::poses::CPose2D(1.0, 1.0, 0.0);
+      a << odo;
+    }
+    mrpt::obs::CObservationRange obs;
+    obs.timestamp = mrpt::Clock::fromDouble(t);
+    obs.maxSensorDistance = 6.0f;
+    for (size_t i = 0; i < ranges.size(); ++i) {
+      mrpt::obs::CObservationRange::TMeasurement m;
+      m.sensorID = static_cast<uint16_t>(i);
+      m.sensedDistance = ranges[i];
+      obs.sensedData.push_back(m);
+    }
+    a << obs;
+    t += 0.25;
+  }
+}
+
+TEST(MapCli, Rep117RangesAndMissingPosesAreCounted) {
+  const std::string dir = test::scratchDir("rep117");
+  std::vector<float> ring(24, 2.0f);
+  ring[0] = std::numeric_limits<float>::quiet_NaN();
+  ring[1] = std::numeric_limits<float>::infinity();
+  ring[2] = -std::numeric_limits<float>::infinity();
+  ring[3] = -1.0f;
+  writeRawlog(dir + "/r.rawlog", {{false, ring}, {true, ring}, {true, ring}});
+  ASSERT_EQ(cli::run({"map", "--rawlog", dir + "/r.rawlog", "--robot", kParams + "b21.yaml", "--out", dir + "/m"}), 0);
+  const auto s = nlohmann::json::parse(readTextFile(dir + "/m/summary.json"));
+  EXPECT_EQ(s["skipped_reasons"]["no pose available"].get<int>(), 24);
+  EXPECT_EQ(s["skipped_reasons"]["NaN range (invalid, REP 117)"].get<int>(), 2);
+  EXPECT_EQ(s["skipped_reasons"]["negative range"].get<int>(), 2);
+  EXPECT_EQ(s["readings_no_echo"].get<int>(), 2);
+  EXPECT_EQ(s["readings_too_close"].get<int>(), 2);
+  EXPECT_EQ(s["readings_used"].get<int>(), 2 * 22);
+}
+
+TEST(MapCli, CorruptRawlogExitsTwoUnlessKeepPartial) {
+  const std::string dir = test::scratchDir("corrupt");
+  std::vector<float> ring(24, 2.0f);
+  std::vector<std::pair<bool, std::vector<float>>> records(40, {true, ring});
+  writeRawlog(dir + "/full.rawlog", records);
+  // Truncate the decompressed stream: rewrite the first bytes only.
+  std::string raw;
+  {
+    mrpt::io::CFileGZInputStream in(dir + "/full.rawlog");
+    std::vector<char> buf(1 << 20);
+    const size_t n = in.Read(buf.data(), buf.size());
+    raw.assign(buf.data(), n);
+  }
+  {
+    mrpt::io::CFileGZOutputStream out(dir + "/cut.rawlog");
+    out.Write(raw.data(), raw.size() * 2 / 3);
+  }
+  EXPECT_EQ(cli::run({"map", "--rawlog", dir + "/cut.rawlog", "--out", dir + "/m1"}), 2);
+  EXPECT_TRUE(test::isEmptyOrMissing(dir + "/m1"));
+  ASSERT_EQ(cli::run({"map", "--rawlog", dir + "/cut.rawlog", "--keep-partial", "--out", dir + "/m2"}), 0);
+  const auto s = nlohmann::json::parse(readTextFile(dir + "/m2/summary.json"));
+  EXPECT_TRUE(s["partial"].get<bool>());
+  EXPECT_NE(s["error"].get<std::string>().find("record"), std::string::npos);
+  // A model for another sonar count is refused; an unknown model name too.
+  EXPECT_EQ(cli::run({"map", "--rawlog", dir + "/full.rawlog", "--robot", kParams + "pioneer16.yaml", "--out", dir + "/m3"}), 2);
+  EXPECT_EQ(cli::run({"map", "--rawlog", dir + "/full.rawlog", "--model", "magic", "--out", dir + "/m4"}), 2);
+  EXPECT_EQ(cli::run({"map", "--rawlog", dir + "/full.rawlog", "--model", "oracle", "--out", dir + "/m5"}), 2);
+  for (const char* d : {"/m3", "/m4", "/m5"}) EXPECT_TRUE(test::isEmptyOrMissing(dir + d));
+}
+
+TEST(Eval, ResamplesAndPrintsTheFigures) {
+  // A perfect map of the L-room's truth scores perfectly, even at another resolution and origin.
+  const Plant room = test::lShapedRoom();
+  const TruthGrid truth = rasteriseTruth(room, RasterOptions{0.05, 0.5});
+  Raster<double> perfect;
+  perfect.resolution_m = 0.025;
+  perfect.origin = truth.origin - Vec2(0.3, 0.2);
+  perfect.width = static_cast<int>(truth.width * 2 + 40);
+  perfect.height = static_cast<int>(truth.height * 2 + 40);
+  perfect.cells.assign(static_cast<size_t>(perfect.width) * perfect.height, 0.5);
+  for (int iy = 0; iy < perfect.height; ++iy)
+    for (int ix = 0; ix < perfect.width; ++ix) {
+      const Vec2 c = perfect.cellCentre(ix, iy);
+      const int tx = truth.xToIndex(c.x()), ty = truth.yToIndex(c.y());
+      if (!truth.contains(tx, ty)) continue;
+      const TruthCell t = truth.at(tx, ty);
+      perfect.at(ix, iy) = t == TruthCell::kOcc ? 1.0 : t == TruthCell::kFree ? 0.0 : 0.5;
+    }
+  const std::vector<Vec2> path{Vec2(1, 1), Vec2(3, 1), Vec2(1, 3)};
+  const MapScore s = scoreMap(perfect, truth, path);
+  EXPECT_DOUBLE_EQ(s.wall_recall, 1.0);
+  EXPECT_DOUBLE_EQ(s.free_recall, 1.0);
+  EXPECT_DOUBLE_EQ(s.false_free_rate, 0.0);
+  EXPECT_DOUBLE_EQ(s.auc, 1.0);
+  EXPECT_NEAR(s.brier, 0.0, 1e-12);
+  EXPECT_GT(s.cells_scored, 1000u);
+  // An all-free map (what specular sonar and a cone model produce): walls missed, false free.
+  Raster<double> all_free = perfect;
+  std::fill(all_free.cells.begin(), all_free.cells.end(), 0.1);
+  const MapScore f = scoreMap(all_free, truth, path);
+  EXPECT_DOUBLE_EQ(f.wall_recall, 0.0);
+  EXPECT_GT(f.false_free_rate, 0.1);
+  EXPECT_DOUBLE_EQ(f.balanced_accuracy, 0.5);
+}
+
+}  // namespace
+}  // namespace sonar_nn
