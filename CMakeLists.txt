@@ -14,7 +14,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS
+  roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros)
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -26,6 +27,7 @@ find_package(nlohmann_json REQUIRED)
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES sonar_nn_core sonar_nn_mrpt_plugin
+  CATKIN_DEPENDS roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros
 )
 
 # ---- core library: no ROS header anywhere ----------------------------------------------
@@ -91,6 +93,18 @@ add_executable(sonar_nn src/cli/main.cpp)
 target_link_libraries(sonar_nn sonar_nn_cli)
 set_target_properties(sonar_nn PROPERTIES INSTALL_RPATH "$ORIGIN/..")
 
+# ---- ROS 1 nodes: the only targets that see ROS headers ------------------------------------
+add_library(sonar_nn_ros STATIC src/ros/msg_conversion.cpp)
+target_include_directories(sonar_nn_ros PUBLIC src/ros ${catkin_INCLUDE_DIRS})
+target_link_libraries(sonar_nn_ros PUBLIC sonar_nn_mrpt_plugin sonar_nn_core ${catkin_LIBRARIES})
+
+add_executable(mapper_node src/ros/mapper_node.cpp)
+target_link_libraries(mapper_node sonar_nn_ros)
+add_executable(sim_node src/ros/sim_node.cpp)
+target_link_libraries(sim_node sonar_nn_ros)
+set_target_properties(mapper_node sim_node PROPERTIES INSTALL_RPATH "$ORIGIN/..")
+
+install(TARGETS mapper_node sim_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(TARGETS sonar_nn_core sonar_nn_mrpt_plugin sonar_nn
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -115,6 +129,14 @@ if(CATKIN_ENABLE_TESTING)
     shipped_model
     mapping
   )
+  catkin_add_gtest(msg_conversion_test test/msg_conversion_test.cpp WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(msg_conversion_test sonar_nn_ros gtest_main)
+  target_compile_definitions(msg_conversion_test PRIVATE SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+
+  find_package(rostest REQUIRED)
+  add_rostest(test/ros/sim_mapping.test)
+  add_rostest(test/ros/replay.test)
+  add_rostest(test/ros/robustness.test)
   foreach(name ${SONAR_NN_TESTS})
     catkin_add_gtest(${name}_test test/${name}_test.cpp
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

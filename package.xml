@@ -12,6 +12,14 @@
 
   <buildtool_depend>catkin</buildtool_depend>
 
+  <depend>roscpp</depend>
+  <depend>sensor_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>map_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>rosgraph_msgs</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
   <depend>libmrpt-dev</depend>
@@ -20,6 +28,8 @@
   <build_depend>nlohmann-json</build_depend>
 
   <test_depend>gtest</test_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>rospy</test_depend>
 
   <export>
   </export>

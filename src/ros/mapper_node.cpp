@@ -1,0 +1,355 @@
+// mapper_node: live sonar mapping from sensor_msgs/Range (or the rflex driver's PointCloud)
+// and TF, or replay of a rawlog; publishes the map like gmapping does.
+#include <map_msgs/SaveMap.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationRange.h>
+#include <nav_msgs/GetMap.h>
+#include <nav_msgs/MapMetaData.h>
+#include <nav_msgs/OccupancyGrid.h>
+#include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
+#include <tf2/utils.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <map>
+#include <memory>
+#include <sstream>
+
+#include "msg_conversion.h"
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/mapping/map_export.h"
+#include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+#include "sonar_nn_mapping/sim/simulator.h"
+
+namespace sonar_nn::ros_bridge {
+namespace {
+
+/// Every parameter, with its one default.
+struct MapperParams {
+  std::string robot_config;  // empty: the shipped params/b21.yaml
+  std::string model = "mlp";
+  std::string nn_model;      // empty: the shipped params/b21_mlp.yaml
+  std::vector<std::string> range_topics{"sonar"};
+  std::vector<std::string> sonar_cloud_topics;
+  std::string base_frame = "base_link";
+  std::string odom_frame = "odom";
+  double resolution = 0.05;
+  double map_size = 40.0;  // square map centred on the odometry origin, metres
+  double map_update_interval = 2.0;
+  bool publish_local_map = false;
+  int queue_size = 200;
+  double tf_timeout = 0.05;
+  // rflex PointCloud input
+  double rflex_ring_radius = 0.26;
+  double rflex_start_angle_deg = 0.0;
+  double rflex_increment_deg = 15.0;
+  // replay
+  std::string rawlog_file;
+  double rate = 0.0;  // replay speed factor; 0 = as fast as possible
+  bool publish_replay = true;
+  bool publish_clock = false;
+};
+
+template <typename T>
+void param(ros::NodeHandle& pnh, const std::string& name, T& value) {
+  pnh.param(name, value, value);
+}
+
+MapperParams readParams(ros::NodeHandle& pnh) {
+  MapperParams p;
+  param(pnh, "robot_config", p.robot_config);
+  param(pnh, "model", p.model);
+  param(pnh, "nn_model", p.nn_model);
+  param(pnh, "range_topics", p.range_topics);
+  param(pnh, "sonar_cloud_topics", p.sonar_cloud_topics);
+  param(pnh, "base_frame", p.base_frame);
+  param(pnh, "odom_frame", p.odom_frame);
+  param(pnh, "resolution", p.resolution);
+  param(pnh, "map_size", p.map_size);
+  param(pnh, "map_update_interval", p.map_update_interval);
+  param(pnh, "publish_local_map", p.publish_local_map);
+  param(pnh, "queue_size", p.queue_size);
+  param(pnh, "tf_timeout", p.tf_timeout);
+  param(pnh, "rflex_ring_radius", p.rflex_ring_radius);
+  param(pnh, "rflex_start_angle_deg", p.rflex_start_angle_deg);
+  param(pnh, "rflex_increment_deg", p.rflex_increment_deg);
+  param(pnh, "rawlog_file", p.rawlog_file);
+  param(pnh, "rate", p.rate);
+  param(pnh, "publish_replay", p.publish_replay);
+  param(pnh, "publish_clock", p.publish_clock);
+  return p;
+}
+
+std::string join(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ",") + x;
+  return s.empty() ? "(none)" : s;
+}
+
+class MapperNode {
+ public:
+  MapperNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh), p_(readParams(pnh)), tf_listener_(tf_) {
+    if (p_.model == "oracle") throw InputError("~model: the oracle needs ground truth; use mlp, mrpt or cone");
+    if (!(p_.resolution > 0) || !(p_.map_size > 0)) throw InputError("~resolution and ~map_size must be > 0");
+    if (p_.queue_size < 1) throw InputError("~queue_size must be >= 1");
+    robot_ = loadRobotConfig(p_.robot_config.empty() ? shippedParamsFile("b21.yaml") : p_.robot_config);
+    const double h = p_.map_size / 2;
+    map_ = std::make_unique<SonarGridMap>(-h, h, -h, h, static_cast<float>(p_.resolution));
+    map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}));
+    ring_.ring_radius_m = p_.rflex_ring_radius;
+    ring_.start_angle_rad = p_.rflex_start_angle_deg * M_PI / 180;
+    ring_.increment_rad = p_.rflex_increment_deg * M_PI / 180;
+    ring_.count = static_cast<int>(robot_.sonars.size());
+    logParams();
+
+    map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
+    meta_pub_ = nh_.advertise<nav_msgs::MapMetaData>("map_metadata", 1, true);
+    if (p_.publish_local_map) local_pub_ = pnh_.advertise<nav_msgs::OccupancyGrid>("local_map", 1);
+    get_map_srv_ = nh_.advertiseService("dynamic_map", &MapperNode::onGetMap, this);
+    save_map_srv_ = pnh_.advertiseService("save_map", &MapperNode::onSaveMap, this);
+    timer_ = nh_.createWallTimer(ros::WallDuration(p_.map_update_interval), [this](const ros::WallTimerEvent&) { publishMap(); });
+
+    if (p_.rawlog_file.empty()) {
+      for (const auto& t : p_.range_topics) {
+        subs_.push_back(nh_.subscribe<sensor_msgs::Range>(t, p_.queue_size, &MapperNode::onRange, this));
+      }
+      for (const auto& t : p_.sonar_cloud_topics) {
+        subs_.push_back(nh_.subscribe<sensor_msgs::PointCloud>(t, p_.queue_size, &MapperNode::onCloud, this));
+      }
+    }
+    publishMap();
+  }
+
+  /// Replay mode: plays the rawlog, then keeps serving the map.
+  void replay() {
+    ROS_INFO("mapper_node: replaying %s", p_.rawlog_file.c_str());
+    const auto observations = readRawlog(p_.rawlog_file);
+    ros::Publisher range_pub = nh_.advertise<sensor_msgs::Range>("sonar", 100);
+    ros::Publisher clock_pub;
+    if (p_.publish_clock) clock_pub = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    tf2_ros::TransformBroadcaster broadcaster;
+    std::optional<mrpt::poses::CPose3D> pose;
+    double first_t = -1.0;
+    const ros::WallTime wall_start = ros::WallTime::now();
+    for (const auto& o : observations) {
+      if (!ros::ok()) return;
+      const double t = mrpt::Clock::toDouble(o->timestamp);
+      if (first_t < 0) first_t = t;
+      if (p_.rate > 0) {
+        const ros::WallTime due = wall_start + ros::WallDuration((t - first_t) / p_.rate);
+        const ros::WallDuration wait = due - ros::WallTime::now();
+        if (wait.toSec() > 0) wait.sleep();
+      }
+      const ros::Time stamp = ros::Time(t);
+      if (p_.publish_clock) {
+        rosgraph_msgs::Clock c;
+        c.clock = stamp;
+        clock_pub.publish(c);
+      }
+      if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(o.get())) {
+        pose = mrpt::poses::CPose3D(odo->odometry);
+        if (p_.publish_replay) broadcaster.sendTransform(odomTransform(odo->odometry, stamp));
+      } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(o.get())) {
+        if (!pose) {
+          map_->stats().skipped["no pose available"] += range->sensedData.size();
+          continue;
+        }
+        map_->insertObservation(*range, *pose);
+        if (p_.publish_replay) {
+          for (const auto& m : range->sensedData) range_pub.publish(rangeMessage(*range, m, stamp));
+        }
+      }
+      ros::spinOnce();
+    }
+    publishMap();
+    ROS_INFO("mapper_node: replay done: %zu rings from %zu readings; serving the map", map_->stats().rings,
+             map_->stats().readings_used);
+  }
+
+  bool replayMode() const { return !p_.rawlog_file.empty(); }
+
+ private:
+  void logParams() const {
+    std::ostringstream s;
+    s << "mapper_node parameters:\n  robot_config: " << robot_.source << " (" << robot_.sonars.size() << " sonars)"
+      << "\n  model: " << p_.model << "\n  nn_model: " << (p_.nn_model.empty() ? shippedParamsFile("b21_mlp.yaml") : p_.nn_model)
+      << "\n  range_topics: " << join(p_.range_topics) << "\n  sonar_cloud_topics: " << join(p_.sonar_cloud_topics)
+      << "\n  base_frame: " << p_.base_frame << "\n  odom_frame: " << p_.odom_frame << "\n  resolution: " << p_.resolution
+      << "\n  map_size: " << p_.map_size << "\n  map_update_interval: " << p_.map_update_interval
+      << "\n  publish_local_map: " << p_.publish_local_map << "\n  queue_size: " << p_.queue_size
+      << "\n  tf_timeout: " << p_.tf_timeout << "\n  rflex ring: radius " << p_.rflex_ring_radius << ", start "
+      << p_.rflex_start_angle_deg << " deg, increment " << p_.rflex_increment_deg << " deg"
+      << "\n  rawlog_file: " << (p_.rawlog_file.empty() ? "(none: live mapping)" : p_.rawlog_file) << "\n  rate: " << p_.rate
+      << "\n  publish_replay: " << p_.publish_replay << "\n  publish_clock: " << p_.publish_clock;
+    ROS_INFO("%s", s.str().c_str());
+  }
+
+  geometry_msgs::TransformStamped odomTransform(const mrpt::poses::CPose2D& p, const ros::Time& stamp) const {
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = stamp;
+    t.header.frame_id = p_.odom_frame;
+    t.child_frame_id = p_.base_frame;
+    t.transform.translation.x = p.x();
+    t.transform.translation.y = p.y();
+    t.transform.rotation.z = std::sin(p.phi() / 2);
+    t.transform.rotation.w = std::cos(p.phi() / 2);
+    return t;
+  }
+
+  sensor_msgs::Range rangeMessage(const mrpt::obs::CObservationRange& obs, const mrpt::obs::CObservationRange::TMeasurement& m,
+                                  const ros::Time& stamp) const {
+    sensor_msgs::Range r;
+    r.header.stamp = stamp;
+    r.header.frame_id = "sonar_" + std::to_string(m.sensorID);
+    r.radiation_type = sensor_msgs::Range::ULTRASOUND;
+    r.field_of_view = obs.sensorConeApperture;
+    r.min_range = obs.minSensorDistance;
+    r.max_range = obs.maxSensorDistance;
+    r.range = m.sensedDistance >= obs.maxSensorDistance ? std::numeric_limits<float>::infinity() : m.sensedDistance;
+    return r;
+  }
+
+  // The pose of `frame` (the robot base, or a sonar ring's own frame) in the odometry frame
+  // at a stamp, from TF.
+  std::optional<Pose2> robotPose(const ros::Time& stamp, const std::string& frame = "") {
+    const std::string& base = frame.empty() ? p_.base_frame : frame;
+    try {
+      const auto t = tf_.lookupTransform(p_.odom_frame, base, stamp, ros::Duration(p_.tf_timeout));
+      return Pose2{t.transform.translation.x, t.transform.translation.y, tf2::getYaw(t.transform.rotation)};
+    } catch (const tf2::TransformException& e) {
+      ++dropped_no_tf_;
+      ROS_WARN_THROTTLE(5.0, "mapper_node: no %s -> %s transform at %.3f (%s); dropping readings (%zu so far)",
+                        p_.odom_frame.c_str(), base.c_str(), stamp.toSec(), e.what(), dropped_no_tf_);
+      return std::nullopt;
+    }
+  }
+
+  // Which sonar a frame is: TF's mount pose if TF has the frame, else the frame's number.
+  int sonarIndex(const std::string& frame_id) {
+    const auto it = frame_index_.find(frame_id);
+    if (it != frame_index_.end()) return it->second;
+    int index = -1;
+    try {
+      const auto t = tf_.lookupTransform(p_.base_frame, frame_id, ros::Time(0), ros::Duration(0.0));
+      index = sonarIndexFromMountPose(t.transform.translation.x, t.transform.translation.y, tf2::getYaw(t.transform.rotation), robot_);
+    } catch (const tf2::TransformException&) {
+    }
+    if (index < 0) index = sonarIndexFromFrameId(frame_id, robot_);
+    if (index < 0) {
+      ROS_WARN_THROTTLE(5.0, "mapper_node: frame '%s' matches no sonar of %s; ignoring it", frame_id.c_str(), robot_.name.c_str());
+      return -1;
+    }
+    frame_index_[frame_id] = index;
+    return index;
+  }
+
+  void onRange(const sensor_msgs::Range::ConstPtr& msg) {
+    const int index = sonarIndex(msg->header.frame_id);
+    if (index < 0) return;
+    const RangeValue v = interpretRange(msg->range, robot_.range.min_m, robot_.range.max_m);
+    if (v.kind == RangeKind::kInvalid) {
+      ++map_->stats().skipped["invalid range (NaN or negative, REP 117)"];
+      return;
+    }
+    const auto pose = robotPose(msg->header.stamp);
+    if (!pose) return;
+    if (v.kind == RangeKind::kNoEcho) ++map_->stats().no_echo;
+    if (v.kind == RangeKind::kTooClose) ++map_->stats().too_close;
+    map_->addReading(index, v.range_m, *pose, msg->header.stamp.toSec());
+    publishLocalMapIfNew();
+  }
+
+  // The rflex ring: its points are in the ring's own frame (the B21's body ring turns with
+  // the upper body), so the ring's pose is that frame's pose in odom.
+  void onCloud(const sensor_msgs::PointCloud::ConstPtr& msg) {
+    const auto pose = robotPose(msg->header.stamp, msg->header.frame_id);
+    if (!pose) return;
+    size_t rejected = 0;
+    for (const auto& r : fromRflexCloud(*msg, ring_, robot_.range.max_m, &rejected)) {
+      if (!r.echo) ++map_->stats().no_echo;
+      map_->addReading(r.index, r.range_m, *pose, msg->header.stamp.toSec());
+    }
+    if (rejected) ROS_WARN_THROTTLE(5.0, "mapper_node: %zu cloud points off every sonar bearing ignored", rejected);
+    publishLocalMapIfNew();
+  }
+
+  void publishLocalMapIfNew() {
+    if (!p_.publish_local_map || map_->stats().rings == last_local_ring_) return;
+    last_local_ring_ = map_->stats().rings;
+    if (auto* local = dynamic_cast<LocalMapInserter*>(&map_->inserter())) {
+      nav_msgs::OccupancyGrid g;
+      localMapToOccupancyGrid(local->lastLocalMap(), p_.base_frame, g);
+      g.header.stamp = ros::Time::now();
+      local_pub_.publish(g);
+    }
+  }
+
+  void fillMap(nav_msgs::OccupancyGrid& g) const {
+    toOccupancyGrid(*map_, p_.odom_frame, g);
+    g.header.stamp = ros::Time::now();
+    g.info.map_load_time = g.header.stamp;
+  }
+
+  void publishMap() {
+    nav_msgs::OccupancyGrid g;
+    fillMap(g);
+    map_pub_.publish(g);
+    meta_pub_.publish(g.info);
+  }
+
+  bool onGetMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
+    fillMap(res.map);
+    return true;
+  }
+
+  bool onSaveMap(map_msgs::SaveMap::Request& req, map_msgs::SaveMap::Response&) {
+    const std::string dir = req.filename.data;
+    try {
+      makeDirectories(dir);
+      writeMapFiles(dir, *map_);
+      ROS_INFO("mapper_node: saved the map to %s/map.{yaml,pgm,png,gridmap.gz}", dir.c_str());
+      return true;
+    } catch (const std::exception& e) {
+      ROS_ERROR("mapper_node: save_map to '%s' failed: %s", dir.c_str(), e.what());
+      return false;
+    }
+  }
+
+  ros::NodeHandle& nh_;
+  ros::NodeHandle& pnh_;
+  MapperParams p_;
+  RobotConfig robot_;
+  std::unique_ptr<SonarGridMap> map_;
+  RflexRing ring_;
+  tf2_ros::Buffer tf_;
+  tf2_ros::TransformListener tf_listener_;
+  std::vector<ros::Subscriber> subs_;
+  ros::Publisher map_pub_, meta_pub_, local_pub_;
+  ros::ServiceServer get_map_srv_, save_map_srv_;
+  ros::WallTimer timer_;
+  std::map<std::string, int> frame_index_;
+  size_t dropped_no_tf_ = 0;
+  size_t last_local_ring_ = 0;
+};
+
+}  // namespace
+}  // namespace sonar_nn::ros_bridge
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "mapper_node");
+  ros::NodeHandle nh, pnh("~");
+  try {
+    sonar_nn::ros_bridge::MapperNode node(nh, pnh);
+    if (node.replayMode()) node.replay();
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("mapper_node: %s", e.what());
+    return 2;
+  }
+  return 0;
+}

@@ -1,0 +1,165 @@
+// sim_node: a simulated sonar robot in a plant, publishing what a real one would: Range per
+// sonar, the odom -> base_link transform, nav_msgs/Odometry, and static sonar frames.
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Range.h>
+#include <tf2_ros/static_transform_broadcaster.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/sim/simulator.h"
+#include "sonar_nn_mapping/world/plant_io.h"
+#include "sonar_nn_mapping/world/presets.h"
+
+namespace sonar_nn::ros_bridge {
+namespace {
+
+struct SimParams {
+  std::string plant = "plant2";  // a plant.yaml, or a preset name
+  std::string robot_config;      // empty: the shipped params/b21.yaml
+  std::string trajectory = "auto";
+  double rate = 1.0;             // time acceleration: 2 = twice as fast as real time
+  int seed = 1;
+  bool loop = false;
+  std::string base_frame = "base_link";
+  std::string odom_frame = "odom";
+  std::string range_topic = "sonar";
+  std::string truth_path_file;   // if set, the true path is written here at start
+};
+
+geometry_msgs::Quaternion yawQuaternion(double yaw) {
+  geometry_msgs::Quaternion q;
+  q.z = std::sin(yaw / 2);
+  q.w = std::cos(yaw / 2);
+  return q;
+}
+
+class SimNode {
+ public:
+  SimNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh) {
+    pnh.param("plant", p_.plant, p_.plant);
+    pnh.param("robot_config", p_.robot_config, p_.robot_config);
+    pnh.param("trajectory", p_.trajectory, p_.trajectory);
+    pnh.param("rate", p_.rate, p_.rate);
+    pnh.param("seed", p_.seed, p_.seed);
+    pnh.param("loop", p_.loop, p_.loop);
+    pnh.param("base_frame", p_.base_frame, p_.base_frame);
+    pnh.param("odom_frame", p_.odom_frame, p_.odom_frame);
+    pnh.param("range_topic", p_.range_topic, p_.range_topic);
+    pnh.param("truth_path_file", p_.truth_path_file, p_.truth_path_file);
+    if (!(p_.rate > 0)) throw InputError("~rate: must be > 0 (time acceleration factor)");
+    const bool is_file = p_.plant.find('/') != std::string::npos || p_.plant.size() > 5 && p_.plant.substr(p_.plant.size() - 5) == ".yaml";
+    plant_ = is_file ? loadPlant(p_.plant) : makePreset(p_.plant);
+    robot_ = loadRobotConfig(p_.robot_config.empty() ? shippedParamsFile("b21.yaml") : p_.robot_config);
+    const Trajectory t = p_.trajectory == "auto" ? planAutoTrajectory(plant_, robot_) : loadWaypointTrajectory(p_.trajectory, plant_, robot_);
+    SimulationOptions sim;
+    sim.seed = static_cast<std::uint64_t>(p_.seed);
+    run_ = simulateRun(plant_, robot_, t, sim);
+    if (!p_.truth_path_file.empty()) writeTruthPath(p_.truth_path_file, run_);
+    std::ostringstream s;
+    s << "sim_node parameters:\n  plant: " << p_.plant << " (" << plant_.name << ")\n  robot_config: " << robot_.source
+      << "\n  trajectory: " << p_.trajectory << "\n  rate: " << p_.rate << "\n  seed: " << p_.seed << "\n  loop: " << p_.loop
+      << "\n  base_frame: " << p_.base_frame << "\n  odom_frame: " << p_.odom_frame << "\n  range_topic: " << p_.range_topic
+      << "\n  truth_path_file: " << (p_.truth_path_file.empty() ? "(none)" : p_.truth_path_file) << "\nsim_node: "
+      << run_.firings.size() << " firings, " << run_.rings << " rings, "
+      << (run_.firings.empty() ? 0.0 : run_.firings.back().t) << " s of simulated time";
+    ROS_INFO("%s", s.str().c_str());
+    range_pub_ = nh_.advertise<sensor_msgs::Range>(p_.range_topic, 200);
+    odom_pub_ = nh_.advertise<nav_msgs::Odometry>("odom", 50);
+    publishSonarFrames();
+  }
+
+  void run() {
+    do {
+      const ros::WallTime start = ros::WallTime::now();
+      const ros::Time stamp0 = ros::Time::now();
+      for (const auto& f : run_.firings) {
+        if (!ros::ok()) return;
+        const ros::WallTime due = start + ros::WallDuration(f.t / p_.rate);
+        const ros::WallDuration wait = due - ros::WallTime::now();
+        if (wait.toSec() > 0) wait.sleep();
+        publishFiring(f, stamp0 + ros::Duration(f.t / p_.rate));
+      }
+    } while (p_.loop && ros::ok());
+    ROS_INFO("sim_node: trajectory finished");
+  }
+
+ private:
+  void publishSonarFrames() {
+    std::vector<geometry_msgs::TransformStamped> frames;
+    for (const auto& m : robot_.sonars) {
+      geometry_msgs::TransformStamped t;
+      t.header.stamp = ros::Time::now();
+      t.header.frame_id = p_.base_frame;
+      t.child_frame_id = "sonar_" + std::to_string(m.id);
+      t.transform.translation.x = m.x_m;
+      t.transform.translation.y = m.y_m;
+      t.transform.rotation = yawQuaternion(m.yaw_rad);
+      frames.push_back(t);
+    }
+    static_broadcaster_.sendTransform(frames);
+  }
+
+  void publishFiring(const Firing& f, const ros::Time& stamp) {
+    geometry_msgs::TransformStamped t;
+    t.header.stamp = stamp;
+    t.header.frame_id = p_.odom_frame;
+    t.child_frame_id = p_.base_frame;
+    t.transform.translation.x = f.odometry.x;
+    t.transform.translation.y = f.odometry.y;
+    t.transform.rotation = yawQuaternion(f.odometry.phi);
+    broadcaster_.sendTransform(t);
+    nav_msgs::Odometry odo;
+    odo.header = t.header;
+    odo.child_frame_id = p_.base_frame;
+    odo.pose.pose.position.x = f.odometry.x;
+    odo.pose.pose.position.y = f.odometry.y;
+    odo.pose.pose.orientation = t.transform.rotation;
+    odom_pub_.publish(odo);
+    for (const auto& r : f.readings) {
+      sensor_msgs::Range msg;
+      msg.header.stamp = stamp;
+      msg.header.frame_id = "sonar_" + std::to_string(r.sensor_id);
+      msg.radiation_type = sensor_msgs::Range::ULTRASOUND;
+      msg.field_of_view = static_cast<float>(2 * robot_.beam.main_lobe_half_angle_rad);
+      msg.min_range = static_cast<float>(robot_.range.min_m);
+      msg.max_range = static_cast<float>(robot_.range.max_m);
+      // REP 117: no echo within range is +Inf.
+      msg.range = r.range_m >= robot_.range.max_m ? std::numeric_limits<float>::infinity() : static_cast<float>(r.range_m);
+      range_pub_.publish(msg);
+    }
+  }
+
+  ros::NodeHandle& nh_;
+  SimParams p_;
+  Plant plant_;
+  RobotConfig robot_;
+  SimulatedRun run_;
+  ros::Publisher range_pub_, odom_pub_;
+  tf2_ros::TransformBroadcaster broadcaster_;
+  tf2_ros::StaticTransformBroadcaster static_broadcaster_;
+};
+
+}  // namespace
+}  // namespace sonar_nn::ros_bridge
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "sim_node");
+  ros::NodeHandle nh, pnh("~");
+  try {
+    sonar_nn::ros_bridge::SimNode node(nh, pnh);
+    node.run();
+    ros::spin();
+  } catch (const std::exception& e) {
+    ROS_FATAL("sim_node: %s", e.what());
+    return 2;
+  }
+  return 0;
+}
