@@ -21,6 +21,7 @@
 #include "sonar_nn_mapping/mapping/map_export.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/resample.h"
+#include "sonar_nn_mapping/mapping/ring_assembler.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 #include "sonar_nn_mapping/world/plant_io.h"
 #include "sonar_nn_mapping/world/presets.h"
@@ -37,6 +38,35 @@ LocalMap rampMap() {
   for (int j = 0; j < m.geometry.cells; ++j)
     for (int i = 0; i < m.geometry.cells; ++i) m.p_occ[m.geometry.index(i, j)] = 0.2 + 0.01 * i + 0.001 * j;
   return m;
+}
+
+TEST(RingAssembler, CompleteRingsOnlyWithMotionCompensation) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  RingAssembler a(robot);
+  // A robot driving +x at 0.2 m/s, sonars firing one by one 10 ms apart: sonar 0 (facing +x)
+  // first, at x = 0, reading 2.0 m to a wall at x = 2.26.
+  std::optional<SonarRing> ring;
+  for (int i = 0; i < 24; ++i) {
+    const double t = 0.01 * i;
+    const Pose2 pose{0.2 * t, 0.0, 0.0};
+    ASSERT_FALSE(ring.has_value()) << "a ring completes only when every sonar has reported";
+    ring = a.add(i, i == 0 ? 2.0 : (i == 12 ? 6.0 : 1.0), pose, t);
+  }
+  ASSERT_TRUE(ring.has_value());
+  EXPECT_NEAR(ring->pose.x, 0.2 * 0.23, 1e-12);  // the newest reading's pose
+  // Sonar 0's echo point is at x = 2.26; from the ring pose the same sonar reads 2.0 - 0.046.
+  EXPECT_NEAR(ring->range_m[0], 2.0 - 0.2 * 0.23, 1e-9);
+  EXPECT_DOUBLE_EQ(ring->range_m[12], 6.0) << "no echo stays no echo";
+  EXPECT_DOUBLE_EQ(ring->range_m[23], 1.0) << "the newest reading is unchanged";
+  // A repeated sonar replaces its older reading; the next ring needs all sonars again.
+  EXPECT_FALSE(a.add(3, 1.0, Pose2{}, 1.0).has_value());
+  EXPECT_FALSE(a.add(3, 1.1, Pose2{}, 1.01).has_value());
+  EXPECT_EQ(a.readingsReplaced(), 1u);
+  // Too much motion within a ring: dropped and counted.
+  RingAssembler b(robot);
+  for (int i = 0; i < 24; ++i) ring = b.add(i, 1.0, Pose2{0.05 * i, 0.0, 0.0}, 0.01 * i);
+  EXPECT_FALSE(ring.has_value());
+  EXPECT_EQ(b.ringsDropped(), 1u);
 }
 
 TEST(Eq4, MatchesHandComputedValues) {
