@@ -56,9 +56,11 @@ add_library(sonar_nn_core
   src/mapping/mlp_model.cpp
   src/mapping/cone_model.cpp
   src/mapping/oracle_model.cpp
+  src/mapping/rsl_model.cpp
   src/mapping/resample.cpp
   src/mapping/ring_assembler.cpp
   src/eval/map_score.cpp
+  src/eval/map_picture.cpp
 )
 target_include_directories(sonar_nn_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
@@ -72,6 +74,7 @@ add_library(sonar_nn_mrpt_plugin SHARED
   src/mapping/sonar_grid_map.cpp
   src/mapping/map_export.cpp
   src/mapping/replay.cpp
+  src/eval/model_comparison.cpp
 )
 target_link_libraries(sonar_nn_mrpt_plugin PUBLIC sonar_nn_core mrpt::maps)
 # Loadable on its own (LD_PRELOAD, --plugins): find sonar_nn_core beside it.
@@ -85,6 +88,7 @@ add_library(sonar_nn_cli STATIC
   src/cli/train_command.cpp
   src/cli/map_command.cpp
   src/cli/eval_command.cpp
+  src/cli/compare_command.cpp
 )
 target_include_directories(sonar_nn_cli PUBLIC src/cli)
 target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_mrpt_plugin sonar_nn_core CLI11::CLI11 nlohmann_json::nlohmann_json)

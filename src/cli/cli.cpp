@@ -17,6 +17,7 @@ int run(int argc, const char* const* argv) {
   addTrainCommand(app, action);
   addMapCommand(app, action);
   addEvalCommand(app, action);
+  addCompareCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -22,5 +22,6 @@ void addSimulateCommand(CLI::App& app, Action& action);
 void addTrainCommand(CLI::App& app, Action& action);
 void addMapCommand(CLI::App& app, Action& action);
 void addEvalCommand(CLI::App& app, Action& action);
+void addCompareCommand(CLI::App& app, Action& action);
 
 }  // namespace sonar_nn::cli

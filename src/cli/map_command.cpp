@@ -56,14 +56,21 @@ void runMap(const MapOptions& o) {
   std::unique_ptr<Plant> plant;
   if (!o.plant.empty()) plant = std::make_unique<Plant>(loadPlant(o.plant));
 
+  // Two streaming passes: the odometry's extent sizes the map, then the replay. Neither keeps
+  // the observations, so memory follows the mapped area, not the log's length.
   std::cout << "map: reading " << o.rawlog << std::endl;
-  RawlogContents contents = readRawlogPartial(o.rawlog);
-  if (!contents.error.empty()) {
-    if (!o.keep_partial) throw InputError(contents.error + " (use --keep-partial to map what was read)");
-    std::cout << "warning: " << contents.error << "; mapping the " << contents.observations.size()
-              << " observations read before it (--keep-partial)" << std::endl;
+  PoseExtent raw_extent;
+  size_t observations = 0;
+  const std::string error = forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
+    growExtent(raw_extent, *obs);
+    ++observations;
+  });
+  if (!error.empty()) {
+    if (!o.keep_partial) throw InputError(error + " (use --keep-partial to map what was read)");
+    std::cout << "warning: " << error << "; mapping the " << observations << " observations read before it (--keep-partial)"
+              << std::endl;
   }
-  const PoseExtent extent = odometryExtent(contents.observations, o.margin_m);
+  const PoseExtent extent = withMargin(raw_extent, o.margin_m);
   if (extent.poses == 0) throw InputError(o.rawlog + ": no odometry in the rawlog: no pose for any reading");
 
   std::shared_ptr<SonarGridMap> map;
@@ -74,10 +81,17 @@ void runMap(const MapOptions& o) {
     map = std::make_shared<SonarGridMap>(extent.lo.x(), extent.hi.x(), extent.lo.y(), extent.hi.y(), o.resolution_m);
     map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get()));
   }
-  std::cout << "map: " << contents.observations.size() << " observations, model " << map->inserter().name() << ", "
-            << map->getSizeX() << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
-  replayObservations(contents.observations, *map, [](double f) {
-    std::cout << "  replay: " << static_cast<int>(f * 100) << "%" << std::endl;
+  std::cout << "map: " << observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
+            << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
+  ObservationReplayer replayer(*map);
+  size_t fed = 0;
+  int last_decile = -1;
+  forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
+    if (fed++ >= observations) return;  // stop where the first pass stopped (partial logs)
+    replayer.feed(*obs);
+    const int decile = static_cast<int>(10.0 * fed / observations);
+    if (decile != last_decile) std::cout << "  replay: " << decile * 10 << "%" << std::endl;
+    last_decile = decile;
   });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
@@ -87,7 +101,7 @@ void runMap(const MapOptions& o) {
   summary["model"] = map->inserter().name();
   summary["nn_model"] = map->inserter().name() == "mlp" ? (o.nn_model.empty() ? shippedParamsFile("b21_mlp.yaml") : o.nn_model) : "";
   summary["robot"] = robot.name;
-  summary["observations"] = contents.observations.size();
+  summary["observations"] = observations;
   summary["readings_used"] = s.readings_used;
   size_t skipped = 0;
   nlohmann::json reasons = nlohmann::json::object();
@@ -104,8 +118,8 @@ void runMap(const MapOptions& o) {
   summary["resolution_m"] = map->getResolution();
   summary["size_cells"] = {map->getSizeX(), map->getSizeY()};
   summary["wall_clock_s"] = seconds;
-  summary["partial"] = !contents.error.empty();
-  if (!contents.error.empty()) summary["error"] = contents.error;
+  summary["partial"] = !error.empty();
+  if (!error.empty()) summary["error"] = error;
 
   makeDirectories(o.out);
   writeMapFiles(o.out, *map);

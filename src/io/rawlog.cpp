@@ -111,13 +111,19 @@ std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path) {
 }
 
 RawlogContents readRawlogPartial(const std::string& path) {
+  RawlogContents contents;
+  contents.error = forEachRawlogObservation(path, [&](const mrpt::obs::CObservation::Ptr& o) { contents.observations.push_back(o); });
+  return contents;
+}
+
+std::string forEachRawlogObservation(const std::string& path,
+                                     const std::function<void(const mrpt::obs::CObservation::Ptr&)>& visit) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   mrpt::io::CFileGZInputStream in;
   if (!in.open(path)) throw InputError(path + ": cannot be opened for reading");
   auto archive = mrpt::serialization::archiveFrom(in);
-  RawlogContents contents;
-  auto& out = contents.observations;
   mrpt::poses::CPose2D accumulated;
+  CObservationOdometry::Ptr pending_odometry;  // from an action, waiting for its frame's time
   for (size_t record = 0;; ++record) {
     const uint64_t start = in.getPosition();
     mrpt::serialization::CSerializable::Ptr object;
@@ -130,35 +136,29 @@ RawlogContents readRawlogPartial(const std::string& path) {
       std::string what = e.what();
       const auto nl = what.find_first_of("\n");
       if (nl != std::string::npos) what.resize(nl);
-      contents.error = path + ": record " + std::to_string(record) + ": truncated or corrupt rawlog (" + what + ")";
-      break;
+      return path + ": record " + std::to_string(record) + ": truncated or corrupt rawlog (" + what + ")";
     }
     if (auto obs = std::dynamic_pointer_cast<mrpt::obs::CObservation>(object)) {
-      out.push_back(obs);
+      visit(obs);
     } else if (auto actions = std::dynamic_pointer_cast<mrpt::obs::CActionCollection>(object)) {
       if (auto move = actions->getBestMovementEstimation()) accumulated = accumulated + move->poseChange->getMeanVal();
-      auto odo = CObservationOdometry::Create();
-      odo->sensorLabel = kOdometryLabel;
-      odo->odometry = accumulated;
-      out.push_back(odo);
+      pending_odometry = CObservationOdometry::Create();
+      pending_odometry->sensorLabel = kOdometryLabel;
+      pending_odometry->odometry = accumulated;
     } else if (auto frame = std::dynamic_pointer_cast<mrpt::obs::CSensoryFrame>(object)) {
-      for (const auto& o : *frame) out.push_back(o);
-      // The odometry placed before the frame takes the frame's time.
-      if (frame->size() > 0) {
-        for (auto it = out.rbegin(); it != out.rend(); ++it) {
-          if (auto odo = std::dynamic_pointer_cast<CObservationOdometry>(*it); odo && odo->timestamp == mrpt::Clock::time_point()) {
-            odo->timestamp = (*frame->begin())->timestamp;
-            break;
-          }
-        }
+      if (pending_odometry) {
+        if (frame->size() > 0) pending_odometry->timestamp = (*frame->begin())->timestamp;
+        visit(pending_odometry);
+        pending_odometry.reset();
       }
+      for (const auto& o : *frame) visit(o);
     } else {
-      contents.error = path + ": record " + std::to_string(record) + ": unexpected object of class " +
-                       object->GetRuntimeClass()->className + " (not an observation, action or sensory frame)";
-      break;
+      return path + ": record " + std::to_string(record) + ": unexpected object of class " +
+             object->GetRuntimeClass()->className + " (not an observation, action or sensory frame)";
     }
   }
-  return contents;
+  if (pending_odometry) visit(pending_odometry);
+  return "";
 }
 
 }  // namespace sonar_nn

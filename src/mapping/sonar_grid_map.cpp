@@ -15,6 +15,10 @@
 #include "sonar_nn_mapping/mapping/mlp_model.h"
 #include "sonar_nn_mapping/mapping/oracle_model.h"
 #include "sonar_nn_mapping/mapping/resample.h"
+#include "sonar_nn_mapping/mapping/rsl_model.h"
+
+#include <mrpt/config/CConfigFile.h>
+#include <filesystem>
 
 namespace sonar_nn {
 
@@ -70,6 +74,7 @@ void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
     meas.sensorPose = mrpt::math::TPose3D(m.x_m, m.y_m, 0.0, m.yaw_rad, 0.0, 0.0);
     meas.sensedDistance = static_cast<float>(ring.range_m[i]);
     obs.sensedData.push_back(meas);
+    if (options_) grid.insertionOptions = *options_;
     grid.insertStock(obs, pose);
   }
 }
@@ -83,12 +88,20 @@ std::shared_ptr<RingInserter> makeInserter(const std::string& model, const Robot
         std::make_shared<MlpInverseModel>(loadSensorNet(file), robot, geometry, file));
   }
   if (model == "cone") return std::make_shared<LocalMapInserter>(std::make_shared<ConeInverseModel>(robot, geometry));
+  if (model == "rsl") return std::make_shared<LocalMapInserter>(std::make_shared<RangeSensorLayerModel>(robot, geometry));
   if (model == "mrpt") return std::make_shared<MrptStockInserter>(robot);
+  if (model == "mrpt-tuned") {
+    const std::string file = shippedParamsFile("mrpt_tuned.ini");
+    if (!std::filesystem::exists(file)) throw InputError(file + ": no such file (run 'sonar_nn tune-mrpt' to make it)");
+    mrpt::maps::COccupancyGridMap2D::TInsertionOptions options;
+    options.loadFromConfigFile(mrpt::config::CConfigFile(file), "mrpt_tuned_insertOpts");
+    return std::make_shared<MrptStockInserter>(robot, options, "mrpt-tuned");
+  }
   if (model == "oracle") {
     if (!plant) throw InputError("--model oracle needs the plant (--plant FILE): it ray-casts the true geometry");
     return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*plant, robot, geometry));
   }
-  throw InputError("unknown sensor model '" + model + "' (known: mlp, mrpt, cone, oracle)");
+  throw InputError("unknown sensor model '" + model + "' (known: mlp, mrpt, mrpt-tuned, rsl, cone, oracle)");
 }
 
 // ---- the map ---------------------------------------------------------------------------

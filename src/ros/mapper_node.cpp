@@ -128,7 +128,6 @@ class MapperNode {
   /// Replay mode: plays the rawlog, then keeps serving the map.
   void replay() {
     ROS_INFO("mapper_node: replaying %s", p_.rawlog_file.c_str());
-    const auto observations = readRawlog(p_.rawlog_file);
     ros::Publisher range_pub = nh_.advertise<sensor_msgs::Range>("sonar", 100);
     ros::Publisher clock_pub;
     if (p_.publish_clock) clock_pub = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
@@ -136,7 +135,8 @@ class MapperNode {
     std::optional<mrpt::poses::CPose3D> pose;
     double first_t = -1.0;
     const ros::WallTime wall_start = ros::WallTime::now();
-    for (const auto& o : observations) {
+    // Streamed: the log is never held in memory.
+    const std::string error = forEachRawlogObservation(p_.rawlog_file, [&](const mrpt::obs::CObservation::Ptr& o) {
       if (!ros::ok()) return;
       const double t = mrpt::Clock::toDouble(o->timestamp);
       if (first_t < 0) first_t = t;
@@ -157,7 +157,7 @@ class MapperNode {
       } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(o.get())) {
         if (!pose) {
           map_->stats().skipped["no pose available"] += range->sensedData.size();
-          continue;
+          return;
         }
         map_->insertObservation(*range, *pose);
         if (p_.publish_replay) {
@@ -165,7 +165,8 @@ class MapperNode {
         }
       }
       ros::spinOnce();
-    }
+    });
+    if (!error.empty()) ROS_ERROR("mapper_node: %s; the map holds what was read before it", error.c_str());
     publishMap();
     ROS_INFO("mapper_node: replay done: %zu rings from %zu readings; serving the map", map_->stats().rings,
              map_->stats().readings_used);

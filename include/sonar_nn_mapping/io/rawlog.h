@@ -3,6 +3,7 @@
 
 #include <mrpt/obs/CObservation.h>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -44,5 +45,11 @@ struct RawlogContents {
   std::string error;
 };
 RawlogContents readRawlogPartial(const std::string& path);
+
+/// Streams a rawlog: `visit` gets each observation in file order (the action / sensory-frame
+/// format converted as in readRawlog) without keeping them, so memory does not grow with the
+/// log. Returns the error message (empty when the whole file was read).
+std::string forEachRawlogObservation(const std::string& path,
+                                     const std::function<void(const mrpt::obs::CObservation::Ptr&)>& visit);
 
 }  // namespace sonar_nn

@@ -17,6 +17,22 @@ struct PoseExtent {
 };
 PoseExtent odometryExtent(const std::vector<mrpt::obs::CObservation::Ptr>& observations, double margin_m);
 
+/// Grows an extent with one observation's odometry (for streaming a rawlog).
+void growExtent(PoseExtent& extent, const mrpt::obs::CObservation& observation);
+/// Adds the margin to an extent built with growExtent.
+PoseExtent withMargin(const PoseExtent& extent, double margin_m);
+
+/// Feeds observations one at a time (the streaming form of replayObservations).
+class ObservationReplayer {
+ public:
+  explicit ObservationReplayer(SonarGridMap& map) : map_(map) {}
+  void feed(const mrpt::obs::CObservation& observation);
+
+ private:
+  SonarGridMap& map_;
+  std::optional<mrpt::poses::CPose3D> pose_;
+};
+
 /// Feeds the observations in order: each CObservationOdometry sets the robot pose, each
 /// CObservationRange is inserted at the latest pose (before any odometry: skipped and
 /// counted as 'no pose available'), other observations go to MRPT's own insertion.

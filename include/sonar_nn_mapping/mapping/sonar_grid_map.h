@@ -46,12 +46,19 @@ class LocalMapInserter : public RingInserter {
 /// sensor pose for every entry of an observation.
 class MrptStockInserter : public RingInserter {
  public:
-  explicit MrptStockInserter(const RobotConfig& robot) : robot_(robot) {}
-  std::string name() const override { return "mrpt"; }
+  /// With `options`, MRPT's insertion options are set to them before inserting (the tuned
+  /// baseline); without, the grid's own insertionOptions (MRPT's defaults) are used.
+  explicit MrptStockInserter(const RobotConfig& robot,
+                             std::optional<mrpt::maps::COccupancyGridMap2D::TInsertionOptions> options = std::nullopt,
+                             std::string name = "mrpt")
+      : robot_(robot), options_(std::move(options)), name_(std::move(name)) {}
+  std::string name() const override { return name_; }
   void insert(const SonarRing& ring, SonarGridMap& grid) override;
 
  private:
   RobotConfig robot_;
+  std::optional<mrpt::maps::COccupancyGridMap2D::TInsertionOptions> options_;
+  std::string name_;
 };
 
 /// Counters of what happened to the readings offered to the map.
@@ -133,8 +140,8 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   InsertionStats stats_;
 };
 
-/// Builds the inserter for a model name: "mlp" (needs `nn_model_file`), "cone", "mrpt", or
-/// "oracle" (needs `plant`). Throws InputError for an unknown name or an incompatible model.
+/// Builds the inserter for a model name: "mlp" (needs `nn_model_file`), "mrpt" (MRPT's
+/// defaults), "mrpt-tuned" (params/mrpt_tuned.ini), "rsl", "cone", or "oracle" (needs `plant`). Throws InputError for an unknown name or an incompatible model.
 std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
                                            const std::string& nn_model_file, const LocalMapGeometry& geometry,
                                            const Plant* plant = nullptr);

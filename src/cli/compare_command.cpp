@@ -1,0 +1,254 @@
+// sonar_nn compare: every sensor model on the same log, scored on the same cells.
+// sonar_nn tune-mrpt: grid-search MRPT's stock insertion options on training plants.
+
+#include <algorithm>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli.h"
+#include "sonar_nn_mapping/eval/map_picture.h"
+#include "sonar_nn_mapping/eval/model_comparison.h"
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/io/map_server.h"
+#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/io/picture.h"
+#include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/nn/training.h"
+#include "sonar_nn_mapping/sim/simulator.h"
+#include "sonar_nn_mapping/world/floorplan_import.h"
+#include "sonar_nn_mapping/world/plant_io.h"
+#include "sonar_nn_mapping/world/presets.h"
+
+namespace sonar_nn::cli {
+namespace {
+
+struct CompareOptions {
+  std::string rawlog, truth, trajectory, plant, robot, nn_model, out;
+  std::string models;
+  std::uint64_t seed = 1;
+};
+
+// A plant's simulated run, held in memory.
+struct Scenario {
+  std::vector<mrpt::obs::CObservation::Ptr> observations;
+  TruthGrid truth;
+  std::vector<Vec2> path;
+  std::unique_ptr<Plant> plant;
+  std::string name;
+};
+
+Scenario simulateScenario(const Plant& plant, const RobotConfig& robot, std::uint64_t seed, const std::string& dir) {
+  Scenario s;
+  s.name = plant.name;
+  s.plant = std::make_unique<Plant>(plant);
+  s.truth = rasteriseTruth(plant, RasterOptions{0.05, 0.5});
+  const Trajectory t = planAutoTrajectory(plant, robot);
+  SimulationOptions sim;
+  sim.seed = seed;
+  const SimulatedRun run = simulateRun(plant, robot, t, sim);
+  for (const auto& f : run.firings) s.path.emplace_back(f.true_pose.x, f.true_pose.y);
+  makeDirectories(dir);
+  writeRunRawlog(dir + "/run.rawlog", run, robot);
+  s.observations = readRawlog(dir + "/run.rawlog");
+  return s;
+}
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+Raster<double> truthAsProbability(const TruthGrid& truth) {
+  Raster<double> r;
+  r.width = truth.width;
+  r.height = truth.height;
+  r.resolution_m = truth.resolution_m;
+  r.origin = truth.origin;
+  r.cells.resize(truth.cells.size());
+  for (size_t i = 0; i < truth.cells.size(); ++i) {
+    r.cells[i] = truth.cells[i] == TruthCell::kOcc ? 1.0 : truth.cells[i] == TruthCell::kFree ? 0.0 : 0.5;
+  }
+  return r;
+}
+
+std::string f3(double v) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(3) << v;
+  return s.str();
+}
+
+void runCompare(const CompareOptions& o) {
+  const RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  if (o.out.empty()) throw InputError("--out is required");
+  const bool from_rawlog = !o.rawlog.empty();
+  if (from_rawlog && (o.truth.empty() || o.trajectory.empty())) {
+    throw InputError("--rawlog needs --truth and --trajectory (or give --plant alone to simulate)");
+  }
+  if (!from_rawlog && o.plant.empty()) throw InputError("give --rawlog with --truth and --trajectory, or --plant");
+  const std::vector<std::string> models = o.models.empty() ? comparedModels() : splitList(o.models);
+
+  Scenario s;
+  if (from_rawlog) {
+    s.name = o.rawlog;
+    s.observations = readRawlog(o.rawlog);
+    s.truth = loadTruth(o.truth);
+    s.path = loadTrajectoryPoints(o.trajectory);
+    // The oracle ray-casts a plant: the given one, else the walls imported from the truth raster.
+    s.plant = std::make_unique<Plant>(o.plant.empty() ? importFloorplanFile(o.truth, Surface{}) : loadPlant(o.plant));
+  } else {
+    const Plant plant = loadPlant(o.plant);
+    std::cout << "compare: simulating " << plant.name << std::endl;
+    s = simulateScenario(plant, robot, o.seed, o.out);
+  }
+
+  std::vector<ModelRun> runs;
+  for (const auto& m : models) {
+    std::cout << "compare: mapping with " << m << std::endl;
+    runs.push_back(mapAndScore(s.observations, m, robot, o.nn_model, s.plant.get(), s.truth, s.path));
+  }
+
+  nlohmann::json j;
+  j["source"] = s.name;
+  j["cells_scored"] = runs.empty() ? 0 : runs.front().score.cells_scored;
+  std::ostringstream md;
+  md << "Comparison on " << s.name << " (" << (runs.empty() ? 0 : runs.front().rings) << " rings; cells within 1.44 m of the true path)\n\n"
+     << "| model | wall_recall | wall_precision | free_recall | false_free_rate | balanced_accuracy | auc | brier | seconds |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<cv::Mat> pictures{mapPicture(truthAsProbability(s.truth), s.truth, s.path, "ground truth")};
+  for (const auto& r : runs) {
+    const MapScore& c = r.score;
+    j["models"][r.model] = {{"wall_recall", c.wall_recall}, {"wall_precision", c.wall_precision}, {"free_recall", c.free_recall},
+                            {"false_free_rate", c.false_free_rate}, {"balanced_accuracy", c.balanced_accuracy},
+                            {"auc", c.auc}, {"brier", c.brier}, {"cells_scored", c.cells_scored}, {"seconds", r.seconds},
+                            {"rings", r.rings}};
+    md << "| " << r.model << " | " << f3(c.wall_recall) << " | " << f3(c.wall_precision) << " | " << f3(c.free_recall) << " | "
+       << f3(c.false_free_rate) << " | " << f3(c.balanced_accuracy) << " | " << f3(c.auc) << " | " << f3(c.brier) << " | "
+       << f3(r.seconds) << " |\n";
+    pictures.push_back(mapPicture(r.p_occ, s.truth, s.path,
+                                  r.model + "  bal.acc " + f3(c.balanced_accuracy) + "  false-free " + f3(c.false_free_rate)));
+  }
+  makeDirectories(o.out);
+  writeFileAtomically(o.out + "/compare.json", j.dump(2) + "\n");
+  writeFileAtomically(o.out + "/compare.md", md.str());
+  writePng(o.out + "/compare.png", sideBySide(pictures, 12));
+  std::cout << md.str() << "wrote " << o.out << "/compare.md, compare.json, compare.png\n";
+}
+
+struct TuneOptions {
+  std::string robot, out;
+  std::string seeds = "20,21,22";
+};
+
+void runTune(const TuneOptions& o) {
+  const RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  if (o.out.empty()) throw InputError("--out is required");
+  std::vector<Scenario> plants;
+  std::string seed_list;
+  for (const auto& text : splitList(o.seeds)) {
+    size_t used = 0;
+    long long seed = -1;
+    try {
+      seed = std::stoll(text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != text.size() || seed < 0 || seed >= 1000) {
+      throw InputError("--seeds: '" + text + "': tuning uses training seeds in [0, 999] only");
+    }
+    const Plant p = makeRandomPlant(static_cast<std::uint64_t>(seed), surfaceForSeed(static_cast<std::uint64_t>(seed)));
+    std::cout << "tune-mrpt: simulating " << p.name << std::endl;
+    plants.push_back(simulateScenario(p, robot, 1, "/tmp/sonar_nn_tune_" + std::to_string(seed)));
+    seed_list += (seed_list.empty() ? "" : ", ") + text;
+  }
+  struct Result {
+    mrpt::maps::COccupancyGridMap2D::TInsertionOptions options;
+    double balanced = 0, false_free = 0;
+  };
+  std::vector<Result> results;
+  for (float occ : {0.55f, 0.65f, 0.8f, 0.95f}) {
+    for (float fre : {0.0f, 0.52f, 0.55f, 0.6f, 0.7f}) {
+      for (float dist : {2.0f, 3.5f, 6.0f}) {
+        for (bool invalid_free : {true, false}) {
+          Result r;
+          r.options.maxOccupancyUpdateCertainty = occ;
+          r.options.maxFreenessUpdateCertainty = fre;
+          r.options.maxDistanceInsertion = dist;
+          r.options.considerInvalidRangesAsFreeSpace = invalid_free;
+          for (const auto& s : plants) {
+            const ModelRun run = mapAndScoreWith(s.observations, std::make_shared<MrptStockInserter>(robot, r.options, "mrpt-tuned"),
+                                                 robot, s.truth, s.path);
+            r.balanced += run.score.balanced_accuracy / plants.size();
+            r.false_free += run.score.false_free_rate / plants.size();
+          }
+          results.push_back(r);
+        }
+      }
+    }
+    std::cout << "  tuned " << results.size() << " option sets" << std::endl;
+  }
+  std::sort(results.begin(), results.end(), [](const Result& a, const Result& b) {
+    return a.balanced != b.balanced ? a.balanced > b.balanced : a.false_free < b.false_free;
+  });
+  // MRPT 2.5 cannot save these options itself: write the keys its loader reads.
+  const auto& best = results.front().options;
+  std::ostringstream ini;
+  ini << "[mrpt_tuned_insertOpts]\nmaxOccupancyUpdateCertainty=" << best.maxOccupancyUpdateCertainty
+      << "\nmaxFreenessUpdateCertainty=" << best.maxFreenessUpdateCertainty << "\nmaxDistanceInsertion="
+      << best.maxDistanceInsertion << "\nconsiderInvalidRangesAsFreeSpace=" << (best.considerInvalidRangesAsFreeSpace ? "true" : "false")
+      << "\n";
+  std::ostringstream text;
+  text << "# MRPT's stock sonar insertion options, grid-searched on training plants (random seeds " << seed_list
+       << "),\n# maximising the mean balanced accuracy (ties: the lower false-free rate). Made by:\n"
+       << "#   sonar_nn tune-mrpt --seeds " << o.seeds << " --out params/mrpt_tuned.ini\n# Best five:\n";
+  for (size_t i = 0; i < std::min<size_t>(5, results.size()); ++i) {
+    const auto& r = results[i];
+    text << "#   occ " << r.options.maxOccupancyUpdateCertainty << ", free " << r.options.maxFreenessUpdateCertainty
+         << ", maxDistanceInsertion " << r.options.maxDistanceInsertion << ", invalid ranges free "
+         << r.options.considerInvalidRangesAsFreeSpace << ": balanced accuracy " << f3(r.balanced) << ", false-free "
+         << f3(r.false_free) << "\n";
+  }
+  text << ini.str();
+  writeFileAtomically(o.out, text.str());
+  std::cout << text.str() << "wrote " << o.out << "\n";
+}
+
+}  // namespace
+
+void addCompareCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<CompareOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "compare",
+      "Map one log with every sensor model (mlp, mrpt, mrpt-tuned, rsl, cone, oracle), score all on the same cells,\n"
+      "and write compare.md, compare.json and compare.png (every map beside the ground truth).");
+  cmd->add_option("--rawlog", o->rawlog, "Rawlog to map (with --truth and --trajectory)");
+  cmd->add_option("--truth", o->truth, "Ground truth YAML (truth.yaml)");
+  cmd->add_option("--trajectory", o->trajectory, "True path (truth_path.txt)");
+  cmd->add_option("--plant", o->plant,
+                  "Plant file: alone, simulate it (auto trajectory) and compare; with --rawlog, the oracle's geometry "
+                  "(default: walls imported from --truth)");
+  cmd->add_option("--models", o->models, "Comma-separated subset of the models (default: all)");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--nn-model", o->nn_model, "Learned model (default: the shipped params/b21_mlp.yaml)");
+  cmd->add_option("--seed", o->seed, "Simulation seed with --plant")->capture_default_str();
+  cmd->add_option("--out", o->out, "Output directory")->required();
+  cmd->callback([&action, o] { action = [o] { runCompare(*o); }; });
+
+  auto t = std::make_shared<TuneOptions>();
+  CLI::App* tune = app.add_subcommand(
+      "tune-mrpt", "Grid-search MRPT's stock sonar insertion options on training plants (seeds < 1000) for the mrpt-tuned model.");
+  tune->add_option("--seeds", t->seeds, "Training plant seeds, comma-separated (0-999 only)")->capture_default_str();
+  tune->add_option("--robot", t->robot, "Robot config (default: the shipped params/b21.yaml)");
+  tune->add_option("--out", t->out, "Options file to write (MRPT .ini), e.g. params/mrpt_tuned.ini")->required();
+  tune->callback([&action, t] { action = [t] { runTune(*t); }; });
+}
+
+}  // namespace sonar_nn::cli
