@@ -89,6 +89,7 @@ add_library(sonar_nn_cli STATIC
   src/cli/map_command.cpp
   src/cli/eval_command.cpp
   src/cli/compare_command.cpp
+  src/cli/bench_command.cpp
 )
 target_include_directories(sonar_nn_cli PUBLIC src/cli)
 target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_mrpt_plugin sonar_nn_core CLI11::CLI11 nlohmann_json::nlohmann_json)

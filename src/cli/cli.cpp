@@ -18,6 +18,7 @@ int run(int argc, const char* const* argv) {
   addMapCommand(app, action);
   addEvalCommand(app, action);
   addCompareCommand(app, action);
+  addBenchCommand(app, action);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

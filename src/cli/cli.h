@@ -23,5 +23,6 @@ void addTrainCommand(CLI::App& app, Action& action);
 void addMapCommand(CLI::App& app, Action& action);
 void addEvalCommand(CLI::App& app, Action& action);
 void addCompareCommand(CLI::App& app, Action& action);
+void addBenchCommand(CLI::App& app, Action& action);
 
 }  // namespace sonar_nn::cli

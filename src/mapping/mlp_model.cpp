@@ -13,17 +13,39 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
       features_.push_back(describePoint(geometry_.cellCentre(i, j), robot.sonars, model_.encoding));
     }
   }
-  inputs_.resize(kFeatureCount, static_cast<Eigen::Index>(cells_.size()));
-  outputs_.resize(static_cast<Eigen::Index>(cells_.size()));
+  const auto n = static_cast<Eigen::Index>(cells_.size());
+  inputs_.resize(kFeatureCount, n);
+  for (const auto& l : model_.net.layers()) {
+    weights_f_.push_back(l.weights.cast<float>());
+    bias_f_.push_back(l.bias.cast<float>());
+    activations_.emplace_back(l.weights.rows(), n);
+  }
+  mean_f_ = model_.input_mean.cast<float>();
+  inv_scale_f_ = model_.input_scale.cwiseInverse().cast<float>();
 }
 
 void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {
-  for (size_t c = 0; c < cells_.size(); ++c) writeFeatures(features_[c], ring.range_m, inputs_.col(static_cast<Eigen::Index>(c)));
-  inputs_ = (inputs_.colwise() - model_.input_mean).array().colwise() / model_.input_scale.array();
-  model_.net.forward(inputs_, outputs_);
+  for (size_t c = 0; c < cells_.size(); ++c) {
+    auto col = inputs_.col(static_cast<Eigen::Index>(c));
+    writeFeatures(features_[c], ring.range_m, col);
+  }
+  inputs_ = (inputs_.colwise() - mean_f_).array().colwise() * inv_scale_f_.array();
+  const size_t layers = weights_f_.size();
+  const bool relu = model_.net.hiddenActivation() == Activation::kRelu;
+  const bool sigmoid_hidden = model_.net.hiddenActivation() == Activation::kSigmoid;
+  for (size_t l = 0; l < layers; ++l) {
+    Eigen::MatrixXf& a = activations_[l];
+    if (l == 0) a.noalias() = weights_f_[l] * inputs_;
+    else a.noalias() = weights_f_[l] * activations_[l - 1];
+    a.colwise() += bias_f_[l];
+    if (l + 1 == layers || sigmoid_hidden) a = (1.0f + (-a.array()).exp()).inverse();
+    else if (relu) a = a.cwiseMax(0.0f);
+    else a = a.array().tanh();
+  }
   out.geometry = geometry_;
   out.p_occ.assign(geometry_.count(), kFootprintPOcc);
-  for (size_t c = 0; c < cells_.size(); ++c) out.p_occ[cells_[c]] = outputs_(static_cast<Eigen::Index>(c));
+  const Eigen::MatrixXf& p = activations_.back();
+  for (size_t c = 0; c < cells_.size(); ++c) out.p_occ[cells_[c]] = p(0, static_cast<Eigen::Index>(c));
 }
 
 }  // namespace sonar_nn

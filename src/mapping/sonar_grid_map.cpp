@@ -40,9 +40,29 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   const double c = std::cos(ring.pose.phi), s = std::sin(ring.pose.phi);
   const int ix0 = std::max(0, grid.x2idx(ring.pose.x - reach)), ix1 = std::min<int>(grid.getSizeX() - 1, grid.x2idx(ring.pose.x + reach));
   const int iy0 = std::max(0, grid.y2idx(ring.pose.y - reach)), iy1 = std::min<int>(grid.getSizeY() - 1, grid.y2idx(ring.pose.y + reach));
+  // Eq. 4 for every global cell centre under the local map. The local coordinates of cell
+  // centres are affine in (ix, iy): step them instead of transforming each cell.
+  const double res = grid.getResolution();
   for (int iy = iy0; iy <= iy1; ++iy) {
-    for (int ix = ix0; ix <= ix1; ++ix) {
-      const double dx = grid.idx2x(ix) - ring.pose.x, dy = grid.idx2y(iy) - ring.pose.y;
+    const double dy = grid.idx2y(iy) - ring.pose.y;
+    // The columns of this row inside the rotated square: |c dx + s dy| <= half and
+    // |-s dx + c dy| <= half bound dx to an interval.
+    double lo = -reach - res, hi = reach + res;
+    auto clip = [&](double a, double b) {  // |a dx + b| <= half
+      if (std::abs(a) < 1e-12) {
+        if (std::abs(b) > half) hi = lo - 1;
+        return;
+      }
+      const double x1 = (-half - b) / a, x2 = (half - b) / a;
+      lo = std::max(lo, std::min(x1, x2));
+      hi = std::min(hi, std::max(x1, x2));
+    };
+    clip(c, s * dy);
+    clip(-s, c * dy);
+    if (hi < lo) continue;
+    const int jx0 = std::max(ix0, grid.x2idx(ring.pose.x + lo) - 1), jx1 = std::min(ix1, grid.x2idx(ring.pose.x + hi) + 1);
+    double dx = grid.idx2x(jx0) - ring.pose.x;
+    for (int ix = jx0; ix <= jx1; ++ix, dx += res) {
       const Vec2 local(c * dx + s * dy, -s * dx + c * dy);
       if (std::abs(local.x()) > half || std::abs(local.y()) > half) continue;
       double p = 0.5;
@@ -165,7 +185,7 @@ void SonarGridMap::ensureLayer() {
 }
 
 void SonarGridMap::fuseOccupancy(int ix, int iy, double p_occ) {
-  ensureLayer();
+  if (log_odds_.size() != static_cast<size_t>(getSizeX()) * getSizeY()) ensureLayer();
   const size_t k = static_cast<size_t>(iy) * getSizeX() + ix;
   const double l = std::clamp(bayesUpdate(log_odds_[k], p_occ), -sonarOptions.max_log_odds, sonarOptions.max_log_odds);
   log_odds_[k] = static_cast<float>(l);

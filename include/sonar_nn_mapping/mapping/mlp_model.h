@@ -22,8 +22,12 @@ class MlpInverseModel : public InverseSensorModel {
   LocalMapGeometry geometry_;
   std::vector<int> cells_;               ///< local-map indices evaluated (not the footprint)
   std::vector<PointFeatures> features_;  ///< their fixed point features
-  mutable Eigen::MatrixXd inputs_;
-  mutable Eigen::RowVectorXd outputs_;
+  // Inference runs in single precision (vectorised tanh); training stays in double.
+  std::vector<Eigen::MatrixXf> weights_f_;
+  std::vector<Eigen::VectorXf> bias_f_;
+  Eigen::VectorXf mean_f_, inv_scale_f_;
+  mutable Eigen::MatrixXf inputs_;
+  mutable std::vector<Eigen::MatrixXf> activations_;
 };
 
 }  // namespace sonar_nn

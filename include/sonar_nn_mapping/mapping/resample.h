@@ -13,11 +13,16 @@ bool resampleEq4(const LocalMap& map, const Vec2& local_point, double& p_occ);
 
 /// Log-odds of a probability, clamped to keep it finite.
 double logOdds(double p);
+/// logOdds through a table with linear interpolation (within 1e-5 of logOdds for p in
+/// [1e-4, 1 - 1e-4], exact outside): the hot path of the Bayes update.
+double fastLogOdds(double p);
 /// Probability of a log-odds value.
 double fromLogOdds(double l);
 
 /// One Bayes update of a cell's occupancy log-odds with an observation p (prior p0 = 0.5
 /// unless given): l += log(p / (1 - p)) - log(p0 / (1 - p0)). p = p0 leaves l unchanged.
-inline double bayesUpdate(double l, double p, double p0 = 0.5) { return l + logOdds(p) - logOdds(p0); }
+inline double bayesUpdate(double l, double p, double p0 = 0.5) {
+  return p0 == 0.5 ? l + fastLogOdds(p) : l + fastLogOdds(p) - fastLogOdds(p0);
+}
 
 }  // namespace sonar_nn

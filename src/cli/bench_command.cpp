@@ -1,0 +1,241 @@
+// sonar_nn bench: per-ring insertion time of every model, replay throughput, and time and
+// peak memory as the plant and the log grow. Medians over repetitions in one run.
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+
+#include <cmath>
+#include <map>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+#include "cli.h"
+#include "sonar_nn_mapping/eval/model_comparison.h"
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/mapping/replay.h"
+#include "sonar_nn_mapping/sim/simulator.h"
+#include "sonar_nn_mapping/world/presets.h"
+
+extern char** environ;
+
+namespace sonar_nn::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct BenchOptions {
+  std::string robot, out, work = "/tmp/sonar_nn_bench";
+  int repetitions = 5;
+  bool quick = false;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t k = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
+  return v[k];
+}
+
+std::string fmt(double v, int digits = 3) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(digits) << v;
+  return s.str();
+}
+
+// Rings of a simulated run, assembled as the mapper does.
+std::vector<SonarRing> ringsOf(const SimulatedRun& run, const RobotConfig& robot) {
+  RingAssembler assembler(robot);
+  std::vector<SonarRing> rings;
+  for (const auto& f : run.firings) {
+    for (const auto& r : f.readings) {
+      if (auto ring = assembler.add(r.sonar_index, r.range_m, f.odometry, f.t)) rings.push_back(*ring);
+    }
+  }
+  return rings;
+}
+
+// The run repeated until it has at least `rings` rings (time shifted each time).
+SimulatedRun repeated(const SimulatedRun& run, size_t rings) {
+  SimulatedRun out;
+  const double period = run.firings.empty() ? 0.0 : run.firings.back().t + 0.25;
+  for (size_t k = 0; out.rings < rings; ++k) {
+    const size_t need = rings - out.rings;
+    const size_t banks = run.rings ? run.firings.size() / run.rings : 1;
+    const size_t take = std::min(run.rings, need) * banks;
+    for (size_t i = 0; i < take; ++i) {
+      Firing f = run.firings[i];
+      f.t += k * period;
+      out.firings.push_back(std::move(f));
+    }
+    out.rings += std::min(run.rings, need);
+  }
+  return out;
+}
+
+struct ChildResult {
+  double seconds = 0;
+  double peak_mib = 0;
+  int status = -1;
+};
+
+// Runs a command, returning its wall time and peak resident memory.
+ChildResult runChild(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const auto start = Clock::now();
+  ChildResult r;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) return r;
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  posix_spawn_file_actions_destroy(&actions);
+  r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  r.peak_mib = usage.ru_maxrss / 1024.0;
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string selfExecutable() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
+
+// A square room of side L with a pillar grid, and a path round it at 1 m from the walls.
+Plant squarePlant(double side) {
+  Plant p;
+  p.name = "square-" + std::to_string(static_cast<int>(side)) + "m";
+  const std::vector<Vec2> c{Vec2(0, 0), Vec2(side, 0), Vec2(side, side), Vec2(0, side)};
+  for (size_t i = 0; i < 4; ++i) p.walls.push_back(Wall{c[i], c[(i + 1) % 4], Surface{0.0}});
+  for (double x = 5; x < side - 2; x += 5)
+    for (double y = 5; y < side - 2; y += 5) p.cylinders.push_back(Cylinder{Vec2(x, y), 0.2, Surface{0.0}});
+  p.start = Pose2{1.0, 1.0, 0.0};
+  return p;
+}
+
+void runBench(const BenchOptions& o) {
+  const RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  makeDirectories(o.work);
+  std::ostringstream md;
+  const Plant plant = makePreset("plant2");
+  const Trajectory trajectory = planAutoTrajectory(plant, robot);
+  SimulationOptions sim;
+  sim.seed = 1;
+  const SimulatedRun run = simulateRun(plant, robot, trajectory, sim);
+  const std::vector<SonarRing> rings = ringsOf(run, robot);
+
+  // 1. Per-ring insertion time, every model on the same rings.
+  std::cout << "bench: per-ring insertion, " << rings.size() << " rings of plant2 x " << o.repetitions << " repetitions" << std::endl;
+  md << "## Per-ring insertion time\n\n" << rings.size() << " rings of a simulated B21 run in plant2 (24 sonars), each model on the same rings, "
+     << o.repetitions << " repetitions; a fresh 5 cm grid each time.\n\n"
+     << "| model | median (ms) | p95 (ms) | median / MRPT stock |\n|---|---|---|---|\n";
+  std::map<std::string, double> medians;
+  std::vector<std::pair<std::string, std::vector<double>>> all;
+  for (const auto& model : comparedModels()) {
+    auto inserter = makeInserter(model, robot, "", LocalMapGeometry{}, &plant);
+    std::vector<double> ms;
+    for (int rep = 0; rep < o.repetitions; ++rep) {
+      SonarGridMap map(-3, 10, -3, 8, 0.05f);
+      map.configure(robot, inserter);
+      for (const auto& ring : rings) {
+        const auto t0 = Clock::now();
+        map.insertRing(ring);
+        ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      }
+    }
+    medians[model] = percentile(ms, 0.5);
+    all.emplace_back(model, ms);
+  }
+  for (const auto& [model, ms] : all) {
+    md << "| " << model << " | " << fmt(percentile(ms, 0.5), 4) << " | " << fmt(percentile(ms, 0.95), 4) << " | "
+       << fmt(percentile(ms, 0.5) / medians["mrpt"], 2) << " |\n";
+  }
+
+  // 2. Replay throughput of a long log.
+  const size_t long_rings = o.quick ? 4000 : 20000;
+  const SimulatedRun long_run = repeated(run, long_rings);
+  const std::string long_log = o.work + "/long.rawlog";
+  writeRunRawlog(long_log, long_run, robot);
+  std::cout << "bench: replay throughput, " << long_run.rings << " rings" << std::endl;
+  std::vector<double> throughput;
+  for (int rep = 0; rep < std::max(1, o.repetitions / 2); ++rep) {
+    SonarGridMap map(-3, 10, -3, 8, 0.05f);
+    map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
+    ObservationReplayer replayer(map);
+    const auto t0 = Clock::now();
+    forEachRawlogObservation(long_log, [&](const mrpt::obs::CObservation::Ptr& obs) { replayer.feed(*obs); });
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    throughput.push_back(map.stats().rings / s);
+  }
+  const double rings_per_s = percentile(throughput, 0.5);
+  md << "\n## Replay throughput\n\nStreaming replay (read, ring assembly, MLP, Eq. 4, Bayes) of a " << long_run.rings
+     << "-ring rawlog: **" << fmt(rings_per_s, 0) << " rings/s** (median of " << throughput.size()
+     << " runs). A one-hour B21 log (4 Hz, 14,400 rings) therefore replays in " << fmt(14400.0 / rings_per_s, 2)
+     << " s (target: under 2 s).\n";
+
+  // 3. Time and peak memory as the plant grows and as the log grows (the real CLI, one process each).
+  const std::string exe = selfExecutable();
+  md << "\n## Scale: the plant grows\n\n`sonar_nn map --model mlp` on 2,000 rings driven round a square room with pillars; "
+     << "the map covers the room plus 3 m.\n\n| plant | map cells | time (s) | peak memory (MiB) |\n|---|---|---|---|\n";
+  for (double side : o.quick ? std::vector<double>{10, 30} : std::vector<double>{10, 30, 100}) {
+    const Plant square = squarePlant(side);
+    const double inset = 1.0;
+    Trajectory loop{{Vec2(inset, inset), Vec2(side - inset, inset), Vec2(side - inset, side - inset), Vec2(inset, side - inset),
+                     Vec2(inset, inset)}, 0.0};
+    RobotConfig fast = robot;
+    fast.motion.speed_mps = std::max(0.3, 4 * (side - 2 * inset) / 480.0);  // 2,000 rings at 4 Hz for one loop
+    SimulatedRun r = simulateRun(square, fast, loop, sim);
+    r = repeated(r, 2000);
+    const std::string log = o.work + "/square" + std::to_string(static_cast<int>(side)) + ".rawlog";
+    writeRunRawlog(log, r, robot);
+    std::cout << "bench: plant " << side << " m" << std::endl;
+    const ChildResult c = runChild({exe, "map", "--rawlog", log, "--model", "mlp", "--out", o.work + "/square_map"});
+    const double cells = std::pow((side + 6) / 0.05, 2);
+    md << "| " << side << " m x " << side << " m | " << fmt(cells / 1e6, 2) << " M | " << fmt(c.seconds, 2) << " | "
+       << fmt(c.peak_mib, 1) << " |\n";
+  }
+  md << "\n## Scale: the log grows\n\n`sonar_nn map --model mlp` on plant2 logs of growing length (the run repeated).\n\n"
+     << "| rings | time (s) | peak memory (MiB) |\n|---|---|---|\n";
+  for (size_t n : o.quick ? std::vector<size_t>{1000, 10000} : std::vector<size_t>{1000, 10000, 100000}) {
+    const std::string log = o.work + "/log" + std::to_string(n) + ".rawlog";
+    writeRunRawlog(log, repeated(run, n), robot);
+    std::cout << "bench: log of " << n << " rings" << std::endl;
+    const ChildResult c = runChild({exe, "map", "--rawlog", log, "--model", "mlp", "--out", o.work + "/log_map"});
+    md << "| " << n << " | " << fmt(c.seconds, 2) << " | " << fmt(c.peak_mib, 1) << " |\n";
+  }
+  std::cout << "\n" << md.str();
+  if (!o.out.empty()) {
+    writeFileAtomically(o.out, md.str());
+    std::cout << "wrote " << o.out << "\n";
+  }
+}
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app, Action& action) {
+  auto o = std::make_shared<BenchOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "bench",
+      "Benchmark: per-ring insertion time of every model (median, p95, ratio to MRPT stock), replay throughput of a\n"
+      "20,000-ring log, and time and peak memory as the plant (10, 30, 100 m) and the log (1k, 10k, 100k rings) grow.");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--repetitions", o->repetitions, "Repetitions of the per-ring measurement")->capture_default_str();
+  cmd->add_flag("--quick", o->quick, "Smaller logs and plants (for a fast look)");
+  cmd->add_option("--work", o->work, "Scratch directory for the generated logs")->capture_default_str();
+  cmd->add_option("--out", o->out, "Also write the figures as Markdown to this file");
+  cmd->callback([&action, o] { action = [o] { runBench(*o); }; });
+}
+
+}  // namespace sonar_nn::cli
