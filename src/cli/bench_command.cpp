@@ -15,6 +15,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "cli.h"
@@ -89,8 +90,9 @@ struct ChildResult {
   int status = -1;
 };
 
-// Runs a command, returning its wall time and peak resident memory.
-ChildResult runChild(const std::vector<std::string>& args) {
+// Runs `sonar_nn map`, returning its wall time and the peak resident memory it reports in
+// its summary (its own VmHWM: a spawned child's rusage would count the parent's pages).
+ChildResult runChild(const std::vector<std::string>& args, const std::string& summary) {
   std::vector<char*> argv;
   for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
   argv.push_back(nullptr);
@@ -106,8 +108,8 @@ ChildResult runChild(const std::vector<std::string>& args) {
   wait4(pid, &status, 0, &usage);
   posix_spawn_file_actions_destroy(&actions);
   r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
-  r.peak_mib = usage.ru_maxrss / 1024.0;
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (r.status == 0) r.peak_mib = nlohmann::json::parse(readTextFile(summary))["peak_memory_mib"].get<double>();
   return r;
 }
 
@@ -201,7 +203,8 @@ void runBench(const BenchOptions& o) {
     const std::string log = o.work + "/square" + std::to_string(static_cast<int>(side)) + ".rawlog";
     writeRunRawlog(log, r, robot);
     std::cout << "bench: plant " << side << " m" << std::endl;
-    const ChildResult c = runChild({exe, "map", "--rawlog", log, "--model", "mlp", "--out", o.work + "/square_map"});
+    const ChildResult c = runChild({exe, "map", "--rawlog", log, "--model", "mlp", "--out", o.work + "/square_map"},
+                                   o.work + "/square_map/summary.json");
     const double cells = std::pow((side + 6) / 0.05, 2);
     md << "| " << side << " m x " << side << " m | " << fmt(cells / 1e6, 2) << " M | " << fmt(c.seconds, 2) << " | "
        << fmt(c.peak_mib, 1) << " |\n";
@@ -212,7 +215,8 @@ void runBench(const BenchOptions& o) {
     const std::string log = o.work + "/log" + std::to_string(n) + ".rawlog";
     writeRunRawlog(log, repeated(run, n), robot);
     std::cout << "bench: log of " << n << " rings" << std::endl;
-    const ChildResult c = runChild({exe, "map", "--rawlog", log, "--model", "mlp", "--out", o.work + "/log_map"});
+    const ChildResult c = runChild({exe, "map", "--rawlog", log, "--model", "mlp", "--out", o.work + "/log_map"},
+                                   o.work + "/log_map/summary.json");
     md << "| " << n << " | " << fmt(c.seconds, 2) << " | " << fmt(c.peak_mib, 1) << " |\n";
   }
   std::cout << "\n" << md.str();

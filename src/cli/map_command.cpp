@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -21,6 +22,16 @@
 
 namespace sonar_nn::cli {
 namespace {
+
+// This process's peak resident memory (VmHWM), MiB; 0 when unknown.
+double peakMemoryMiB() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("VmHWM:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return 0.0;
+}
 
 struct MapOptions {
   std::string rawlog;
@@ -118,6 +129,7 @@ void runMap(const MapOptions& o) {
   summary["resolution_m"] = map->getResolution();
   summary["size_cells"] = {map->getSizeX(), map->getSizeY()};
   summary["wall_clock_s"] = seconds;
+  summary["peak_memory_mib"] = peakMemoryMiB();
   summary["partial"] = !error.empty();
   if (!error.empty()) summary["error"] = error;
 
