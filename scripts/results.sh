@@ -24,6 +24,10 @@ for seed in $SEEDS; do
   for surface in smooth rough mixed; do compare_plant "random-$seed-$surface" --random "$seed" --surface "$surface"; done
 done
 for pic in plant2 plant3 corridor1; do cp "$WORK/$pic/compare/compare.png" "$ROOT/docs/img/compare_$pic.png"; done
+for pic in plant2 plant3; do
+  "$SONAR_NN" simulate --scan --plant "$WORK/$pic/plant/plant.yaml" --pose 2.0,1.5,0 --out "$WORK/$pic/scan" > /dev/null
+  cp "$WORK/$pic/scan/scan.png" "$ROOT/docs/img/scan_$pic.png"
+done
 
 echo "results: benchmark" >&2
 "$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" > /dev/null
@@ -92,6 +96,34 @@ for surface in ["smooth", "rough", "mixed"]:
         print("| %s | %s | %d | %s |" % (surface, names[m], len(sel), " | ".join(cells)))
 print("\nEvery plant:\n")
 table([(r, m, load(r)[m]) for r in randoms for m in models])
+
+print("\n## Where the MLP loses\n")
+print("Computed from the held-out means above: every figure where another sensor model (not the oracle) does better")
+print("than the MLP on average (higher is better except false_free_rate and brier).\n")
+lower_better = {"false_free_rate", "brier"}
+for surface in ["smooth", "rough", "mixed"]:
+    sel = [r for r in randoms if r.endswith(surface)]
+    mean = {m: {k: statistics.mean(load(r)[m][k] for r in sel) for k in keys} for m in models}
+    losses = []
+    for k in keys:
+        for m in models:
+            if m in ("mlp", "oracle"):
+                continue
+            better = mean[m][k] < mean["mlp"][k] if k in lower_better else mean[m][k] > mean["mlp"][k]
+            if better:
+                losses.append("%s %s %.3f vs %.3f" % (names[m], k, mean[m][k], mean["mlp"][k]))
+    print("- %s: %s" % (surface, "; ".join(losses) if losses else "none"))
+print()
+print("Walls come out thick in every sonar map (wall precision well below the oracle's), and the MLP's thickest of")
+print("all: it buys wall recall with smears. On rough walls the simple analytic models, which are right there,")
+print("keep less false free space than the MLP.\n")
+
+print("## The sonar model\n")
+print("A rotating transducer at (2.0, 1.5) in plant2 (smooth) and plant3 (rough), 1 degree steps (`sonar_nn simulate --scan`):")
+print("flat Regions of Constant Depth and specular dropouts (max range) on smooth walls, readings near the nearest")
+print("surface in the beam on rough ones.\n")
+print("![scan plant2](img/scan_plant2.png)\n")
+print("![scan plant3](img/scan_plant3.png)\n")
 
 print("\n## The learned model on held-out local maps\n")
 print("From the shipped model's provenance (`sonar_nn train`, seed %s, %s s of training): accuracy, balanced accuracy and" % (prov("seed"), prov("training_seconds")))
