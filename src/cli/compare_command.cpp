@@ -68,16 +68,7 @@ std::vector<std::string> splitList(const std::string& text) {
 }
 
 Raster<double> truthAsProbability(const TruthGrid& truth) {
-  Raster<double> r;
-  r.width = truth.width;
-  r.height = truth.height;
-  r.resolution_m = truth.resolution_m;
-  r.origin = truth.origin;
-  r.cells.resize(truth.cells.size());
-  for (size_t i = 0; i < truth.cells.size(); ++i) {
-    r.cells[i] = truth.cells[i] == TruthCell::kOcc ? 1.0 : truth.cells[i] == TruthCell::kFree ? 0.0 : 0.5;
-  }
-  return r;
+  return truth.transformed<double>([](TruthCell c) { return c == TruthCell::kOcc ? 1.0 : c == TruthCell::kFree ? 0.0 : 0.5; });
 }
 
 std::string f3(double v) {

@@ -17,24 +17,7 @@ std::vector<Vec2> loadTrajectoryPoints(const std::string& path) {
   int n = 0;
   while (std::getline(in, line)) {
     ++n;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream fields(line);
-    std::vector<double> v;
-    std::string token;
-    while (fields >> token) {
-      size_t used = 0;
-      double x = 0;
-      try {
-        x = std::stod(token, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != token.size() || !std::isfinite(x)) {
-        throw InputError(path + ":" + std::to_string(n) + ": '" + token + "' is not a number");
-      }
-      v.push_back(x);
-    }
+    const std::vector<double> v = parseNumberLine(line, path + ":" + std::to_string(n));
     if (v.empty()) continue;
     if (v.size() != 4) throw InputError(path + ":" + std::to_string(n) + ": expected 't x y phi'");
     points.emplace_back(v[1], v[2]);

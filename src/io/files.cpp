@@ -1,5 +1,6 @@
 #include "sonar_nn_mapping/io/files.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -47,6 +48,26 @@ void makeDirectories(const std::string& path) {
   std::error_code ec;
   std::filesystem::create_directories(path, ec);
   if (ec) throw std::runtime_error(path + ": cannot create directory: " + ec.message());
+}
+
+std::vector<double> parseNumberLine(std::string line, const std::string& where) {
+  const auto hash = line.find('#');
+  if (hash != std::string::npos) line.resize(hash);
+  std::istringstream fields(line);
+  std::vector<double> values;
+  std::string token;
+  while (fields >> token) {
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(token, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != token.size() || !std::isfinite(x)) throw InputError(where + ": '" + token + "' is not a number");
+    values.push_back(x);
+  }
+  return values;
 }
 
 std::string parentDirectory(const std::string& path) {

@@ -126,41 +126,15 @@ void writeMapServer(const std::string& yaml_path, const Raster<std::uint8_t>& gr
 }
 
 Raster<std::uint8_t> truthToGrey(const TruthGrid& truth) {
-  Raster<std::uint8_t> grey;
-  grey.width = truth.width;
-  grey.height = truth.height;
-  grey.resolution_m = truth.resolution_m;
-  grey.origin = truth.origin;
-  grey.cells.resize(truth.cells.size());
-  for (size_t i = 0; i < truth.cells.size(); ++i) {
-    switch (truth.cells[i]) {
-      case TruthCell::kOcc:
-        grey.cells[i] = 0;
-        break;
-      case TruthCell::kFree:
-        grey.cells[i] = 254;
-        break;
-      case TruthCell::kOut:
-        grey.cells[i] = 205;
-        break;
-    }
-  }
-  return grey;
+  return truth.transformed<std::uint8_t>([](TruthCell c) -> std::uint8_t {
+    return c == TruthCell::kOcc ? 0 : c == TruthCell::kFree ? 254 : 205;
+  });
 }
 
 TruthGrid loadTruth(const std::string& yaml_path) {
-  const LoadedMap map = loadMapServer(yaml_path);
-  TruthGrid truth;
-  truth.width = map.cells.width;
-  truth.height = map.cells.height;
-  truth.resolution_m = map.cells.resolution_m;
-  truth.origin = map.cells.origin;
-  truth.cells.resize(map.cells.cells.size());
-  for (size_t i = 0; i < truth.cells.size(); ++i) {
-    const MapCell c = map.cells.cells[i];
-    truth.cells[i] = c == MapCell::kOccupied ? TruthCell::kOcc : c == MapCell::kFree ? TruthCell::kFree : TruthCell::kOut;
-  }
-  return truth;
+  return loadMapServer(yaml_path).cells.transformed<TruthCell>([](MapCell c) {
+    return c == MapCell::kOccupied ? TruthCell::kOcc : c == MapCell::kFree ? TruthCell::kFree : TruthCell::kOut;
+  });
 }
 
 }  // namespace sonar_nn

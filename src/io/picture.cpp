@@ -12,17 +12,9 @@ namespace sonar_nn {
 namespace {
 
 Raster<std::uint8_t> truthToGreyForPicture(const TruthGrid& truth) {
-  Raster<std::uint8_t> grey;
-  grey.width = truth.width;
-  grey.height = truth.height;
-  grey.resolution_m = truth.resolution_m;
-  grey.origin = truth.origin;
-  grey.cells.resize(truth.cells.size());
-  for (size_t i = 0; i < truth.cells.size(); ++i) {
-    const TruthCell c = truth.cells[i];
-    grey.cells[i] = c == TruthCell::kOcc ? 90 : c == TruthCell::kFree ? 255 : 215;
-  }
-  return grey;
+  return truth.transformed<std::uint8_t>([](TruthCell c) -> std::uint8_t {
+    return c == TruthCell::kOcc ? 90 : c == TruthCell::kFree ? 255 : 215;
+  });
 }
 
 }  // namespace

@@ -27,16 +27,8 @@ Raster<double> occupancyRaster(const mrpt::maps::COccupancyGridMap2D& grid) {
 }
 
 Raster<std::uint8_t> occupancyToGrey(const Raster<double>& p_occ) {
-  Raster<std::uint8_t> g;
-  g.width = p_occ.width;
-  g.height = p_occ.height;
-  g.resolution_m = p_occ.resolution_m;
-  g.origin = p_occ.origin;
-  g.cells.resize(p_occ.cells.size());
-  for (size_t i = 0; i < p_occ.cells.size(); ++i) {
-    g.cells[i] = static_cast<std::uint8_t>(std::lround(255.0 * (1.0 - std::clamp(p_occ.cells[i], 0.0, 1.0))));
-  }
-  return g;
+  return p_occ.transformed<std::uint8_t>(
+      [](double p) { return static_cast<std::uint8_t>(std::lround(255.0 * (1.0 - std::clamp(p, 0.0, 1.0)))); });
 }
 
 void writeMapFiles(const std::string& dir, const mrpt::maps::COccupancyGridMap2D& grid) {

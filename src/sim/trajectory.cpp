@@ -274,22 +274,7 @@ Trajectory loadWaypointTrajectory(const std::string& path, const Plant& plant, c
   bool first = true;
   while (std::getline(in, line)) {
     ++line_no;
-    const auto hash = line.find('#');
-    if (hash != std::string::npos) line.resize(hash);
-    std::istringstream fields(line);
-    std::vector<double> v;
-    std::string token;
-    while (fields >> token) {
-      size_t used = 0;
-      double x = 0;
-      try {
-        x = std::stod(token, &used);
-      } catch (const std::exception&) {
-        used = 0;
-      }
-      if (used != token.size() || !std::isfinite(x)) throw InputError(where(line_no) + "'" + token + "' is not a number");
-      v.push_back(x);
-    }
+    const std::vector<double> v = parseNumberLine(line, path + ":" + std::to_string(line_no));
     if (v.empty()) continue;
     if (v.size() != 2 && v.size() != 3) throw InputError(where(line_no) + "expected 'x y' or 'x y phi'");
     const Vec2 p(v[0], v[1]);

@@ -3,6 +3,7 @@
 import os
 import subprocess
 import sys
+import time
 import unittest
 
 import rospy
@@ -25,12 +26,16 @@ class Replay(unittest.TestCase):
         ranges = []
         rospy.Subscriber("/sonar", rospy.AnyMsg, lambda m: ranges.append(1))
         node = subprocess.Popen([helpers.executable("mapper_node"), "_rawlog_file:=" + work + "/run/run.rawlog",
-                                 "_rate:=0", "__name:=replay_mapper"])
+                                 "_rate:=10", "__name:=replay_mapper"])  # paced, so this test hears the Range messages
         try:
             rospy.wait_for_service("/dynamic_map", 30)
             maps = []
             rospy.Subscriber("/map", OccupancyGrid, lambda m: maps.append(m))
             helpers.wait_for(lambda: maps and sum(1 for v in maps[-1].data if v >= 65) > 200, 60, "the replayed map")
+            # The replay is paced at 10x: wait for the log's duration before saving the map.
+            with open(work + "/run/truth_path.txt") as f:
+                last_t = [float(l.split()[0]) for l in f if l.strip() and not l.startswith("#")][-1]
+            time.sleep(last_t / 10.0 + 3.0)
             got = rospy.ServiceProxy("/dynamic_map", GetMap)()
             self.assertGreater(got.map.info.width, 0)
             rospy.wait_for_service("/replay_mapper/save_map", 10)

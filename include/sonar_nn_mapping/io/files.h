@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 namespace sonar_nn {
 
@@ -14,6 +15,10 @@ void writeFileAtomically(const std::string& path, const std::string& content);
 
 /// Creates a directory and its parents if missing. Throws std::runtime_error on failure.
 void makeDirectories(const std::string& path);
+
+/// The whitespace-separated numbers of one line of a text file ('#' starts a comment; an
+/// empty result for a blank line). Throws InputError "where: 'x' is not a number".
+std::vector<double> parseNumberLine(std::string line, const std::string& where);
 
 /// The directory part of a path ("a/b/c.yaml" -> "a/b"; "c.yaml" -> ".").
 std::string parentDirectory(const std::string& path);

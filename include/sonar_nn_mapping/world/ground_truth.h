@@ -1,6 +1,7 @@
 // Exact ground truth of a plant as a raster of OCC / FREE / OUT cells.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <vector>
 
@@ -31,6 +32,18 @@ struct Raster {
     return origin + Vec2((ix + 0.5) * resolution_m, (iy + 0.5) * resolution_m);
   }
   int xToIndex(double x) const { return static_cast<int>(std::floor((x - origin.x()) / resolution_m)); }
+  /// A raster of the same geometry whose cells are f(cell).
+  template <typename U, typename F>
+  Raster<U> transformed(F f) const {
+    Raster<U> out;
+    out.width = width;
+    out.height = height;
+    out.resolution_m = resolution_m;
+    out.origin = origin;
+    out.cells.reserve(cells.size());
+    for (const T& c : cells) out.cells.push_back(f(c));
+    return out;
+  }
   int yToIndex(double y) const { return static_cast<int>(std::floor((y - origin.y()) / resolution_m)); }
 };
 
