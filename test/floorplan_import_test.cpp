@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <random>
 
@@ -79,6 +80,8 @@ TEST(FloorplanImport, SpeckleAndGapsDoNotMultiplyWalls) {
   ASSERT_GT(holes, 10);
   const size_t clean_walls = importFloorplan(writeAndLoad(clean, test::scratchDir("fpc")), Surface{}, "c").walls.size();
   const size_t noisy_walls = importFloorplan(writeAndLoad(noisy, test::scratchDir("fpn")), Surface{}, "n").walls.size();
+  std::printf("[ figures  ] plant2 raster import: %zu walls clean, %zu with %d speckles and %d wall holes\n", clean_walls,
+              noisy_walls, speckles, holes);
   // Stated bar: the noisy import has at most 1.5 times the clean import's walls.
   EXPECT_LE(noisy_walls, 1.5 * clean_walls) << "clean " << clean_walls << ", noisy " << noisy_walls;
   EXPECT_GE(noisy_walls, clean_walls / 2);
