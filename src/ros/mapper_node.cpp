@@ -60,6 +60,25 @@ void param(ros::NodeHandle& pnh, const std::string& name, T& value) {
   pnh.param(name, value, value);
 }
 
+// A list parameter, given as a YAML list (launch files, rosparam) or as text: rosrun's
+// `_name:=[a, b]` arrives as the string "[a, b]"; "a,b" and "[]" work too.
+void param(ros::NodeHandle& pnh, const std::string& name, std::vector<std::string>& value) {
+  if (pnh.getParam(name, value)) return;
+  std::string text;
+  if (!pnh.getParam(name, text)) return;
+  value.clear();
+  std::string item;
+  for (char ch : text + ",") {
+    if (ch == '[' || ch == ']' || ch == ' ' || ch == '\'' || ch == '"') continue;
+    if (ch == ',') {
+      if (!item.empty()) value.push_back(item);
+      item.clear();
+    } else {
+      item += ch;
+    }
+  }
+}
+
 MapperParams readParams(ros::NodeHandle& pnh) {
   MapperParams p;
   param(pnh, "robot_config", p.robot_config);

@@ -36,7 +36,8 @@ def node_pid(name):
 
 class Robustness(unittest.TestCase):
     def test_burst_without_tf_and_rep117(self):
-        rospy.init_node("robustness_check")
+        if not rospy.core.is_initialized():
+            rospy.init_node("robustness_check")
         rospy.wait_for_service("/dynamic_map", 30)
         pid = node_pid("/mapper_node")
         pub = rospy.Publisher("/sonar", Range, queue_size=1000)
@@ -60,6 +61,52 @@ class Robustness(unittest.TestCase):
         self.assertLess(after - before, 30 * 1024)  # stated bound: under 30 MiB growth
         got = rospy.ServiceProxy("/dynamic_map", GetMap)()  # still answering
         self.assertGreater(got.map.info.width, 0)
+
+    def test_rflex_point_cloud_input(self):
+        """The B21 rflex driver's PointCloud: three sonars see a wall 1 m ahead, the rest are absent."""
+        import tf2_ros
+        from geometry_msgs.msg import Point32, TransformStamped
+        from nav_msgs.msg import OccupancyGrid
+        from sensor_msgs.msg import PointCloud
+        if not rospy.core.is_initialized():
+            rospy.init_node("robustness_check")
+        node = subprocess.Popen([helpers.executable("mapper_node"), "__name:=rflex_mapper", "_sonar_cloud_topics:=[sonar_cloud_body]",
+                                 "_range_topics:=[]", "_base_frame:=base", "_map_update_interval:=0.5",
+                                 "map:=rflex_map", "map_metadata:=rflex_map_metadata", "dynamic_map:=rflex_dynamic_map"])
+        try:
+            broadcaster = tf2_ros.StaticTransformBroadcaster()
+            t = TransformStamped()
+            t.header.stamp = rospy.Time.now()
+            t.header.frame_id = "odom"
+            t.child_frame_id = "body"
+            t.transform.rotation.w = 1.0
+            broadcaster.sendTransform(t)
+            maps = []
+            rospy.Subscriber("/rflex_map", OccupancyGrid, lambda m: maps.append(m))
+            pub = rospy.Publisher("/sonar_cloud_body", PointCloud, queue_size=100)
+            helpers.wait_for(lambda: pub.get_num_connections() > 0 and maps, 30, "the rflex mapper")
+            for k in range(60):
+                cloud = PointCloud()
+                cloud.header.stamp = rospy.Time.now()
+                cloud.header.frame_id = "body"
+                for i in (23, 0, 1):  # -15, 0, +15 degrees: the wall x = 1.26 m (1.0 m from the ring)
+                    a = math.radians(15.0 * (i if i < 12 else i - 24))
+                    r = 1.26 / math.cos(a)
+                    cloud.points.append(Point32(x=r * math.cos(a), y=r * math.sin(a), z=0.0))
+                pub.publish(cloud)
+                time.sleep(0.05)
+            time.sleep(2.0)
+            m = maps[-1]
+            def p_at(x, y):
+                ix = int((x - m.info.origin.position.x) / m.info.resolution)
+                iy = int((y - m.info.origin.position.y) / m.info.resolution)
+                return m.data[iy * m.info.width + ix]
+            print("[ figures  ] rflex cloud: map value at the wall %d, half way %d (0-100, -1 unknown)" % (p_at(1.28, 0.0), p_at(0.7, 0.0)))
+            self.assertGreaterEqual(p_at(1.28, 0.0), 65)
+            self.assertTrue(0 <= p_at(0.7, 0.0) <= 35)
+        finally:
+            node.terminate()
+            node.wait(10)
 
     def test_bad_startup_files_are_fatal_errors(self):
         bad = helpers.scratch("bad")
