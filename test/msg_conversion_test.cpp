@@ -67,7 +67,9 @@ TEST(RflexCloud, RecoversIndicesAndTreatsMissingSonarsAsNoEcho) {
   for (const auto& r : readings) {
     EXPECT_EQ(r.index, &r - readings.data());
     echoes += r.echo;
-    if (!r.echo) EXPECT_DOUBLE_EQ(r.range_m, 2.0);
+    if (!r.echo) {
+      EXPECT_DOUBLE_EQ(r.range_m, 2.0);
+    }
   }
   EXPECT_EQ(echoes, 4);
 }

@@ -120,7 +120,9 @@ TEST(SonarModel, SmoothCornerBouncesGiveReadingsLongerThanTheTruth) {
     const SonarEcho e = m.idealEcho(s, axis);
     ++total;
     if (!e.hasEcho() || e.range_m > 1.2 * truth) ++longer;
-    if (e.source == EchoSource::kMultipath) EXPECT_GT(e.range_m, truth);
+    if (e.source == EchoSource::kMultipath) {
+      EXPECT_GT(e.range_m, truth);
+    }
   }
   EXPECT_GE(longer, total * 0.6) << longer << " of " << total;
 }

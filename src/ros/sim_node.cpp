@@ -55,7 +55,8 @@ class SimNode {
     pnh.param("range_topic", p_.range_topic, p_.range_topic);
     pnh.param("truth_path_file", p_.truth_path_file, p_.truth_path_file);
     if (!(p_.rate > 0)) throw InputError("~rate: must be > 0 (time acceleration factor)");
-    const bool is_file = p_.plant.find('/') != std::string::npos || p_.plant.size() > 5 && p_.plant.substr(p_.plant.size() - 5) == ".yaml";
+    const bool is_file = p_.plant.find('/') != std::string::npos ||
+                         (p_.plant.size() > 5 && p_.plant.substr(p_.plant.size() - 5) == ".yaml");
     plant_ = is_file ? loadPlant(p_.plant) : makePreset(p_.plant);
     robot_ = loadRobotConfig(p_.robot_config.empty() ? shippedParamsFile("b21.yaml") : p_.robot_config);
     const Trajectory t = p_.trajectory == "auto" ? planAutoTrajectory(plant_, robot_) : loadWaypointTrajectory(p_.trajectory, plant_, robot_);
