@@ -83,6 +83,7 @@ set_target_properties(sonar_nn_mrpt_plugin PROPERTIES INSTALL_RPATH "$ORIGIN")
 # ---- command line ----------------------------------------------------------------------
 add_library(sonar_nn_cli STATIC
   src/cli/cli.cpp
+  src/cli/options.cpp
   src/cli/plant_command.cpp
   src/cli/simulate_command.cpp
   src/cli/train_command.cpp

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "options.h"
 #include "sonar_nn_mapping/eval/map_picture.h"
 #include "sonar_nn_mapping/eval/model_comparison.h"
 #include "sonar_nn_mapping/io/error.h"
@@ -55,16 +56,6 @@ Scenario simulateScenario(const Plant& plant, const RobotConfig& robot, std::uin
   writeRunRawlog(dir + "/run.rawlog", run, robot);
   s.observations = readRawlog(dir + "/run.rawlog");
   return s;
-}
-
-std::vector<std::string> splitList(const std::string& text) {
-  std::vector<std::string> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
 }
 
 Raster<double> truthAsProbability(const TruthGrid& truth) {
@@ -144,17 +135,9 @@ void runTune(const TuneOptions& o) {
   if (o.out.empty()) throw InputError("--out is required");
   std::vector<Scenario> plants;
   std::string seed_list;
-  for (const auto& text : splitList(o.seeds)) {
-    size_t used = 0;
-    long long seed = -1;
-    try {
-      seed = std::stoll(text, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != text.size() || seed < 0 || seed >= 1000) {
-      throw InputError("--seeds: '" + text + "': tuning uses training seeds in [0, 999] only");
-    }
+  for (const long long seed : parseWholeNumberList(o.seeds, "--seeds")) {
+    const std::string text = std::to_string(seed);
+    if (seed < 0 || seed >= 1000) throw InputError("--seeds: '" + text + "': tuning uses training seeds in [0, 999] only");
     const Plant p = makeRandomPlant(static_cast<std::uint64_t>(seed), surfaceForSeed(static_cast<std::uint64_t>(seed)));
     std::cout << "tune-mrpt: simulating " << p.name << std::endl;
     plants.push_back(simulateScenario(p, robot, 1, "/tmp/sonar_nn_tune_" + std::to_string(seed)));

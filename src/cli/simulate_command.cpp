@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "options.h"
 #include "sonar_nn_mapping/io/error.h"
 #include "sonar_nn_mapping/io/files.h"
 #include "sonar_nn_mapping/io/params_path.h"
@@ -31,21 +32,8 @@ struct SimulateOptions {
   std::string out;
 };
 
-std::vector<double> parseNumberList(const std::string& text, size_t count, const std::string& option) {
-  std::vector<double> values;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v)) throw InputError(option + ": '" + item + "' is not a number");
-    values.push_back(v);
-  }
+std::vector<double> parseNumbers(const std::string& text, size_t count, const std::string& option) {
+  const std::vector<double> values = parseNumberList(text, option);
   if (values.size() != count) {
     throw InputError(option + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
   }
@@ -92,7 +80,7 @@ cv::Mat scanPicture(const Plant& plant, const Pose2& pose, const std::vector<dou
 
 void runScan(const SimulateOptions& o, const Plant& plant, const RobotConfig& robot) {
   if (o.pose.empty()) throw InputError("--scan needs --pose x,y,phi");
-  const auto p = parseNumberList(o.pose, 3, "--pose");
+  const auto p = parseNumbers(o.pose, 3, "--pose");
   const Pose2 pose{p[0], p[1], p[2]};
   if (insideObstacle(plant, Vec2(pose.x, pose.y))) throw InputError("--pose: the transducer is inside an obstacle");
   const SonarModel model(plant, robot.beam, robot.range);
@@ -123,7 +111,7 @@ void runSimulate(const SimulateOptions& o) {
   if (o.out.empty()) throw InputError("--out is required");
   if (o.scan) return runScan(o, plant, robot);
 
-  const auto noise = parseNumberList(o.odometry_noise, 4, "--odometry-noise");
+  const auto noise = parseNumbers(o.odometry_noise, 4, "--odometry-noise");
   for (double a : noise) {
     if (a < 0.0) throw InputError("--odometry-noise: values must be >= 0");
   }

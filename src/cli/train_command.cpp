@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "options.h"
 #include "sonar_nn_mapping/io/error.h"
 #include "sonar_nn_mapping/io/params_path.h"
 #include "sonar_nn_mapping/mapping/cone_model.h"
@@ -33,19 +34,7 @@ struct TrainCliOptions {
 
 std::vector<int> parseHidden(const std::string& text) {
   std::vector<int> sizes;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    size_t used = 0;
-    int v = 0;
-    try {
-      v = std::stoi(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size()) throw InputError("--hidden: '" + item + "' is not a whole number");
-    sizes.push_back(v);
-  }
+  for (long long v : parseWholeNumberList(text, "--hidden")) sizes.push_back(static_cast<int>(v));
   return sizes;
 }
 

@@ -33,10 +33,7 @@ void ConeInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const 
   for (int j = 0; j < geometry_.cells; ++j) {
     for (int i = 0; i < geometry_.cells; ++i) {
       const int k = geometry_.index(i, j);
-      if (geometry_.isFootprint(i, j)) {
-        out.p_occ[k] = kFootprintPOcc;
-        continue;
-      }
+      if (geometry_.isFootprint(i, j)) continue;
       if (beam_[k] < 0) continue;
       const double z = ring.range_m[beam_[k]];
       const double r = distance_[k];
@@ -45,6 +42,7 @@ void ConeInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const 
       else if (r < z) out.p_occ[k] = options_.p_free;
     }
   }
+  markFootprintFree(out);
 }
 
 }  // namespace sonar_nn

@@ -17,10 +17,7 @@ void OracleInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) cons
   for (int j = 0; j < geometry_.cells; ++j) {
     for (int i = 0; i < geometry_.cells; ++i) {
       const int k = geometry_.index(i, j);
-      if (geometry_.isFootprint(i, j)) {
-        out.p_occ[k] = kFootprintPOcc;
-        continue;
-      }
+      if (geometry_.isFootprint(i, j)) continue;
       const Vec2 local = geometry_.cellCentre(i, j);
       const Vec2 world(ring.pose.x + c * local.x() - s * local.y(), ring.pose.y + s * local.x() + c * local.y());
       for (const auto& mount : robot_.sonars) {
@@ -39,6 +36,7 @@ void OracleInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) cons
       }
     }
   }
+  markFootprintFree(out);
 }
 
 }  // namespace sonar_nn

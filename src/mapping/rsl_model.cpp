@@ -49,9 +49,7 @@ void RangeSensorLayerModel::fillLocalMap(const SonarRing& ring, LocalMap& out) c
   }
   out.p_occ.resize(geometry_.count());
   for (int k = 0; k < geometry_.count(); ++k) out.p_occ[k] = l[k] == 0.0 ? 0.5 : fromLogOdds(l[k]);
-  for (int j = 0; j < geometry_.cells; ++j)
-    for (int i = 0; i < geometry_.cells; ++i)
-      if (geometry_.isFootprint(i, j)) out.p_occ[geometry_.index(i, j)] = kFootprintPOcc;
+  markFootprintFree(out);
 }
 
 }  // namespace sonar_nn

@@ -11,6 +11,14 @@ namespace sonar_nn {
 /// P(occupied) given to the robot's own footprint cells: free.
 constexpr double kFootprintPOcc = 0.2;
 
+/// Sets every footprint cell of `map` to kFootprintPOcc.
+inline void markFootprintFree(LocalMap& map) {
+  const LocalMapGeometry& g = map.geometry;
+  const int lo = (g.cells - g.footprint_cells) / 2;
+  for (int j = lo; j < lo + g.footprint_cells; ++j)
+    for (int i = lo; i < lo + g.footprint_cells; ++i) map.p_occ[g.index(i, j)] = kFootprintPOcc;
+}
+
 /// The interface every local-map sensor model implements; the mapper does not know which
 /// one it drives.
 class InverseSensorModel {

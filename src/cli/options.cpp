@@ -1,0 +1,45 @@
+#include "options.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "sonar_nn_mapping/io/error.h"
+
+namespace sonar_nn::cli {
+
+std::vector<std::string> splitList(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+std::vector<double> parseNumberList(const std::string& text, const std::string& option) {
+  std::vector<double> values;
+  for (const auto& item : splitList(text)) {
+    size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !std::isfinite(v)) throw InputError(option + ": '" + item + "' is not a number");
+    values.push_back(v);
+  }
+  return values;
+}
+
+std::vector<long long> parseWholeNumberList(const std::string& text, const std::string& option) {
+  std::vector<long long> out;
+  for (double v : parseNumberList(text, option)) {
+    if (v != std::floor(v)) throw InputError(option + ": '" + std::to_string(v) + "' is not a whole number");
+    out.push_back(static_cast<long long>(v));
+  }
+  return out;
+}
+
+}  // namespace sonar_nn::cli

@@ -1,0 +1,18 @@
+// Parsing the command line's comma-separated option values.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace sonar_nn::cli {
+
+/// "a,b,c" -> {"a", "b", "c"} (empty items dropped).
+std::vector<std::string> splitList(const std::string& text);
+
+/// "0.1,2,3e-2" -> numbers; InputError "option: 'x' is not a number" otherwise.
+std::vector<double> parseNumberList(const std::string& text, const std::string& option);
+
+/// As parseNumberList, and every value must be a whole number.
+std::vector<long long> parseWholeNumberList(const std::string& text, const std::string& option);
+
+}  // namespace sonar_nn::cli
