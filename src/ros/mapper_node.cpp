@@ -23,6 +23,7 @@
 #include "sonar_nn_mapping/io/params_path.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/mapping/map_export.h"
+#include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 
@@ -151,7 +152,7 @@ class MapperNode {
     ros::Publisher clock_pub;
     if (p_.publish_clock) clock_pub = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
     tf2_ros::TransformBroadcaster broadcaster;
-    std::optional<mrpt::poses::CPose3D> pose;
+    ObservationReplayer replayer(*map_);
     double first_t = -1.0;
     const ros::WallTime wall_start = ros::WallTime::now();
     // Streamed: the log is never held in memory.
@@ -170,16 +171,11 @@ class MapperNode {
         c.clock = stamp;
         clock_pub.publish(c);
       }
-      if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(o.get())) {
-        pose = mrpt::poses::CPose3D(odo->odometry);
-        if (p_.publish_replay) broadcaster.sendTransform(odomTransform(odo->odometry, stamp));
-      } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(o.get())) {
-        if (!pose) {
-          map_->stats().skipped["no pose available"] += range->sensedData.size();
-          return;
-        }
-        map_->insertObservation(*range, *pose);
-        if (p_.publish_replay) {
+      replayer.feed(*o);  // the same replay as `sonar_nn map`
+      if (p_.publish_replay) {
+        if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(o.get())) {
+          broadcaster.sendTransform(odomTransform(odo->odometry, stamp));
+        } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(o.get())) {
           for (const auto& m : range->sensedData) range_pub.publish(rangeMessage(*range, m, stamp));
         }
       }

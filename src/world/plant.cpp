@@ -6,13 +6,8 @@
 namespace sonar_nn {
 
 std::vector<Wall> Plant::allSegments() const {
-  std::vector<Wall> segments = walls;
-  for (const auto& polygon : polygons) {
-    const size_t n = polygon.vertices.size();
-    for (size_t i = 0; i < n; ++i) {
-      segments.push_back(Wall{polygon.vertices[i], polygon.vertices[(i + 1) % n], polygon.surface});
-    }
-  }
+  std::vector<Wall> segments;
+  forEachSegment([&](const Vec2& a, const Vec2& b, const Surface& s) { segments.push_back(Wall{a, b, s}); });
   return segments;
 }
 
@@ -24,10 +19,10 @@ std::pair<Vec2, Vec2> Plant::bounds() const {
     lo = lo.cwiseMin(p - Vec2(r, r));
     hi = hi.cwiseMax(p + Vec2(r, r));
   };
-  for (const auto& w : allSegments()) {
-    grow(w.a, 0.0);
-    grow(w.b, 0.0);
-  }
+  forEachSegment([&](const Vec2& a, const Vec2& b, const Surface&) {
+    grow(a, 0.0);
+    grow(b, 0.0);
+  });
   for (const auto& c : cylinders) grow(c.centre, c.radius_m);
   if (lo.x() > hi.x()) return {Vec2::Zero(), Vec2::Zero()};
   return {lo, hi};
@@ -57,7 +52,8 @@ bool pointInPolygon(const Vec2& p, const std::vector<Vec2>& vertices) {
 
 double distanceToNearestSurface(const Plant& plant, const Vec2& p) {
   double best = std::numeric_limits<double>::infinity();
-  for (const auto& w : plant.allSegments()) best = std::min(best, distanceToSegment(p, w.a, w.b));
+  // Called for every cell of every labelled view: no list is built here.
+  plant.forEachSegment([&](const Vec2& a, const Vec2& b, const Surface&) { best = std::min(best, distanceToSegment(p, a, b)); });
   for (const auto& c : plant.cylinders) {
     best = std::min(best, std::abs((p - c.centre).norm() - c.radius_m));
   }

@@ -60,6 +60,15 @@ struct Plant {
 
   /// Every reflecting straight segment: the walls and the polygon obstacles' sides.
   std::vector<Wall> allSegments() const;
+  /// Calls f(a, b, surface) for every segment of allSegments(), without building the list.
+  template <typename F>
+  void forEachSegment(F&& f) const {
+    for (const auto& w : walls) f(w.a, w.b, w.surface);
+    for (const auto& polygon : polygons) {
+      const size_t n = polygon.vertices.size();
+      for (size_t i = 0; i < n; ++i) f(polygon.vertices[i], polygon.vertices[(i + 1) % n], polygon.surface);
+    }
+  }
   /// Axis-aligned bounding box of all geometry (min corner, max corner).
   std::pair<Vec2, Vec2> bounds() const;
 };
