@@ -38,7 +38,7 @@ TEST(FloorplanImport, RoundTripPutsWallsWithinOneCell) {
     ASSERT_FALSE(imported.walls.empty());
     const auto reference = original.allSegments();
     // Every imported wall lies within one cell of an original surface ...
-    for (const auto& w : imported.walls) {
+    for (const auto& w : imported.allSegments()) {
       for (double t = 0.0; t <= 1.0; t += 0.05) {
         const Vec2 p = w.a + t * (w.b - w.a);
         double d = distanceToWalls(p, reference);
@@ -85,6 +85,62 @@ TEST(FloorplanImport, SpeckleAndGapsDoNotMultiplyWalls) {
   // Stated bar: the noisy import has at most 1.5 times the clean import's walls.
   EXPECT_LE(noisy_walls, 1.5 * clean_walls) << "clean " << clean_walls << ", noisy " << noisy_walls;
   EXPECT_GE(noisy_walls, clean_walls / 2);
+}
+
+TEST(FloorplanImport, ThickWallsAndFilledObstaclesBecomeSolid) {
+  for (const int wall_px : {1, 3, 6}) {
+    SCOPED_TRACE("walls " + std::to_string(wall_px) + " px");
+    const test::DrawnPlan plan = test::drawTwoRoomPlan(wall_px);
+    const std::string dir = test::scratchDir("thick");
+    MapServerMeta meta;
+    meta.resolution_m = plan.grey.resolution_m;
+    meta.origin = plan.grey.origin;
+    writeMapServer(dir + "/plan.yaml", plan.grey, meta);
+    Plant imported = importFloorplanFile(dir + "/plan.yaml", Surface{});
+    imported.start = Pose2{1.0, 1.0, 0.0};
+    // What --check asks: closed, one connected interior holding the start.
+    EXPECT_NO_THROW(checkClosedAndConnected(imported, "imported"));
+    const TruthGrid truth = rasteriseTruth(imported);
+    const InteriorReport interior = analyseInterior(truth, imported);
+    EXPECT_EQ(interior.components, 1u);
+    auto cellAt = [&](const Vec2& p) { return truth.at(truth.xToIndex(p.x()), truth.yToIndex(p.y())); };
+    // No cell inside a wall or an obstacle is free.
+    const auto& g = plan.grey;
+    size_t wall_cells = 0, wall_cells_free = 0;
+    for (int iy = 0; iy < g.height; ++iy) {
+      for (int ix = 0; ix < g.width; ++ix) {
+        if (g.at(ix, iy) != 0) continue;
+        const Vec2 p = g.cellCentre(ix, iy);
+        if (!truth.contains(truth.xToIndex(p.x()), truth.yToIndex(p.y()))) continue;
+        ++wall_cells;
+        wall_cells_free += cellAt(p) == TruthCell::kFree;
+      }
+    }
+    EXPECT_EQ(wall_cells_free, 0u) << "of " << wall_cells << " occupied plan pixels";
+    for (const auto* points : {&plan.box_points, &plan.unknown_box_points, &plan.pillar_points}) {
+      for (const auto& p : *points) EXPECT_NE(cellAt(p), TruthCell::kFree) << "obstacle point " << p.transpose();
+    }
+    // The open space is still open: free plan pixels two cells away from anything else stay free.
+    size_t open = 0, open_lost = 0;
+    for (int iy = 2; iy < g.height - 2; ++iy) {
+      for (int ix = 2; ix < g.width - 2; ++ix) {
+        bool clear = true;
+        for (int dy = -2; dy <= 2 && clear; ++dy) {
+          for (int dx = -2; dx <= 2 && clear; ++dx) clear = g.at(ix + dx, iy + dy) == 254;
+        }
+        if (!clear) continue;
+        ++open;
+        open_lost += cellAt(g.cellCentre(ix, iy)) != TruthCell::kFree;
+      }
+    }
+    EXPECT_EQ(open_lost, 0u) << "of " << open << " open plan pixels";
+    EXPECT_EQ(cellAt(plan.doorway_centre), TruthCell::kFree) << "the doorway is closed";
+    // The obstacles are solid polygons; thick walls carry a solid region.
+    EXPECT_GE(imported.polygons.size(), 3u);
+    if (wall_px > 1) EXPECT_GE(imported.solids.size(), 1u);
+    std::printf("[ figures  ] %d px walls: %zu walls, %zu polygons, %zu solid regions, %zu interior cells\n", wall_px,
+                imported.walls.size(), imported.polygons.size(), imported.solids.size(), interior.free_cells);
+  }
 }
 
 TEST(FloorplanImport, HonoursNegateAndThresholds) {

@@ -64,5 +64,34 @@ TEST(PlantCli, BadInputExitsTwoAndWritesNothing) {
   }
 }
 
+void writePlan(const test::DrawnPlan& plan, const std::string& yaml) {
+  MapServerMeta meta;
+  meta.resolution_m = plan.grey.resolution_m;
+  meta.origin = plan.grey.origin;
+  writeMapServer(yaml, plan.grey, meta);
+}
+
+TEST(PlantCli, ThickWalledPlanImportsAsAPlantThatPassesItsCheck) {
+  const std::string dir = test::scratchDir("thickcli");
+  writePlan(test::drawTwoRoomPlan(3), dir + "/plan.yaml");
+  ASSERT_EQ(cli::run({"plant", "--from-map", dir + "/plan.yaml", "--out", dir + "/imp"}), 0);
+  EXPECT_EQ(cli::run({"plant", "--check", dir + "/imp/plant.yaml"}), 0);
+  const Plant imported = loadPlant(dir + "/imp/plant.yaml");
+  EXPECT_GE(imported.polygons.size(), 3u);
+  EXPECT_GE(imported.solids.size(), 1u);
+  // The middle of the 15 cm outer wall at y = 0 (pixels 10-12 of the plan) is unknown (205)
+  // in the written truth, not free (254).
+  const TruthGrid truth = loadTruth(dir + "/imp/truth.yaml");
+  EXPECT_EQ(truth.at(truth.xToIndex(3.0), truth.yToIndex(0.075)), TruthCell::kOut);
+  EXPECT_EQ(truth.at(truth.xToIndex(3.0), truth.yToIndex(1.0)), TruthCell::kFree);
+}
+
+TEST(PlantCli, PlanWhoseRoomsAreSeparateIsRefusedBeforeWriting) {
+  const std::string dir = test::scratchDir("sepcli");
+  writePlan(test::drawTwoRoomPlan(3, /*doorway=*/false), dir + "/plan.yaml");
+  EXPECT_EQ(cli::run({"plant", "--from-map", dir + "/plan.yaml", "--out", dir + "/imp"}), 2);
+  EXPECT_TRUE(test::isEmptyOrMissing(dir + "/imp"));
+}
+
 }  // namespace
 }  // namespace sonar_nn

@@ -38,7 +38,8 @@ std::string describe(const Plant& plant, const TruthGrid& truth) {
   const InteriorReport interior = analyseInterior(truth, plant);
   std::ostringstream s;
   s << std::fixed << std::setprecision(1) << plant.name << ": " << plant.walls.size() << " walls, "
-    << plant.cylinders.size() << " cylinders, " << plant.polygons.size() << " polygons; " << corners
+    << plant.cylinders.size() << " cylinders, " << plant.polygons.size() << " polygons, " << plant.solids.size()
+    << " solid regions; " << corners
     << " corners, " << targets.size() - corners << " edges; interior "
     << interior.free_cells * truth.resolution_m * truth.resolution_m << " m^2 in " << interior.components
     << (interior.components == 1 ? " region" : " regions");
@@ -98,9 +99,9 @@ void runPlant(const PlantOptions& o) {
       throw InputError(o.from_map + ": the imported walls enclose no interior; close the plan's gaps (or raise --gap-close)");
     }
     chooseStart(plant, truth);
-  } else {
-    checkClosedAndConnected(plant, source, raster);
   }
+  // An imported plan passes the same validation as --check before anything is written.
+  checkClosedAndConnected(plant, source, raster);
   std::cout << describe(plant, truth) << "\n";
   if (o.out.empty()) {
     if (o.check.empty()) std::cout << "(no --out given: nothing written)\n";

@@ -50,6 +50,22 @@ void makeDirectories(const std::string& path) {
   if (ec) throw std::runtime_error(path + ": cannot create directory: " + ec.message());
 }
 
+void prepareOutputDirectory(const std::string& dir, const std::string& option) {
+  namespace fs = std::filesystem;
+  const std::string where = option + ": " + dir + ": ";
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw InputError(where + "exists and is not a directory");
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(where + "cannot create directory: " + ec.message());
+  if (::access(dir.c_str(), W_OK | X_OK) != 0) throw InputError(where + "directory is not writable");
+}
+
+void prepareOutputFile(const std::string& path, const std::string& option) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw InputError(option + ": " + path + ": is a directory, not a file");
+  prepareOutputDirectory(parentDirectory(path), option);
+}
+
 std::vector<double> parseNumberLine(std::string line, const std::string& where) {
   const auto hash = line.find('#');
   if (hash != std::string::npos) line.resize(hash);

@@ -47,38 +47,60 @@ bool sameWall(const Wall& a, const Wall& b) {
          ((a.a - b.b).norm() < kTol && (a.b - b.a).norm() < kTol);
 }
 
-}  // namespace
-
-Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::string& name,
-                      const FloorplanImportOptions& options) {
-  const auto& cells = map.cells;
-  const double res = cells.resolution_m;
-  // Image rows top-down, as OpenCV expects.
+// The map's occupied pixels as a mask, image rows top-down as OpenCV expects. Unknown
+// regions that the outside's unknown does not reach (the inside of a pillar or box in a
+// laser map, an enclosed unexplored pocket) are solid too.
+cv::Mat solidMask(const Raster<MapCell>& cells) {
   cv::Mat occupied(cells.height, cells.width, CV_8UC1, cv::Scalar(0));
+  cv::Mat unknown(cells.height, cells.width, CV_8UC1, cv::Scalar(0));
   for (int iy = 0; iy < cells.height; ++iy) {
     for (int ix = 0; ix < cells.width; ++ix) {
-      if (cells.at(ix, iy) == MapCell::kOccupied) occupied.at<std::uint8_t>(cells.height - 1 - iy, ix) = 255;
+      const int row = cells.height - 1 - iy;
+      if (cells.at(ix, iy) == MapCell::kOccupied) occupied.at<std::uint8_t>(row, ix) = 255;
+      if (cells.at(ix, iy) == MapCell::kUnknown) unknown.at<std::uint8_t>(row, ix) = 255;
     }
   }
+  cv::Mat labels;
+  const int n = cv::connectedComponents(unknown, labels, 4);
+  std::vector<char> outside(n, 0);
+  for (int row = 0; row < labels.rows; ++row) {
+    for (int col = 0; col < labels.cols; ++col) {
+      const bool border = row == 0 || col == 0 || row == labels.rows - 1 || col == labels.cols - 1;
+      if (border) outside[labels.at<int>(row, col)] = 1;
+    }
+  }
+  for (int row = 0; row < labels.rows; ++row) {
+    for (int col = 0; col < labels.cols; ++col) {
+      const int l = labels.at<int>(row, col);
+      if (l > 0 && !outside[l]) occupied.at<std::uint8_t>(row, col) = 255;
+    }
+  }
+  return occupied;
+}
 
-  // Drop speckle first (before closing can join it into larger blobs), then close gaps.
+// Drops occupied blobs smaller than `speckle_px` across.
+void dropSpeckle(cv::Mat& occupied, double speckle_px) {
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(occupied, labels, stats, centroids, 8);
-  const double speckle_px = options.speckle_m / res;
   for (int l = 1; l < n; ++l) {
     const int extent = std::max(stats.at<int>(l, cv::CC_STAT_WIDTH), stats.at<int>(l, cv::CC_STAT_HEIGHT));
     if (extent < speckle_px) occupied.setTo(0, labels == l);
   }
-  const int close_px = static_cast<int>(std::round(options.gap_close_m / res));
-  if (close_px >= 1) {
-    // An odd, centred kernel: an even one shifts the result by a pixel.
-    const int size = 2 * ((close_px + 1) / 2) + 1;
-    const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(size, size));
-    cv::morphologyEx(occupied, occupied, cv::MORPH_CLOSE, kernel);
-  }
-  // Enclosed regions holding no free pixel are solid (the inside of an obstacle): fill them,
-  // so that only faces that can be seen become walls.
-  cv::Mat open_space = occupied == 0;
+}
+
+void closeGaps(cv::Mat& occupied, int close_px) {
+  if (close_px < 1) return;
+  // An odd, centred kernel: an even one shifts the result by a pixel.
+  const int size = 2 * ((close_px + 1) / 2) + 1;
+  const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, cv::Size(size, size));
+  cv::morphologyEx(occupied, occupied, cv::MORPH_CLOSE, kernel);
+}
+
+// Enclosed regions holding no free pixel are solid (the inside of an obstacle): fills them,
+// so that only faces that can be seen become walls.
+void fillEnclosedNonFree(cv::Mat& occupied, const Raster<MapCell>& cells) {
+  cv::Mat labels;
+  const cv::Mat open_space = occupied == 0;
   const int regions = cv::connectedComponents(open_space, labels, 4);
   std::vector<char> solid(regions, 1);
   solid[0] = 0;
@@ -94,22 +116,23 @@ Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::s
       if (solid[labels.at<int>(row, col)]) occupied.at<std::uint8_t>(row, col) = 255;
     }
   }
+}
 
-  std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(occupied, contours, cv::RETR_LIST, cv::CHAIN_APPROX_NONE);
-  auto toWorld = [&](const cv::Point& px) {
-    return Vec2(cells.origin.x() + (px.x + 0.5) * res, cells.origin.y() + (cells.height - px.y - 0.5) * res);
-  };
+// Turns one traced outline into straight walls: simplified, each piece refitted to the
+// outline points by least squares, consecutive pieces joined where their lines meet. The
+// result is a closed ring; pieces shorter than `min_wall_m` are left out of it.
+class OutlineTracer {
+ public:
+  OutlineTracer(const Raster<MapCell>& cells, const FloorplanImportOptions& options)
+      : cells_(cells), options_(options), eps_px_(std::max(0.7, options.simplify_tolerance_m / cells.resolution_m)) {}
 
-  std::vector<Wall> walls;
-  const double eps_px = std::max(0.7, options.simplify_tolerance_m / res);
-  for (const auto& contour : contours) {
-    if (contour.size() < 2) continue;
-    // Simplify: indices of the kept vertices along the closed outline.
-    std::vector<cv::Point> simplified;
+  std::vector<Vec2> ring(const std::vector<cv::Point>& contour) const {
+    std::vector<Vec2> vertices;
+    if (contour.size() < 2) return vertices;
     // Small blobs (pillars, bins) are mostly curved: simplify them more finely.
     const cv::Rect extent = cv::boundingRect(contour);
-    const double blob_eps_px = std::min(eps_px, std::max(0.7, 0.1 * std::max(extent.width, extent.height)));
+    const double blob_eps_px = std::min(eps_px_, std::max(0.7, 0.1 * std::max(extent.width, extent.height)));
+    std::vector<cv::Point> simplified;
     cv::approxPolyDP(contour, simplified, blob_eps_px, true);
     // approxPolyDP keeps a subset of the outline's points but may start elsewhere: find
     // each kept point's place on the outline and walk them in outline order.
@@ -120,8 +143,7 @@ Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::s
     }
     std::sort(idx.begin(), idx.end());
     idx.erase(std::unique(idx.begin(), idx.end()), idx.end());
-    if (idx.size() < 2) continue;
-    // Fit a line to the outline points of each piece.
+    if (idx.size() < 2) return vertices;
     const size_t m = idx.size();
     std::vector<FittedLine> lines;
     for (size_t i = 0; i < m; ++i) {
@@ -135,18 +157,129 @@ Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::s
     }
     for (size_t i = 0; i < m; ++i) {
       const Vec2 a = joint(lines[(i + m - 1) % m], lines[i], toWorld(contour[idx[i]]));
-      const Vec2 b = joint(lines[i], lines[(i + 1) % m], toWorld(contour[idx[(i + 1) % m]]));
-      Wall w{a, b, surface};
-      if (w.length() < options.min_wall_m) continue;
-      if (std::none_of(walls.begin(), walls.end(), [&](const Wall& o) { return sameWall(o, w); })) walls.push_back(w);
+      if (vertices.empty() || (a - vertices.back()).norm() >= options_.min_wall_m) vertices.push_back(a);
+    }
+    if (vertices.size() > 1 && (vertices.front() - vertices.back()).norm() < options_.min_wall_m) vertices.pop_back();
+    return vertices;
+  }
+
+ private:
+  Vec2 toWorld(const cv::Point& px) const {
+    const double res = cells_.resolution_m;
+    return Vec2(cells_.origin.x() + (px.x + 0.5) * res, cells_.origin.y() + (cells_.height - px.y - 0.5) * res);
+  }
+
+  const Raster<MapCell>& cells_;
+  const FloorplanImportOptions& options_;
+  double eps_px_;
+};
+
+// The walls along a closed ring, skipping any already present.
+void addRingWalls(const std::vector<Vec2>& ring, const Surface& surface, std::vector<Wall>& walls) {
+  const size_t m = ring.size();
+  if (m < 2) return;
+  for (size_t i = 0; i < (m == 2 ? 1 : m); ++i) {
+    const Wall w{ring[i], ring[(i + 1) % m], surface};
+    if (std::none_of(walls.begin(), walls.end(), [&](const Wall& o) { return sameWall(o, w); })) walls.push_back(w);
+  }
+}
+
+// An occupied blob: its outer outline and the outlines of the open space it encloses.
+struct Blob {
+  std::vector<cv::Point> outer;
+  std::vector<std::vector<cv::Point>> holes;
+  double area_px = 0.0;  ///< occupied pixels
+};
+
+std::vector<Blob> traceBlobs(const cv::Mat& occupied) {
+  std::vector<std::vector<cv::Point>> contours;
+  std::vector<cv::Vec4i> hierarchy;
+  cv::findContours(occupied, contours, hierarchy, cv::RETR_CCOMP, cv::CHAIN_APPROX_NONE);
+  std::vector<Blob> blobs;
+  std::vector<int> blob_of(contours.size(), -1);
+  for (size_t i = 0; i < contours.size(); ++i) {
+    if (hierarchy[i][3] >= 0) continue;  // a hole: handled with its parent
+    blob_of[i] = static_cast<int>(blobs.size());
+    blobs.push_back(Blob{contours[i], {}, 0.0});
+  }
+  for (size_t i = 0; i < contours.size(); ++i) {
+    const int parent = hierarchy[i][3];
+    if (parent >= 0 && blob_of[parent] >= 0) blobs[blob_of[parent]].holes.push_back(contours[i]);
+  }
+  // Pixel areas, from the 8-connected components the outlines were traced on.
+  cv::Mat labels;
+  cv::connectedComponents(occupied, labels, 8);
+  std::vector<double> area;
+  for (int row = 0; row < labels.rows; ++row) {
+    for (int col = 0; col < labels.cols; ++col) {
+      const int l = labels.at<int>(row, col);
+      if (l >= static_cast<int>(area.size())) area.resize(l + 1, 0.0);
+      area[l] += 1.0;
     }
   }
-  if (walls.empty()) throw InputError(name + ": no occupied cells remain after cleaning: no wall to import");
+  for (auto& b : blobs) {
+    const cv::Point p = b.outer.front();
+    b.area_px = area[labels.at<int>(p.y, p.x)];
+  }
+  return blobs;
+}
 
+// Mean thickness of a blob in pixels: its area over half its outlines' length (a line one
+// pixel wide is 1, a wall three pixels wide about 3).
+double thicknessPx(const Blob& blob) {
+  double length = static_cast<double>(blob.outer.size());
+  for (const auto& h : blob.holes) length += static_cast<double>(h.size());
+  return blob.area_px / std::max(1.0, length / 2.0);
+}
+
+}  // namespace
+
+Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::string& name,
+                      const FloorplanImportOptions& options) {
+  const auto& cells = map.cells;
+  const double res = cells.resolution_m;
+  cv::Mat occupied = solidMask(cells);
+  // Drop speckle first (before closing can join it into larger blobs), then close gaps.
+  dropSpeckle(occupied, options.speckle_m / res);
+  closeGaps(occupied, static_cast<int>(std::round(options.gap_close_m / res)));
+  fillEnclosedNonFree(occupied, cells);
+
+  // A blob a pixel wide is a thin wall: its faces coincide. A thicker one is material with
+  // two faces: a hole-free one (a box, a pillar) is a solid polygon; one enclosing open
+  // space (the building's walls around its rooms) gives walls on every face and a solid
+  // region between them.
+  constexpr double kThickPx = 1.5;
+  const OutlineTracer tracer(cells, options);
   Plant plant;
+  std::vector<Wall> walls;
+  for (const Blob& blob : traceBlobs(occupied)) {
+    const std::vector<Vec2> outer = tracer.ring(blob.outer);
+    const bool thick = thicknessPx(blob) >= kThickPx;
+    if (blob.holes.empty()) {
+      if (thick && outer.size() >= 3) {
+        plant.polygons.push_back(PolygonObstacle{outer, surface});
+      } else {
+        addRingWalls(outer, surface, walls);
+      }
+      continue;
+    }
+    SolidRegion solid;
+    solid.outline = outer;
+    addRingWalls(outer, surface, walls);
+    for (const auto& hole_contour : blob.holes) {
+      std::vector<Vec2> hole = tracer.ring(hole_contour);
+      addRingWalls(hole, surface, walls);
+      if (hole.size() >= 3) solid.holes.push_back(std::move(hole));
+    }
+    if (thick && solid.outline.size() >= 3) plant.solids.push_back(std::move(solid));
+  }
+  if (walls.empty() && plant.polygons.empty()) {
+    throw InputError(name + ": no occupied cells remain after cleaning: no wall to import");
+  }
   plant.name = name;
-  plant.description = "Imported floor plan (" + std::to_string(walls.size()) + " walls)";
   plant.walls = mergeCollinearWalls(walls);
+  plant.description = "Imported floor plan (" + std::to_string(plant.walls.size()) + " walls, " +
+                      std::to_string(plant.polygons.size()) + " solid obstacles)";
   return plant;
 }
 

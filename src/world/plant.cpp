@@ -24,6 +24,9 @@ std::pair<Vec2, Vec2> Plant::bounds() const {
     grow(b, 0.0);
   });
   for (const auto& c : cylinders) grow(c.centre, c.radius_m);
+  for (const auto& s : solids) {
+    for (const auto& v : s.outline) grow(v, 0.0);
+  }
   if (lo.x() > hi.x()) return {Vec2::Zero(), Vec2::Zero()};
   return {lo, hi};
 }
@@ -50,6 +53,11 @@ bool pointInPolygon(const Vec2& p, const std::vector<Vec2>& vertices) {
   return inside;
 }
 
+bool SolidRegion::contains(const Vec2& p) const {
+  if (!pointInPolygon(p, outline)) return false;
+  return std::none_of(holes.begin(), holes.end(), [&](const auto& hole) { return pointInPolygon(p, hole); });
+}
+
 double distanceToNearestSurface(const Plant& plant, const Vec2& p) {
   double best = std::numeric_limits<double>::infinity();
   // Called for every cell of every labelled view: no list is built here.
@@ -67,7 +75,7 @@ bool insideObstacle(const Plant& plant, const Vec2& p) {
   for (const auto& poly : plant.polygons) {
     if (pointInPolygon(p, poly.vertices)) return true;
   }
-  return false;
+  return std::any_of(plant.solids.begin(), plant.solids.end(), [&](const SolidRegion& s) { return s.contains(p); });
 }
 
 }  // namespace sonar_nn

@@ -77,27 +77,49 @@ void parseCylinders(const Context& ctx, const YAML::Node& list, Plant& plant) {
   }
 }
 
+// A closed ring of vertices written with its first point repeated as the last.
+std::vector<Vec2> parseRing(const Context& ctx, const YAML::Node& pts, const std::string& field) {
+  if (!pts.IsSequence()) ctx.fail(pts, field, "expected a list of points");
+  std::vector<Vec2> vertices;
+  for (size_t k = 0; k < pts.size(); ++k) vertices.push_back(ctx.point(pts[k], indexed(field, k)));
+  if (vertices.size() < 4 || (vertices.front() - vertices.back()).norm() > kMinWallLength_m) {
+    ctx.fail(pts, field, "open polygon: list at least three vertices and repeat the first as the last point");
+  }
+  vertices.pop_back();
+  for (size_t k = 0; k < vertices.size(); ++k) {
+    if ((vertices[k] - vertices[(k + 1) % vertices.size()]).norm() < kMinWallLength_m) {
+      ctx.fail(pts[k], indexed(field, k), "zero-length side (repeated vertex)");
+    }
+  }
+  return vertices;
+}
+
 void parsePolygons(const Context& ctx, const YAML::Node& list, Plant& plant) {
   if (!list.IsSequence()) ctx.fail(list, "polygons", "expected a list");
   for (size_t i = 0; i < list.size(); ++i) {
     const YAML::Node p = list[i];
     const std::string field = indexed("polygons", i);
     ctx.checkKeys(p, field, {"points", "surface"});
-    const YAML::Node pts = ctx.required(p, "points", field);
-    if (!pts.IsSequence()) ctx.fail(pts, field + ".points", "expected a list of points");
-    std::vector<Vec2> vertices;
-    for (size_t k = 0; k < pts.size(); ++k) vertices.push_back(ctx.point(pts[k], indexed(field + ".points", k)));
-    if (vertices.size() < 4 || (vertices.front() - vertices.back()).norm() > kMinWallLength_m) {
-      ctx.fail(pts, field + ".points",
-               "open polygon: list at least three vertices and repeat the first as the last point");
-    }
-    vertices.pop_back();
-    for (size_t k = 0; k < vertices.size(); ++k) {
-      if ((vertices[k] - vertices[(k + 1) % vertices.size()]).norm() < kMinWallLength_m) {
-        ctx.fail(pts[k], indexed(field + ".points", k), "zero-length side (repeated vertex)");
+    std::vector<Vec2> vertices = parseRing(ctx, ctx.required(p, "points", field), field + ".points");
+    plant.polygons.push_back(PolygonObstacle{std::move(vertices), ctx.surface(p, field)});
+  }
+}
+
+void parseSolids(const Context& ctx, const YAML::Node& list, Plant& plant) {
+  if (!list.IsSequence()) ctx.fail(list, "solids", "expected a list");
+  for (size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node s = list[i];
+    const std::string field = indexed("solids", i);
+    ctx.checkKeys(s, field, {"outline", "holes"});
+    SolidRegion solid;
+    solid.outline = parseRing(ctx, ctx.required(s, "outline", field), field + ".outline");
+    if (const YAML::Node holes = s["holes"]) {
+      if (!holes.IsSequence()) ctx.fail(holes, field + ".holes", "expected a list of closed point lists");
+      for (size_t k = 0; k < holes.size(); ++k) {
+        solid.holes.push_back(parseRing(ctx, holes[k], indexed(field + ".holes", k)));
       }
     }
-    plant.polygons.push_back(PolygonObstacle{vertices, ctx.surface(p, field)});
+    plant.solids.push_back(std::move(solid));
   }
 }
 
@@ -106,6 +128,14 @@ YAML::Node flowPoint(const Vec2& p) {
   n.SetStyle(YAML::EmitterStyle::Flow);
   n.push_back(p.x());
   n.push_back(p.y());
+  return n;
+}
+
+YAML::Node closedRing(const std::vector<Vec2>& vertices) {
+  YAML::Node n;
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  for (const auto& v : vertices) n.push_back(flowPoint(v));
+  n.push_back(flowPoint(vertices.front()));
   return n;
 }
 
@@ -141,7 +171,7 @@ std::string surfaceToString(const Surface& surface) {
 Plant parsePlantYaml(const std::string& yaml_text, const std::string& source_name) {
   const Context ctx(source_name);
   const YAML::Node root = ctx.loadRoot(yaml_text);
-  ctx.checkKeys(root, "", {"name", "description", "walls", "cylinders", "polygons", "start", "waypoints"});
+  ctx.checkKeys(root, "", {"name", "description", "walls", "cylinders", "polygons", "solids", "start", "waypoints"});
 
   Plant plant;
   if (root["name"]) plant.name = root["name"].as<std::string>();
@@ -149,6 +179,7 @@ Plant parsePlantYaml(const std::string& yaml_text, const std::string& source_nam
   if (root["walls"]) parseWalls(ctx, root["walls"], plant);
   if (root["cylinders"]) parseCylinders(ctx, root["cylinders"], plant);
   if (root["polygons"]) parsePolygons(ctx, root["polygons"], plant);
+  if (root["solids"]) parseSolids(ctx, root["solids"], plant);
   if (plant.walls.empty() && plant.polygons.empty() && plant.cylinders.empty()) {
     throw InputError(source_name + ": the plant has no walls or obstacles");
   }
@@ -188,10 +219,15 @@ std::string plantToYaml(const Plant& plant) {
   for (const auto& p : plant.polygons) {
     YAML::Node n;
     n.SetStyle(YAML::EmitterStyle::Flow);
-    for (const auto& v : p.vertices) n["points"].push_back(flowPoint(v));
-    n["points"].push_back(flowPoint(p.vertices.front()));
+    n["points"] = closedRing(p.vertices);
     n["surface"] = surfaceToString(p.surface);
     root["polygons"].push_back(n);
+  }
+  for (const auto& solid : plant.solids) {
+    YAML::Node n;
+    n["outline"] = closedRing(solid.outline);
+    for (const auto& hole : solid.holes) n["holes"].push_back(closedRing(hole));
+    root["solids"].push_back(n);
   }
   if (plant.start) {
     YAML::Node s;

@@ -47,14 +47,26 @@ struct PolygonObstacle {
   Surface surface;
 };
 
+/// A region of solid material whose boundary is made of walls listed separately: the
+/// inside of a thick wall (a building's walls with the rooms as holes) or of an obstacle
+/// that a floor plan shows filled. It reflects nothing itself; it only says that the space
+/// inside `outline` and outside every hole is unobservable material, never free.
+struct SolidRegion {
+  std::vector<Vec2> outline;             ///< vertices in order, implicitly closed
+  std::vector<std::vector<Vec2>> holes;  ///< rings of open space inside the outline
+  bool contains(const Vec2& p) const;
+};
+
 /// The whole plant. Walls, cylinders and polygons are the reflecting geometry; corners
-/// and edges are derived from it (see targets.h), never stored.
+/// and edges are derived from it (see targets.h), never stored. Solid regions only mark
+/// the material between reflecting faces (see SolidRegion).
 struct Plant {
   std::string name;
   std::string description;
   std::vector<Wall> walls;
   std::vector<Cylinder> cylinders;
   std::vector<PolygonObstacle> polygons;
+  std::vector<SolidRegion> solids;
   std::optional<Pose2> start;
   std::vector<Vec2> waypoints;
 
@@ -82,7 +94,7 @@ bool pointInPolygon(const Vec2& p, const std::vector<Vec2>& vertices);
 /// Smallest distance from p to any reflecting surface (walls, polygon sides, cylinders).
 double distanceToNearestSurface(const Plant& plant, const Vec2& p);
 
-/// True when p is inside a solid obstacle (cylinder or polygon).
+/// True when p is inside solid material (a cylinder, a polygon or a solid region).
 bool insideObstacle(const Plant& plant, const Vec2& p);
 
 }  // namespace sonar_nn
