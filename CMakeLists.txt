@@ -72,6 +72,7 @@ set_target_properties(sonar_nn_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # ---- the MRPT map plugin: loading it registers sonar_nn::SonarGridMap ('mlpSonarGrid') ----
 add_library(sonar_nn_mrpt_plugin SHARED
   src/mapping/sonar_grid_map.cpp
+  src/mapping/sensor_model_registry.cpp
   src/mapping/map_export.cpp
   src/mapping/replay.cpp
   src/eval/model_comparison.cpp
@@ -134,6 +135,7 @@ if(CATKIN_ENABLE_TESTING)
     features
     shipped_model
     mapping
+    sensor_model_registry
   )
   catkin_add_gtest(msg_conversion_test test/msg_conversion_test.cpp WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(msg_conversion_test sonar_nn_ros gtest_main)

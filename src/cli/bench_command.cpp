@@ -19,6 +19,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/eval/model_comparison.h"
 #include "sonar_nn_mapping/io/error.h"
 #include "sonar_nn_mapping/io/files.h"
@@ -128,7 +129,7 @@ Plant squarePlant(double side) {
 }
 
 void runBench(const BenchOptions& o) {
-  const RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
   makeDirectories(o.work);
   std::ostringstream md;
   const Plant plant = makePreset("plant2");

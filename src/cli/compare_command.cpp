@@ -18,6 +18,7 @@
 #include "sonar_nn_mapping/io/params_path.h"
 #include "sonar_nn_mapping/io/picture.h"
 #include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/nn/training.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 #include "sonar_nn_mapping/world/floorplan_import.h"
@@ -69,7 +70,7 @@ std::string f3(double v) {
 }
 
 void runCompare(const CompareOptions& o) {
-  const RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
   if (o.out.empty()) throw InputError("--out is required");
   const bool from_rawlog = !o.rawlog.empty();
   if (from_rawlog && (o.truth.empty() || o.trajectory.empty())) {
@@ -131,7 +132,7 @@ struct TuneOptions {
 };
 
 void runTune(const TuneOptions& o) {
-  const RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
   if (o.out.empty()) throw InputError("--out is required");
   std::vector<Scenario> plants;
   std::string seed_list;
@@ -201,7 +202,7 @@ void addCompareCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<CompareOptions>();
   CLI::App* cmd = app.add_subcommand(
       "compare",
-      "Map one log with every sensor model (mlp, mrpt, mrpt-tuned, rsl, cone, oracle), score all on the same cells,\n"
+      "Map one log with every sensor model (" + sensorModelNames() + "), score all on the same cells,\n"
       "and write compare.md, compare.json and compare.png (every map beside the ground truth).");
   cmd->add_option("--rawlog", o->rawlog, "Rawlog to map (with --truth and --trajectory)");
   cmd->add_option("--truth", o->truth, "Ground truth YAML (truth.yaml)");
@@ -209,7 +210,7 @@ void addCompareCommand(CLI::App& app, Action& action) {
   cmd->add_option("--plant", o->plant,
                   "Plant file: alone, simulate it (auto trajectory) and compare; with --rawlog, the oracle's geometry "
                   "(default: walls imported from --truth)");
-  cmd->add_option("--models", o->models, "Comma-separated subset of the models (default: all)");
+  cmd->add_option("--models", o->models, "Comma-separated subset of the models (default: all):\n" + sensorModelHelp());
   cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
   cmd->add_option("--nn-model", o->nn_model, "Learned model (default: the shipped params/b21_mlp.yaml)");
   cmd->add_option("--seed", o->seed, "Simulation seed with --plant")->capture_default_str();

@@ -18,6 +18,7 @@
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/mapping/map_export.h"
 #include "sonar_nn_mapping/mapping/replay.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/world/plant_io.h"
 
 namespace sonar_nn::cli {
@@ -63,7 +64,7 @@ void runMap(const MapOptions& o) {
   const auto started = std::chrono::steady_clock::now();
   if (o.out.empty()) throw InputError("--out is required");
   if (!(o.resolution_m > 0.0 && o.resolution_m <= 1.0)) throw InputError("--resolution: must be in (0, 1] metres");
-  const RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
   std::unique_ptr<Plant> plant;
   if (!o.plant.empty()) plant = std::make_unique<Plant>(loadPlant(o.plant));
 
@@ -110,7 +111,7 @@ void runMap(const MapOptions& o) {
   nlohmann::json summary;
   summary["rawlog"] = o.rawlog;
   summary["model"] = map->inserter().name();
-  summary["nn_model"] = map->inserter().name() == "mlp" ? (o.nn_model.empty() ? shippedParamsFile("b21_mlp.yaml") : o.nn_model) : "";
+  summary["nn_model"] = map->inserter().name() == "mlp" ? givenOrShipped(o.nn_model, kShippedNetworkFile) : "";
   summary["robot"] = robot.name;
   summary["observations"] = observations;
   summary["readings_used"] = s.readings_used;
@@ -147,8 +148,7 @@ void addMapCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<MapOptions>();
   CLI::App* cmd = app.add_subcommand("map", "Replay a rawlog (observation-only or action/sensory-frame) into an occupancy grid.");
   cmd->add_option("--rawlog", o->rawlog, "Rawlog to replay")->required();
-  cmd->add_option("--model", o->model, "Sensor model: mlp (learned), mrpt (MRPT's stock sonar insertion), cone, oracle")
-      ->capture_default_str();
+  cmd->add_option("--model", o->model, "Sensor model, one of:\n" + sensorModelHelp())->capture_default_str();
   cmd->add_option("--nn-model", o->nn_model, "Learned model file (default: the shipped params/b21_mlp.yaml)");
   cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
   cmd->add_option("--config", o->config,

@@ -103,7 +103,7 @@ void runScan(const SimulateOptions& o, const Plant& plant, const RobotConfig& ro
 
 void runSimulate(const SimulateOptions& o) {
   const Plant plant = loadPlant(o.plant);
-  RobotConfig robot = loadRobotConfig(o.robot.empty() ? shippedParamsFile("b21.yaml") : o.robot);
+  RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
   if (o.rate_hz != 0.0) {
     if (!(o.rate_hz > 0.0)) throw InputError("--rate: must be > 0 rings per second");
     robot.firing.ring_rate_hz = o.rate_hz;

@@ -45,7 +45,7 @@ std::string fixed(double v, int digits = 3) {
 }
 
 void runTrain(const TrainCliOptions& c) {
-  const RobotConfig robot = loadRobotConfig(c.robot.empty() ? shippedParamsFile("b21.yaml") : c.robot);
+  const RobotConfig robot = loadRobotConfig(givenOrShipped(c.robot, kShippedRobotFile));
   if (c.out.empty()) throw InputError("--out is required");
   if (c.views < 1) throw InputError("--views: must be >= 1");
   if (c.test_plants < 0 || c.test_plants > 100) throw InputError("--test-plants: must be in [0, 100]");

@@ -4,10 +4,15 @@
 
 #include "sonar_nn_mapping/mapping/map_export.h"
 #include "sonar_nn_mapping/mapping/replay.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 
 namespace sonar_nn {
 
-std::vector<std::string> comparedModels() { return {"mlp", "mrpt", "mrpt-tuned", "rsl", "cone", "oracle"}; }
+std::vector<std::string> comparedModels() {
+  std::vector<std::string> names;
+  for (const auto& e : sensorModels()) names.push_back(e.name);
+  return names;
+}
 
 ModelRun mapAndScoreWith(const std::vector<mrpt::obs::CObservation::Ptr>& observations, std::shared_ptr<RingInserter> inserter,
                          const RobotConfig& robot, const TruthGrid& truth, const std::vector<Vec2>& path,

@@ -10,18 +10,22 @@ std::string shippedParamsFile(const std::string& name) {
   namespace fs = std::filesystem;
   std::vector<fs::path> candidates;
   if (const char* dir = std::getenv("SONAR_NN_PARAMS_DIR")) candidates.emplace_back(fs::path(dir) / name);
+  const fs::path source = fs::path(SONAR_NN_SOURCE_PARAMS_DIR) / name;
+  candidates.push_back(source);
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) {
     // <prefix>/lib/sonar_nn_mapping/<exe> -> <prefix>/share/sonar_nn_mapping/params
     candidates.push_back(exe.parent_path().parent_path().parent_path() / "share" / "sonar_nn_mapping" / "params" / name);
   }
-  const fs::path source = fs::path(SONAR_NN_SOURCE_PARAMS_DIR) / name;
-  candidates.push_back(source);
   for (const auto& c : candidates) {
     if (fs::exists(c, ec)) return c.string();
   }
   return source.string();
+}
+
+std::string givenOrShipped(const std::string& given, const std::string& name) {
+  return given.empty() ? shippedParamsFile(name) : given;
 }
 
 }  // namespace sonar_nn

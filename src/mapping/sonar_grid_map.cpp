@@ -11,14 +11,8 @@
 
 #include "sonar_nn_mapping/io/error.h"
 #include "sonar_nn_mapping/io/params_path.h"
-#include "sonar_nn_mapping/mapping/cone_model.h"
-#include "sonar_nn_mapping/mapping/mlp_model.h"
-#include "sonar_nn_mapping/mapping/oracle_model.h"
 #include "sonar_nn_mapping/mapping/resample.h"
-#include "sonar_nn_mapping/mapping/rsl_model.h"
-
-#include <mrpt/config/CConfigFile.h>
-#include <filesystem>
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 
 namespace sonar_nn {
 
@@ -99,31 +93,6 @@ void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   }
 }
 
-std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
-                                           const std::string& nn_model_file, const LocalMapGeometry& geometry,
-                                           const Plant* plant) {
-  if (model == "mlp") {
-    const std::string file = nn_model_file.empty() ? shippedParamsFile("b21_mlp.yaml") : nn_model_file;
-    return std::make_shared<LocalMapInserter>(
-        std::make_shared<MlpInverseModel>(loadSensorNet(file), robot, geometry, file));
-  }
-  if (model == "cone") return std::make_shared<LocalMapInserter>(std::make_shared<ConeInverseModel>(robot, geometry));
-  if (model == "rsl") return std::make_shared<LocalMapInserter>(std::make_shared<RangeSensorLayerModel>(robot, geometry));
-  if (model == "mrpt") return std::make_shared<MrptStockInserter>(robot);
-  if (model == "mrpt-tuned") {
-    const std::string file = shippedParamsFile("mrpt_tuned.ini");
-    if (!std::filesystem::exists(file)) throw InputError(file + ": no such file (run 'sonar_nn tune-mrpt' to make it)");
-    mrpt::maps::COccupancyGridMap2D::TInsertionOptions options;
-    options.loadFromConfigFile(mrpt::config::CConfigFile(file), "mrpt_tuned_insertOpts");
-    return std::make_shared<MrptStockInserter>(robot, options, "mrpt-tuned");
-  }
-  if (model == "oracle") {
-    if (!plant) throw InputError("--model oracle needs the plant (--plant FILE): it ray-casts the true geometry");
-    return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*plant, robot, geometry));
-  }
-  throw InputError("unknown sensor model '" + model + "' (known: mlp, mrpt, mrpt-tuned, rsl, cone, oracle)");
-}
-
 // ---- the map ---------------------------------------------------------------------------
 
 SonarGridMap::SonarGridMap(float min_x, float max_x, float min_y, float max_y, float resolution)
@@ -164,7 +133,7 @@ void SonarGridMap::configure(const RobotConfig& robot, std::shared_ptr<RingInser
 
 void SonarGridMap::configureFromOptions() {
   const RobotConfig robot =
-      loadRobotConfig(sonarOptions.robot_config_file.empty() ? shippedParamsFile("b21.yaml") : sonarOptions.robot_config_file);
+      loadRobotConfig(givenOrShipped(sonarOptions.robot_config_file, kShippedRobotFile));
   LocalMapGeometry g;
   g.cells = sonarOptions.local_map_cells;
   g.cell_m = sonarOptions.local_map_cell_m;

@@ -24,6 +24,7 @@
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/mapping/map_export.h"
 #include "sonar_nn_mapping/mapping/replay.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 
@@ -114,10 +115,10 @@ std::string join(const std::vector<std::string>& v) {
 class MapperNode {
  public:
   MapperNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh), p_(readParams(pnh)), tf_listener_(tf_) {
-    if (p_.model == "oracle") throw InputError("~model: the oracle needs ground truth; use mlp, mrpt or cone");
+    checkLiveSensorModel(p_.model, "~model");
     if (!(p_.resolution > 0) || !(p_.map_size > 0)) throw InputError("~resolution and ~map_size must be > 0");
     if (p_.queue_size < 1) throw InputError("~queue_size must be >= 1");
-    robot_ = loadRobotConfig(p_.robot_config.empty() ? shippedParamsFile("b21.yaml") : p_.robot_config);
+    robot_ = loadRobotConfig(givenOrShipped(p_.robot_config, kShippedRobotFile));
     const double h = p_.map_size / 2;
     map_ = std::make_unique<SonarGridMap>(-h, h, -h, h, static_cast<float>(p_.resolution));
     map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}));
@@ -193,7 +194,7 @@ class MapperNode {
   void logParams() const {
     std::ostringstream s;
     s << "mapper_node parameters:\n  robot_config: " << robot_.source << " (" << robot_.sonars.size() << " sonars)"
-      << "\n  model: " << p_.model << "\n  nn_model: " << (p_.nn_model.empty() ? shippedParamsFile("b21_mlp.yaml") : p_.nn_model)
+      << "\n  model: " << p_.model << "\n  nn_model: " << givenOrShipped(p_.nn_model, kShippedNetworkFile)
       << "\n  range_topics: " << join(p_.range_topics) << "\n  sonar_cloud_topics: " << join(p_.sonar_cloud_topics)
       << "\n  base_frame: " << p_.base_frame << "\n  odom_frame: " << p_.odom_frame << "\n  resolution: " << p_.resolution
       << "\n  map_size: " << p_.map_size << "\n  map_update_interval: " << p_.map_update_interval

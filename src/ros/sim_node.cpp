@@ -58,7 +58,7 @@ class SimNode {
     const bool is_file = p_.plant.find('/') != std::string::npos ||
                          (p_.plant.size() > 5 && p_.plant.substr(p_.plant.size() - 5) == ".yaml");
     plant_ = is_file ? loadPlant(p_.plant) : makePreset(p_.plant);
-    robot_ = loadRobotConfig(p_.robot_config.empty() ? shippedParamsFile("b21.yaml") : p_.robot_config);
+    robot_ = loadRobotConfig(givenOrShipped(p_.robot_config, kShippedRobotFile));
     const Trajectory t = p_.trajectory == "auto" ? planAutoTrajectory(plant_, robot_) : loadWaypointTrajectory(p_.trajectory, plant_, robot_);
     SimulationOptions sim;
     sim.seed = static_cast<std::uint64_t>(p_.seed);

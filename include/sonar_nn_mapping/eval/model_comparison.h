@@ -11,7 +11,7 @@
 
 namespace sonar_nn {
 
-/// Every model `sonar_nn compare` runs, in table order.
+/// Every model `sonar_nn compare` runs, in table order: all of sensorModels().
 std::vector<std::string> comparedModels();
 
 struct ModelRun {

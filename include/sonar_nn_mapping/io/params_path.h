@@ -5,9 +5,19 @@
 
 namespace sonar_nn {
 
-/// Path of a file shipped in params/: $SONAR_NN_PARAMS_DIR if set, else the install space's
-/// share/sonar_nn_mapping/params beside the running executable, else the source tree's
-/// params/. Returns the first that exists (or the source tree path).
+/// The shipped robot configuration and trained network every tool defaults to.
+inline constexpr const char* kShippedRobotFile = "b21.yaml";
+inline constexpr const char* kShippedNetworkFile = "b21_mlp.yaml";
+
+/// Path of a file shipped in params/, the first of these that exists:
+/// 1. $SONAR_NN_PARAMS_DIR/name, when that variable is set;
+/// 2. the source tree's params/ that this build was made from (so that a model retrained
+///    into params/ of a checkout is used at once, without reinstalling);
+/// 3. the install space's share/sonar_nn_mapping/params beside the running executable.
+/// When none exists, the source tree path (whose absence the caller reports).
 std::string shippedParamsFile(const std::string& name);
+
+/// `given` when not empty, else shippedParamsFile(name).
+std::string givenOrShipped(const std::string& given, const std::string& name);
 
 }  // namespace sonar_nn

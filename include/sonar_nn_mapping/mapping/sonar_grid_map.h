@@ -77,7 +77,7 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
  public:
   /// Options of the sonar insertion, loadable from an MRPT .ini section (`_insertOpts`).
   struct TSonarOptions : public mrpt::config::CLoadableOptions {
-    std::string sensor_model = "mlp";  ///< mlp, cone or mrpt (the oracle needs a plant: API only)
+    std::string sensor_model = "mlp";  ///< a name from sensorModels() that needs no plant
     std::string nn_model_file;         ///< empty: the shipped params/b21_mlp.yaml
     std::string robot_config_file;     ///< empty: the shipped params/b21.yaml
     int local_map_cells = 24;
@@ -139,12 +139,6 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   std::vector<char> is_touched_;
   InsertionStats stats_;
 };
-
-/// Builds the inserter for a model name: "mlp" (needs `nn_model_file`), "mrpt" (MRPT's
-/// defaults), "mrpt-tuned" (params/mrpt_tuned.ini), "rsl", "cone", or "oracle" (needs `plant`). Throws InputError for an unknown name or an incompatible model.
-std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
-                                           const std::string& nn_model_file, const LocalMapGeometry& geometry,
-                                           const Plant* plant = nullptr);
 
 /// Makes sure the plugin's classes are registered with MRPT (also done when the library loads).
 void registerSonarGridMap();

@@ -1,0 +1,66 @@
+// The sensor models the mapper can drive, by name: one registry that the command line, the
+// MRPT plugin, the comparison and the ROS node all read.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sonar_nn_mapping/mapping/local_map.h"
+#include "sonar_nn_mapping/sensor/robot_config.h"
+#include "sonar_nn_mapping/world/plant.h"
+
+namespace sonar_nn {
+
+class RingInserter;
+
+/// What a factory is given to build a model.
+struct SensorModelRequest {
+  const RobotConfig& robot;
+  std::string nn_model_file;  ///< empty: the shipped network
+  LocalMapGeometry geometry;
+  const Plant* plant = nullptr;  ///< the true geometry, when the caller has it
+};
+
+/// One sensor model: its name, a one-line description, what it needs and its factory.
+struct SensorModelEntry {
+  std::string name;
+  std::string description;
+  bool needs_network = false;  ///< reads a trained network file (--nn-model, ~nn_model)
+  bool needs_plant = false;    ///< ray-casts the true plant: offline evaluation only, never live
+  std::string params_file;     ///< a shipped params/ file it reads, if any
+  std::function<std::shared_ptr<RingInserter>(const SensorModelRequest&)> make;
+};
+
+/// Adds a model; throws std::logic_error when the name is taken or the entry is incomplete.
+void registerSensorModel(SensorModelEntry entry);
+
+/// Registers a model from a namespace-scope object: the one line a new model needs.
+struct SensorModelRegistration {
+  explicit SensorModelRegistration(SensorModelEntry entry) { registerSensorModel(std::move(entry)); }
+};
+
+/// Every registered model, built-in ones first, in registration order.
+const std::vector<SensorModelEntry>& sensorModels();
+
+/// The model of that name; InputError naming the known ones otherwise.
+const SensorModelEntry& findSensorModel(const std::string& name);
+
+/// The names, comma-separated; with `live_only`, only those usable without the true plant.
+std::string sensorModelNames(bool live_only = false);
+
+/// Checks that a model can map live (it exists and needs no true plant); InputError
+/// "where: ..." naming the models that can otherwise. Used by the ROS node.
+void checkLiveSensorModel(const std::string& name, const std::string& where);
+
+/// One line per model, "name: description (needs ...)", for --help texts.
+std::string sensorModelHelp(const std::string& indent = "  ");
+
+/// Builds the inserter for a model name (see sensorModels()). Throws InputError for an
+/// unknown name or a missing requirement (a plant for the oracle).
+std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
+                                           const std::string& nn_model_file, const LocalMapGeometry& geometry,
+                                           const Plant* plant = nullptr);
+
+}  // namespace sonar_nn

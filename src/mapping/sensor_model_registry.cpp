@@ -1,0 +1,130 @@
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
+
+#include <mrpt/config/CConfigFile.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <stdexcept>
+
+#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/mapping/cone_model.h"
+#include "sonar_nn_mapping/mapping/mlp_model.h"
+#include "sonar_nn_mapping/mapping/oracle_model.h"
+#include "sonar_nn_mapping/mapping/rsl_model.h"
+#include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+
+namespace sonar_nn {
+namespace {
+
+template <typename Model>
+std::shared_ptr<RingInserter> onLocalMap(const SensorModelRequest& r) {
+  return std::make_shared<LocalMapInserter>(std::make_shared<Model>(r.robot, r.geometry));
+}
+
+std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
+  const std::string file = givenOrShipped(r.nn_model_file, kShippedNetworkFile);
+  return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(loadSensorNet(file), r.robot, r.geometry, file));
+}
+
+std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {
+  const std::string file = shippedParamsFile("mrpt_tuned.ini");
+  if (!std::filesystem::exists(file)) throw InputError(file + ": no such file (run 'sonar_nn tune-mrpt' to make it)");
+  mrpt::maps::COccupancyGridMap2D::TInsertionOptions options;
+  options.loadFromConfigFile(mrpt::config::CConfigFile(file), "mrpt_tuned_insertOpts");
+  return std::make_shared<MrptStockInserter>(r.robot, options, "mrpt-tuned");
+}
+
+std::shared_ptr<RingInserter> makeOracle(const SensorModelRequest& r) {
+  return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*r.plant, r.robot, r.geometry));
+}
+
+// The built-in models, in the order tables list them.
+std::vector<SensorModelEntry> builtinModels() {
+  return {
+      {"mlp", "the learned model: the network on the 24 x 24 local map, Eq. 4, Bayes", true, false, "", makeMlp},
+      {"mrpt", "MRPT's stock sonar insertion (COccupancyGridMap2D, CObservationRange) with its default options", false,
+       false, "", [](const SensorModelRequest& r) { return std::make_shared<MrptStockInserter>(r.robot); }},
+      {"mrpt-tuned", "MRPT's stock insertion with options tuned on training plants", false, false, "mrpt_tuned.ini",
+       makeMrptTuned},
+      {"rsl", "ROS costmap range_sensor_layer's analytic cone model (Ribo & Pinz)", false, false, "",
+       onLocalMap<RangeSensorLayerModel>},
+      {"cone", "the classic cone model (Elfes / Moravec, Probabilistic Robotics Table 9.2)", false, false, "",
+       onLocalMap<ConeInverseModel>},
+      {"oracle", "ideal ranges ray-cast in the true plant: the upper limit of a path's map", false, true, "", makeOracle},
+  };
+}
+
+std::vector<SensorModelEntry>& registry() {
+  static std::vector<SensorModelEntry> models = builtinModels();
+  return models;
+}
+
+std::string needsText(const SensorModelEntry& e) {
+  std::vector<std::string> needs;
+  if (e.needs_network) needs.push_back("a network file");
+  if (e.needs_plant) needs.push_back("the true plant");
+  if (!e.params_file.empty()) needs.push_back("params/" + e.params_file);
+  std::string s;
+  for (const auto& n : needs) s += (s.empty() ? "" : ", ") + n;
+  return s.empty() ? "" : " (needs " + s + ")";
+}
+
+}  // namespace
+
+void registerSensorModel(SensorModelEntry entry) {
+  if (entry.name.empty() || !entry.make) throw std::logic_error("a sensor model needs a name and a factory");
+  auto& models = registry();
+  if (std::any_of(models.begin(), models.end(), [&](const SensorModelEntry& e) { return e.name == entry.name; })) {
+    throw std::logic_error("sensor model '" + entry.name + "' is registered twice");
+  }
+  models.push_back(std::move(entry));
+}
+
+const std::vector<SensorModelEntry>& sensorModels() { return registry(); }
+
+const SensorModelEntry& findSensorModel(const std::string& name) {
+  for (const auto& e : registry()) {
+    if (e.name == name) return e;
+  }
+  throw InputError("unknown sensor model '" + name + "' (known: " + sensorModelNames() + ")");
+}
+
+std::string sensorModelNames(bool live_only) {
+  std::string s;
+  for (const auto& e : registry()) {
+    if (live_only && e.needs_plant) continue;
+    s += (s.empty() ? "" : ", ") + e.name;
+  }
+  return s;
+}
+
+void checkLiveSensorModel(const std::string& name, const std::string& where) {
+  const auto& models = registry();
+  const auto it = std::find_if(models.begin(), models.end(), [&](const SensorModelEntry& e) { return e.name == name; });
+  if (it == models.end()) {
+    throw InputError(where + ": unknown sensor model '" + name + "' (live mapping accepts: " + sensorModelNames(true) + ")");
+  }
+  if (it->needs_plant) {
+    throw InputError(where + ": sensor model '" + name + "' needs the true plant, which a live robot does not have; use one of: " +
+                     sensorModelNames(true));
+  }
+}
+
+std::string sensorModelHelp(const std::string& indent) {
+  std::string s;
+  for (const auto& e : registry()) s += indent + e.name + ": " + e.description + needsText(e) + "\n";
+  return s;
+}
+
+std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
+                                           const std::string& nn_model_file, const LocalMapGeometry& geometry,
+                                           const Plant* plant) {
+  const SensorModelEntry& e = findSensorModel(model);
+  if (e.needs_plant && !plant) {
+    throw InputError("sensor model '" + model + "' needs the true plant (--plant FILE): it ray-casts the true geometry");
+  }
+  return e.make(SensorModelRequest{robot, nn_model_file, geometry, plant});
+}
+
+}  // namespace sonar_nn
