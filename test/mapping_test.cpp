@@ -384,7 +384,22 @@ TEST(MapCli, CorruptRawlogExitsTwoUnlessKeepPartial) {
   ASSERT_EQ(cli::run({"map", "--rawlog", dir + "/cut.rawlog", "--keep-partial", "--out", dir + "/m2"}), 0);
   const auto s = nlohmann::json::parse(readTextFile(dir + "/m2/summary.json"));
   EXPECT_TRUE(s["partial"].get<bool>());
-  EXPECT_NE(s["error"].get<std::string>().find("record"), std::string::npos);
+  const std::string why = s["error"].get<std::string>();
+  EXPECT_NE(why.find("record"), std::string::npos) << why;
+  EXPECT_NE(why.find("truncated: the file ends inside a mrpt::obs::"), std::string::npos) << why;
+  EXPECT_EQ(why.find("MRPT exception"), std::string::npos) << "MRPT's banner instead of the reason: " << why;
+  // Bytes changed every kilobyte of the compressed file: named as damaged, not as empty.
+  {
+    std::string gz = readTextFile(dir + "/full.rawlog");
+    for (size_t i = 512; i < gz.size(); i += 1024) gz[i] = static_cast<char>(gz[i] ^ 0x5a);
+    std::ofstream(dir + "/damaged.rawlog", std::ios::binary) << gz;
+  }
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli::run({"map", "--rawlog", dir + "/damaged.rawlog", "--out", dir + "/m6"}), 2);
+  const std::string damaged = testing::internal::GetCapturedStderr();
+  EXPECT_NE(damaged.find("damaged.rawlog: record "), std::string::npos) << damaged;
+  EXPECT_EQ(damaged.find("no odometry"), std::string::npos) << damaged;
+  EXPECT_TRUE(test::isEmptyOrMissing(dir + "/m6"));
   // A model for another sonar count is refused; an unknown model name too.
   EXPECT_EQ(cli::run({"map", "--rawlog", dir + "/full.rawlog", "--robot", kParams + "pioneer16.yaml", "--out", dir + "/m3"}), 2);
   EXPECT_EQ(cli::run({"map", "--rawlog", dir + "/full.rawlog", "--model", "magic", "--out", dir + "/m4"}), 2);

@@ -53,6 +53,7 @@ TEST(RobotConfig, BadConfigsAreRefusedNamingTheField) {
       {replaced("  max_bounces: 3", "  max_bounces: three"), "beam.max_bounces: 'three' is not a number"},
       {replaced("  ring_rate_hz: 4.0", "  ring_rate_hz: -4.0"), "firing.ring_rate_hz: must be > 0"},
       {replaced("beam:\n", "beams:\n"), "unknown key 'beams'"},
+      {replaced("  noise_fraction: 0.01", "  # noise_fraction left out"), "range: missing required key 'noise_fraction'"},
       {"name: x\nrobot_radius: 0.2\nsensors:\n  - {id: 1, x: 0, y: 0, yaw_deg: 0}\n  - {id: 1, x: 0, y: 0, yaw_deg: 90}\n"
        "beam: {main_lobe_half_angle_deg: 10, plane_visibility_deg: 10, corner_visibility_deg: 20, edge_visibility_deg: 5,"
        " diffuse_max_incidence_deg: 60, max_bounces: 2}\nrange: {min: 0.1, max: 5}\nfiring: {bank_count: 1, ring_rate_hz: 4}\n",

@@ -7,9 +7,11 @@
 namespace sonar_nn::cli {
 
 int run(int argc, const char* const* argv) {
+  // Named here, so that usage lines say "sonar_nn" and not the installed binary's path.
   CLI::App app{
       "sonar_nn: occupancy-grid mapping from sonar with a learned sensor model.\n"
-      "Run 'sonar_nn <command> --help' for the options of each command."};
+      "Run 'sonar_nn <command> --help' for the options of each command.",
+      "sonar_nn"};
   app.require_subcommand(1);
   Action action;
   addPlantCommand(app, action);
@@ -19,6 +21,20 @@ int run(int argc, const char* const* argv) {
   addEvalCommand(app, action);
   addCompareCommand(app, action);
   addBenchCommand(app, action);
+  // A first word that is neither an option nor a command: name it and the valid ones
+  // (CLI11 alone would only say that a subcommand is required).
+  if (argc > 1 && argv[1][0] != '-') {
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == argv[1];
+    }
+    if (!known) {
+      std::cerr << "error: unknown command '" << argv[1] << "' (commands: " << names << "; see sonar_nn --help)" << std::endl;
+      return 2;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

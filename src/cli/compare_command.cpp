@@ -31,7 +31,7 @@ namespace {
 struct CompareOptions {
   std::string rawlog, truth, trajectory, plant, robot, nn_model, out;
   std::string models;
-  std::uint64_t seed = 1;
+  std::uint64_t seed = kDefaultSimulationSeed;
 };
 
 // A plant's simulated run, held in memory.
@@ -71,7 +71,7 @@ std::string f3(double v) {
 
 void runCompare(const CompareOptions& o) {
   const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
-  if (o.out.empty()) throw InputError("--out is required");
+  checkOutputDirectory(o.out, "--out");
   const bool from_rawlog = !o.rawlog.empty();
   if (from_rawlog && (o.truth.empty() || o.trajectory.empty())) {
     throw InputError("--rawlog needs --truth and --trajectory (or give --plant alone to simulate)");
@@ -133,12 +133,14 @@ struct TuneOptions {
 
 void runTune(const TuneOptions& o) {
   const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
-  if (o.out.empty()) throw InputError("--out is required");
+  checkOutputFile(o.out, "--out");
   std::vector<Scenario> plants;
   std::string seed_list;
   for (const long long seed : parseWholeNumberList(o.seeds, "--seeds")) {
     const std::string text = std::to_string(seed);
-    if (seed < 0 || seed >= 1000) throw InputError("--seeds: '" + text + "': tuning uses training seeds in [0, 999] only");
+    if (seed < 0 || seed >= static_cast<long long>(kFirstEvaluationSeed)) {
+      throw InputError("--seeds: '" + text + "': tuning uses training seeds in [0, " + std::to_string(kFirstEvaluationSeed - 1) + "] only");
+    }
     const Plant p = makeRandomPlant(static_cast<std::uint64_t>(seed), surfaceForSeed(static_cast<std::uint64_t>(seed)));
     std::cout << "tune-mrpt: simulating " << p.name << std::endl;
     plants.push_back(simulateScenario(p, robot, 1, "/tmp/sonar_nn_tune_" + std::to_string(seed)));
@@ -183,7 +185,7 @@ void runTune(const TuneOptions& o) {
   std::ostringstream text;
   text << "# MRPT's stock sonar insertion options, grid-searched on training plants (random seeds " << seed_list
        << "),\n# maximising the mean balanced accuracy (ties: the lower false-free rate). Made by:\n"
-       << "#   sonar_nn tune-mrpt --seeds " << o.seeds << " --out params/mrpt_tuned.ini\n# Best five:\n";
+       << "#   sonar_nn tune-mrpt --seeds " << o.seeds << " --out " << o.out << "\n# Best five:\n";
   for (size_t i = 0; i < std::min<size_t>(5, results.size()); ++i) {
     const auto& r = results[i];
     text << "#   occ " << r.options.maxOccupancyUpdateCertainty << ", free " << r.options.maxFreenessUpdateCertainty
@@ -192,8 +194,9 @@ void runTune(const TuneOptions& o) {
          << f3(r.false_free) << "\n";
   }
   text << ini.str();
+  makeDirectories(parentDirectory(o.out));
   writeFileAtomically(o.out, text.str());
-  std::cout << text.str() << "wrote " << o.out << "\n";
+  std::cout << text.str() << "wrote " << o.out << "\n" << readerNotice(o.out, "mrpt_tuned.ini", "the mrpt-tuned model");
 }
 
 }  // namespace

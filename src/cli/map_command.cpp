@@ -62,7 +62,7 @@ std::shared_ptr<SonarGridMap> mapFromIni(const std::string& path) {
 
 void runMap(const MapOptions& o) {
   const auto started = std::chrono::steady_clock::now();
-  if (o.out.empty()) throw InputError("--out is required");
+  checkOutputDirectory(o.out, "--out");
   if (!(o.resolution_m > 0.0 && o.resolution_m <= 1.0)) throw InputError("--resolution: must be in (0, 1] metres");
   const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
   std::unique_ptr<Plant> plant;

@@ -3,7 +3,10 @@
 #include <cmath>
 #include <sstream>
 
+#include <filesystem>
+
 #include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/params_path.h"
 
 namespace sonar_nn::cli {
 
@@ -40,6 +43,17 @@ std::vector<long long> parseWholeNumberList(const std::string& text, const std::
     out.push_back(static_cast<long long>(v));
   }
   return out;
+}
+
+std::string readerNotice(const std::string& written, const std::string& shipped_name, const std::string& what) {
+  namespace fs = std::filesystem;
+  const std::string shipped = shippedParamsFile(shipped_name);
+  std::error_code ec;
+  if (fs::weakly_canonical(written, ec) == fs::weakly_canonical(shipped, ec)) {
+    return "note: " + written + " is the shipped file that " + what + " reads by default: the previous one is replaced\n";
+  }
+  return "note: " + what + " still reads " + shipped + " by default; pass this file explicitly to use it "
+         "(or put it in a directory named by SONAR_NN_PARAMS_DIR as " + shipped_name + ")\n";
 }
 
 }  // namespace sonar_nn::cli

@@ -15,4 +15,9 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
 /// As parseNumberList, and every value must be a whole number.
 std::vector<long long> parseWholeNumberList(const std::string& text, const std::string& option);
 
+/// What a user who just wrote `written` should know about where the tools look: a note
+/// that the tools still read the shipped `shipped_name` (and how to use the new file), or
+/// that the shipped file itself was replaced. `what` names the user ("the mlp model").
+std::string readerNotice(const std::string& written, const std::string& shipped_name, const std::string& what);
+
 }  // namespace sonar_nn::cli

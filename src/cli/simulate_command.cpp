@@ -24,7 +24,7 @@ struct SimulateOptions {
   std::string plant;
   std::string robot;
   std::string trajectory = "auto";
-  std::uint64_t seed = 0;
+  std::uint64_t seed = kDefaultSimulationSeed;
   std::string odometry_noise = "0,0,0,0";
   double rate_hz = 0.0;
   bool scan = false;
@@ -108,7 +108,7 @@ void runSimulate(const SimulateOptions& o) {
     if (!(o.rate_hz > 0.0)) throw InputError("--rate: must be > 0 rings per second");
     robot.firing.ring_rate_hz = o.rate_hz;
   }
-  if (o.out.empty()) throw InputError("--out is required");
+  checkOutputDirectory(o.out, "--out");
   if (o.scan) return runScan(o, plant, robot);
 
   const auto noise = parseNumbers(o.odometry_noise, 4, "--odometry-noise");

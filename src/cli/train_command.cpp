@@ -9,15 +9,17 @@
 #include "cli.h"
 #include "options.h"
 #include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/io/files.h"
 #include "sonar_nn_mapping/io/params_path.h"
 #include "sonar_nn_mapping/mapping/cone_model.h"
 #include "sonar_nn_mapping/mapping/mlp_model.h"
 #include "sonar_nn_mapping/nn/training.h"
+#include "sonar_nn_mapping/world/presets.h"
 
 namespace sonar_nn::cli {
 namespace {
 
-constexpr std::uint64_t kFirstTestSeed = 1000;
+constexpr std::uint64_t kFirstTestSeed = kFirstEvaluationSeed;
 
 struct TrainCliOptions {
   std::string robot;
@@ -46,7 +48,6 @@ std::string fixed(double v, int digits = 3) {
 
 void runTrain(const TrainCliOptions& c) {
   const RobotConfig robot = loadRobotConfig(givenOrShipped(c.robot, kShippedRobotFile));
-  if (c.out.empty()) throw InputError("--out is required");
   if (c.views < 1) throw InputError("--views: must be >= 1");
   if (c.test_plants < 0 || c.test_plants > 100) throw InputError("--test-plants: must be in [0, 100]");
   TrainingOptions o;
@@ -58,6 +59,7 @@ void runTrain(const TrainCliOptions& c) {
   o.train_plants = c.plants;
   o.validation_plants = std::max(2, c.plants / 4);
   o.views_per_plant = c.views;
+  checkOutputFile(c.out, "--out");
 
   const auto started = std::chrono::steady_clock::now();
   std::cout << "train: robot " << robot.name << " (" << robot.sonars.size() << " sonars), encoding "
@@ -106,8 +108,10 @@ void runTrain(const TrainCliOptions& c) {
   model.provenance.emplace_back("command", command.str());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   model.provenance.emplace_back("total_seconds", fixed(seconds, 1));
+  makeDirectories(parentDirectory(c.out));
   saveSensorNet(c.out, model);
-  std::cout << "wrote " << c.out << " (" << fixed(seconds, 1) << " s)\n";
+  std::cout << "wrote " << c.out << " (" << fixed(seconds, 1) << " s)\n"
+            << readerNotice(c.out, kShippedNetworkFile, "the mlp model");
 }
 
 }  // namespace

@@ -50,20 +50,26 @@ void makeDirectories(const std::string& path) {
   if (ec) throw std::runtime_error(path + ": cannot create directory: " + ec.message());
 }
 
-void prepareOutputDirectory(const std::string& dir, const std::string& option) {
+void checkOutputDirectory(const std::string& dir, const std::string& option) {
   namespace fs = std::filesystem;
   const std::string where = option + ": " + dir + ": ";
   std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw InputError(where + "exists and is not a directory");
-  fs::create_directories(dir, ec);
-  if (ec) throw InputError(where + "cannot create directory: " + ec.message());
-  if (::access(dir.c_str(), W_OK | X_OK) != 0) throw InputError(where + "directory is not writable");
+  fs::path p = fs::absolute(dir.empty() ? "." : dir, ec);
+  // Walk up to the nearest existing ancestor: that is where the first directory is created.
+  while (!fs::exists(p, ec) && p.has_parent_path() && p.parent_path() != p) p = p.parent_path();
+  if (!fs::is_directory(p, ec)) {
+    throw InputError(where + (p == fs::absolute(dir, ec) ? "exists and is not a directory"
+                                                         : "cannot be created: " + p.string() + " is not a directory"));
+  }
+  if (::access(p.c_str(), W_OK | X_OK) != 0) {
+    throw InputError(where + "cannot be written: " + p.string() + " is not writable");
+  }
 }
 
-void prepareOutputFile(const std::string& path, const std::string& option) {
+void checkOutputFile(const std::string& path, const std::string& option) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw InputError(option + ": " + path + ": is a directory, not a file");
-  prepareOutputDirectory(parentDirectory(path), option);
+  checkOutputDirectory(parentDirectory(path), option);
 }
 
 std::vector<double> parseNumberLine(std::string line, const std::string& where) {

@@ -104,6 +104,38 @@ void writeTruthPath(const std::string& path, const SimulatedRun& run) {
   writeFileAtomically(path, out.str());
 }
 
+namespace {
+
+// MRPT's exceptions nest: a "==== MRPT exception ====" banner, then "Message: ..." for each
+// object being parsed, innermost last. Says what failed in plain words.
+std::string describeReadFailure(const std::string& what, bool nothing_read) {
+  std::vector<std::string> messages;
+  std::istringstream lines(what);
+  for (std::string line; std::getline(lines, line);) {
+    const auto at = line.find("Message:");
+    if (at == std::string::npos) continue;
+    std::string m = line.substr(at + 8);
+    m.erase(0, m.find_first_not_of(' '));
+    messages.push_back(m);
+  }
+  if (messages.empty()) messages.push_back(what.substr(0, what.find('\n')));
+  // The outermost object being parsed, when MRPT names it.
+  std::string object;
+  const std::string& outer = messages.front();
+  const auto q1 = outer.find("typed object '");
+  if (q1 != std::string::npos) {
+    const auto q2 = outer.find('\'', q1 + 14);
+    if (q2 != std::string::npos) object = outer.substr(q1 + 14, q2 - q1 - 14);
+  }
+  const std::string& inner = messages.back();
+  const bool eof = inner.find("EOF") != std::string::npos || inner.find("Cannot read requested number of bytes") != std::string::npos;
+  if (nothing_read) return "corrupt compressed data: the gzip stream cannot be decompressed here";
+  if (eof) return "truncated: the file ends inside " + (object.empty() ? std::string("a record") : "a " + object);
+  return "corrupt record" + (object.empty() ? std::string() : " (" + object + ")") + ": " + inner;
+}
+
+}  // namespace
+
 std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path) {
   RawlogContents c = readRawlogPartial(path);
   if (!c.error.empty()) throw InputError(c.error);
@@ -130,13 +162,10 @@ std::string forEachRawlogObservation(const std::string& path,
     try {
       object = archive.ReadObject();
     } catch (const std::exception& e) {
-      // A clean end of file stops before any byte of a new record; anything else is a
-      // truncated or corrupt record.
-      if (in.getPosition() == start) break;
-      std::string what = e.what();
-      const auto nl = what.find_first_of("\n");
-      if (nl != std::string::npos) what.resize(nl);
-      return path + ": record " + std::to_string(record) + ": truncated or corrupt rawlog (" + what + ")";
+      // A clean end of file stops before any byte of a new record, at the end of the
+      // compressed stream; anything else is a truncated or corrupt record.
+      if (in.getPosition() == start && in.checkEOF()) break;
+      return path + ": record " + std::to_string(record) + ": " + describeReadFailure(e.what(), in.getPosition() == start);
     }
     if (auto obs = std::dynamic_pointer_cast<mrpt::obs::CObservation>(object)) {
       visit(obs);

@@ -19,7 +19,6 @@ namespace sonar_nn {
 namespace {
 
 constexpr std::uint64_t kValidationSeedBase = 500;
-constexpr std::uint64_t kFirstEvaluationSeed = 1000;
 
 Vec2 toWorld(const Pose2& pose, const Vec2& local) {
   const double c = std::cos(pose.phi), s = std::sin(pose.phi);

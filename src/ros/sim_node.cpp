@@ -26,7 +26,7 @@ struct SimParams {
   std::string robot_config;      // empty: the shipped params/b21.yaml
   std::string trajectory = "auto";
   double rate = 1.0;             // time acceleration: 2 = twice as fast as real time
-  int seed = 1;
+  int seed = static_cast<int>(kDefaultSimulationSeed);
   bool loop = false;
   std::string base_frame = "base_link";
   std::string odom_frame = "odom";

@@ -87,8 +87,8 @@ RobotConfig parseRobotConfig(const std::string& yaml_text, const std::string& so
   f.checkKeys(r, "range", {"min", "max", "noise_sd", "noise_fraction"});
   cfg.range.min_m = f.number(f.required(r, "min", "range"), "range.min");
   cfg.range.max_m = positive(f, r, "max", "range");
-  cfg.range.noise_sd_m = f.numberOr(r, "noise_sd", "range", 0.0);
-  cfg.range.noise_fraction = f.numberOr(r, "noise_fraction", "range", 0.0);
+  cfg.range.noise_sd_m = f.number(f.required(r, "noise_sd", "range"), "range.noise_sd");
+  cfg.range.noise_fraction = f.number(f.required(r, "noise_fraction", "range"), "range.noise_fraction");
   if (cfg.range.min_m < 0.0) f.fail(r["min"], "range.min", "must be >= 0");
   if (cfg.range.min_m >= cfg.range.max_m) f.fail(r["min"], "range.min", "must be less than range.max");
   if (cfg.range.noise_sd_m < 0.0 || cfg.range.noise_fraction < 0.0) f.fail(r, "range", "noise must be >= 0");

@@ -16,13 +16,14 @@ void writeFileAtomically(const std::string& path, const std::string& content);
 /// Creates a directory and its parents if missing. Throws std::runtime_error on failure.
 void makeDirectories(const std::string& path);
 
-/// Makes sure that `dir` exists (creating it and its parents) and that files can be
-/// created in it, before any long work is done. Throws InputError "option: dir: reason".
-void prepareOutputDirectory(const std::string& dir, const std::string& option);
+/// Checks, before any long work and without creating anything, that `dir` can be written
+/// later: it is a writable directory, or it is missing and its nearest existing ancestor is
+/// a writable directory. Throws InputError "option: dir: reason".
+void checkOutputDirectory(const std::string& dir, const std::string& option);
 
-/// prepareOutputDirectory for the directory a file will be written to; also refuses a
-/// path that is an existing directory.
-void prepareOutputFile(const std::string& path, const std::string& option);
+/// checkOutputDirectory for the directory a file will be written to; also refuses a path
+/// that is an existing directory.
+void checkOutputFile(const std::string& path, const std::string& option);
 
 /// The whitespace-separated numbers of one line of a text file ('#' starts a comment; an
 /// empty result for a blank line). Throws InputError "where: 'x' is not a number".

@@ -12,6 +12,9 @@
 
 namespace sonar_nn {
 
+/// The noise seed every front end (simulate, compare, sim_node, the scripts) uses by default.
+inline constexpr std::uint64_t kDefaultSimulationSeed = 1;
+
 struct SonarReading {
   int sonar_index = 0;  ///< index into RobotConfig::sonars
   int sensor_id = 0;
@@ -32,7 +35,7 @@ struct SimulatedRun {
 };
 
 struct SimulationOptions {
-  std::uint64_t seed = 0;
+  std::uint64_t seed = kDefaultSimulationSeed;
   /// Odometry noise (Probabilistic Robotics, sample_motion_model_odometry): a1 rotation
   /// from rotation, a2 rotation from translation, a3 translation from translation,
   /// a4 translation from rotation. Zero: odometry is exact.

@@ -26,6 +26,9 @@ enum class SurfaceMix { kSmooth, kRough, kMixed };
 SurfaceMix parseSurfaceMix(const std::string& text, const std::string& where);
 std::string surfaceMixName(SurfaceMix mix);
 
+/// Random-plant seeds below this are for training and tuning; from it up, for evaluation only.
+inline constexpr std::uint64_t kFirstEvaluationSeed = 1000;
+
 /// A random indoor plant: two to six rectangular rooms on a jittered grid, joined by
 /// doorways (and sometimes merged into larger non-rectangular rooms), with a few cylinders
 /// and boxes kept clear of walls and doors. Deterministic per seed; always closed and
