@@ -142,6 +142,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(msg_conversion_test sonar_nn_ros gtest_main)
   target_compile_definitions(msg_conversion_test PRIVATE SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 
+  add_test(NAME scripts_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test/scripts_check.sh)
+
   find_package(rostest REQUIRED)
   add_rostest(test/ros/sim_mapping.test)
   add_rostest(test/ros/replay.test)

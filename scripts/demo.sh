@@ -3,9 +3,19 @@
 # (rough walls) simulate a B21 run, map it with the shipped learned model and with MRPT's
 # stock sonar insertion, score both against the ground truth, and write out/ with the
 # maps, one picture per plant (ground truth | MRPT stock | MLP) and a score table.
-# Usage: scripts/demo.sh [OUT_DIR]   (default: out/)
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage() {
+  cat <<EOF
+Usage: scripts/demo.sh [OUT_DIR]
+Sets up (scripts/setup.sh), then maps plant2 (smooth) and plant3 (rough) with the shipped
+learned model and with MRPT's stock sonar insertion, and writes OUT_DIR/plant2.png,
+OUT_DIR/plant3.png (truth | MRPT stock | MLP), the maps and OUT_DIR/scores.md.
+  OUT_DIR  default: out/
+EOF
+}
+case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "demo.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
+[ $# -le 1 ] || { echo "demo.sh: at most one argument" >&2; usage >&2; exit 2; }
 OUT="${1:-$ROOT/out}"
 "$ROOT/scripts/setup.sh"
 SONAR_NN="$ROOT/scripts/sonar_nn"

@@ -2,14 +2,35 @@
 # Maps held-out plants with several sensor models and prints the score table (Markdown).
 # Plants: the presets plant2, corridor2 (smooth) and plant3 (rough), and random plants with
 # evaluation seeds (from 1000) in smooth and rough versions. Never run on training seeds.
-# Usage: scripts/evaluate_maps.sh [OUT_DIR] [MODELS]   (default: out/evaluate, "mrpt mlp")
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage() {
+  cat <<EOF
+Usage: scripts/evaluate_maps.sh [OUT_DIR] [MODELS]
+Maps held-out plants (plant2, corridor2, plant3 and random evaluation seeds in smooth and
+rough versions) with each sensor model and prints the score table (Markdown) on stdout.
+  OUT_DIR  where the plants, runs, maps and score.json files go (default: out/evaluate);
+           runs already there are reused
+  MODELS   space-separated sensor models, in one argument (default: "mrpt mlp")
+Environment: SEEDS (default "1000 1001 1002 1003 1004": evaluation seeds, 1000 and up only).
+Takes about 3 minutes for the defaults on 2 cores.
+EOF
+}
+case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "evaluate_maps.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
+[ $# -le 2 ] || { echo "evaluate_maps.sh: at most two arguments" >&2; usage >&2; exit 2; }
 OUT="${1:-$ROOT/out/evaluate}"
 MODELS="${2:-mrpt mlp}"
 SEEDS="${SEEDS:-1000 1001 1002 1003 1004}"
 SONAR_NN="$ROOT/scripts/sonar_nn"
+for s in $SEEDS; do
+  [[ "$s" =~ ^[0-9]+$ ]] && [ "$s" -ge 1000 ] || { echo "evaluate_maps.sh: SEEDS: '$s' is not an evaluation seed (1000 and up)" >&2; exit 2; }
+done
+known=$("$SONAR_NN" map --help | sed -n 's/^ *\([a-z0-9-]*\): .*/\1/p')
+for m in $MODELS; do
+  grep -qx -- "$m" <<< "$known" || { echo "evaluate_maps.sh: unknown model '$m' (known: $(echo $known))" >&2; exit 2; }
+done
 mkdir -p "$OUT"
+echo "evaluate_maps.sh: models $MODELS, seeds $SEEDS; writing under $OUT" >&2
 
 run_plant() {  # name, then the plant arguments
   local name="$1"; shift

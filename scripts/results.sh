@@ -2,10 +2,22 @@
 # Regenerates docs/RESULTS.md (and its pictures in docs/img/): every sensor model on the
 # presets and on held-out random plants (evaluation seeds from 1000, smooth, rough and
 # mixed), scored on the same cells, plus the benchmark figures.
-# Usage: scripts/results.sh [WORK_DIR]   (default: out/results)
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage() {
+  cat <<EOF
+Usage: scripts/results.sh [WORK_DIR]
+Regenerates docs/RESULTS.md: every sensor model on the presets and on held-out random plants
+(evaluation seeds 1000-1003, smooth, rough and mixed), plus the benchmark.
+  WORK_DIR  where the runs and maps go (default: out/results)
+It REWRITES the tracked docs/RESULTS.md and docs/img/{compare,scan}_*.png (git shows the
+difference). Takes about 2 minutes on 2 cores after set-up.
+EOF
+}
+case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "results.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
+[ $# -le 1 ] || { echo "results.sh: at most one argument" >&2; usage >&2; exit 2; }
 WORK="${1:-$ROOT/out/results}"
+echo "results.sh: working in $WORK; will rewrite $ROOT/docs/RESULTS.md and docs/img/" >&2
 "$ROOT/scripts/setup.sh"
 SONAR_NN="$ROOT/scripts/sonar_nn"
 mkdir -p "$WORK" "$ROOT/docs/img"

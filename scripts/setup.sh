@@ -2,6 +2,17 @@
 # Installs the Debian packages sonar_nn_mapping needs (only those missing) and builds the
 # package with colcon into build/, install/ and log/ at the repository root. Idempotent.
 set -eo pipefail
+case "${1:-}" in
+  -h|--help)
+    cat <<EOF
+Usage: scripts/setup.sh
+Installs the Debian packages the package needs (only the missing ones; apt-get needs root
+or sudo) and builds it with colcon into build/, install/ and log/ at the repository root.
+Environment: SONAR_NN_COLCON_ARGS, extra arguments for colcon's --cmake-args.
+EOF
+    exit 0 ;;
+  ?*) echo "setup.sh: takes no arguments (see --help)" >&2; exit 2 ;;
+esac
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"

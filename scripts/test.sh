@@ -2,6 +2,17 @@
 # Sets up and builds (scripts/setup.sh), then runs the whole test suite through colcon test.
 # Exits non-zero on any failure and prints ctest's summary line.
 set -eo pipefail
+case "${1:-}" in
+  -h|--help)
+    cat <<EOF
+Usage: scripts/test.sh
+Sets up and builds (scripts/setup.sh), then runs the whole test suite (GoogleTest unit tests,
+rostests, script checks) through colcon test; exits non-zero on any failure. Full output:
+log/test_output.txt.
+EOF
+    exit 0 ;;
+  ?*) echo "test.sh: takes no arguments (see --help)" >&2; exit 2 ;;
+esac
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"

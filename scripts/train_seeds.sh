@@ -1,14 +1,29 @@
 #!/usr/bin/env bash
 # Trains the model with several seeds and both feature encodings, and prints the held-out
 # test figures (seeds from 1000) as mean and spread, next to the cone model.
-# Usage: scripts/train_seeds.sh [OUT_DIR] [SEEDS...]   (default: out/train_seeds, seeds 1 2 3)
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage() {
+  cat <<EOF
+Usage: scripts/train_seeds.sh [OUT_DIR] [SEEDS...]
+Trains the learned model once per training seed and feature encoding (mirrored, ordered)
+and prints the held-out test figures as mean and (min-max), beside the cone model.
+  OUT_DIR  where the models and training logs go (default: out/train_seeds); models already
+           there are reused
+  SEEDS    training seeds, whole numbers (default: 1 2 3)
+Takes about 100 s per training on 2 cores (10 minutes for the defaults). Never writes params/.
+EOF
+}
+case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "train_seeds.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
 OUT="${1:-$ROOT/out/train_seeds}"
 shift || true
 SEEDS=("$@")
 [ ${#SEEDS[@]} -gt 0 ] || SEEDS=(1 2 3)
+for s in "${SEEDS[@]}"; do
+  [[ "$s" =~ ^[0-9]+$ ]] || { echo "train_seeds.sh: seed '$s' is not a whole number" >&2; usage >&2; exit 2; }
+done
 mkdir -p "$OUT"
+echo "train_seeds.sh: seeds ${SEEDS[*]}, encodings mirrored and ordered; writing under $OUT" >&2
 for enc in mirrored ordered; do
   for seed in "${SEEDS[@]}"; do
     model="$OUT/model_${enc}_seed${seed}.yaml"

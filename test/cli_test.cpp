@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <cstdlib>
 #include <fstream>
 
 #include "cli.h"
 #include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/io/params_path.h"
 #include "test_util.h"
 
 namespace sonar_nn {
@@ -81,6 +83,49 @@ TEST(Cli, SimulateAndCompareShareOneDefaultSeed) {
   EXPECT_EQ(by_default, readTextFile(dir + "/seed1/run.rawlog"));
   EXPECT_EQ(by_default, readTextFile(dir + "/compare/run.rawlog"));
   EXPECT_NE(by_default, readTextFile(dir + "/seed2/run.rawlog")) << "the seed must change the readings";
+}
+
+TEST(Cli, ShippedFilesComeFromTheCheckoutAndATrainedModelSaysWhereToolsLook) {
+  ::unsetenv("SONAR_NN_PARAMS_DIR");
+  EXPECT_EQ(std::filesystem::weakly_canonical(shippedParamsFile(kShippedNetworkFile)),
+            std::filesystem::weakly_canonical(kParams + "b21_mlp.yaml"));
+  const std::string dir = test::scratchDir("params");
+  std::ofstream(dir + "/b21_mlp.yaml") << "stand-in\n";
+  ::setenv("SONAR_NN_PARAMS_DIR", dir.c_str(), 1);
+  EXPECT_EQ(shippedParamsFile(kShippedNetworkFile), dir + "/b21_mlp.yaml");
+  EXPECT_EQ(shippedParamsFile(kShippedRobotFile), kParams + "b21.yaml") << "a file missing there comes from params/";
+  ::unsetenv("SONAR_NN_PARAMS_DIR");
+  // A model trained elsewhere: the note says the tools still read the shipped one.
+  const Captured c = runCaptured({"train", "--plants", "2", "--views", "2", "--epochs", "1", "--test-plants", "0",
+                                  "--out", dir + "/new/model.yaml"});
+  ASSERT_EQ(c.code, 0) << c.err;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/new/model.yaml"));
+  EXPECT_NE(c.out.find("note: the mlp model still reads " + shippedParamsFile(kShippedNetworkFile)), std::string::npos)
+      << c.out;
+}
+
+// Launch files on one roscore share the parameter server: each must set every mode
+// parameter mapper_node reads, or a parameter left by an earlier launch (a replay's
+// rawlog_file) silently changes what runs.
+TEST(LaunchFiles, EveryMapperNodeSetsItsModeParameters) {
+  int nodes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(SONAR_NN_SOURCE_DIR) + "/launch")) {
+    if (entry.path().extension() != ".launch") continue;
+    const std::string text = readTextFile(entry.path().string());
+    for (size_t at = text.find("type=\"mapper_node\""); at != std::string::npos; at = text.find("type=\"mapper_node\"", at + 1)) {
+      ++nodes;
+      const std::string node = text.substr(at, text.find("</node>", at) - at);
+      SCOPED_TRACE(entry.path().filename().string());
+      for (const char* key : {"name=\"rawlog_file\"", "param=\"range_topics\"", "param=\"sonar_cloud_topics\"",
+                              "name=\"publish_local_map\"", "name=\"model\"", "name=\"nn_model\""}) {
+        EXPECT_NE(node.find(key), std::string::npos) << key << " is not set";
+      }
+    }
+    // The shipped files are found the way sonar_nn finds them (a retrained model in the
+    // checkout's params/ is used), not through a copy in the install space.
+    EXPECT_EQ(text.find("/params/b21_mlp.yaml"), std::string::npos) << entry.path();
+  }
+  EXPECT_GE(nodes, 3);
 }
 
 }  // namespace
