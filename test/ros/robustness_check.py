@@ -114,7 +114,7 @@ class Robustness(unittest.TestCase):
             f.write("name: r\nrobot_radius: -1\n")
         for k, (args, fragment) in enumerate([(["_robot_config:=" + bad + "/robot.yaml"], "robot_radius: must be > 0"),
                                (["_nn_model:=" + bad + "/missing.yaml"], "no such file"),
-                               (["_model:=oracle"], "oracle needs ground truth")]):
+                               (["_model:=oracle"], "needs the true plant, which a live robot does not have")]):
             done = subprocess.run([helpers.executable("mapper_node"), "__name:=bad_mapper_%d" % k] + args,
                                   stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
             self.assertEqual(done.returncode, 2, done.stdout)
