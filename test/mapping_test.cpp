@@ -232,6 +232,82 @@ TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {
   EXPECT_NE(grid->getCell(grid->x2idx(0.5), grid->y2idx(0.0)), 0.5f);
 }
 
+// An observation of the given sonars of the B21 ring: sonar 0 reads `front_m`, the rest no echo.
+mrpt::obs::CObservationRange ringObservation(const RobotConfig& robot, int first, int last, float front_m, double t) {
+  mrpt::obs::CObservationRange obs;
+  obs.maxSensorDistance = 6.0f;
+  obs.timestamp = mrpt::Clock::fromDouble(t);
+  for (int i = first; i <= last; ++i) {
+    const SonarMount& m = robot.sonars[i];
+    mrpt::obs::CObservationRange::TMeasurement meas;
+    meas.sensorID = static_cast<uint16_t>(m.id);
+    meas.sensorPose = mrpt::math::TPose3D(m.x_m, m.y_m, 0, m.yaw_rad, 0, 0);
+    meas.sensedDistance = m.id == 0 ? front_m : 6.0f;
+    obs.sensedData.push_back(meas);
+  }
+  return obs;
+}
+
+void expectSameGrid(const SonarGridMap& a, const SonarGridMap& b) {
+  ASSERT_EQ(a.getSizeX(), b.getSizeX());
+  ASSERT_EQ(a.getSizeY(), b.getSizeY());
+  EXPECT_TRUE(a.getRawMap() == b.getRawMap()) << "MRPT cells differ";
+  size_t differing = 0;
+  for (unsigned iy = 0; iy < a.getSizeY(); ++iy)
+    for (unsigned ix = 0; ix < a.getSizeX(); ++ix) differing += a.occupancyLogOdds(ix, iy) != b.occupancyLogOdds(ix, iy);
+  EXPECT_EQ(differing, 0u) << "exact log-odds cells differ";
+  EXPECT_EQ(a.stats().rings, b.stats().rings);
+  EXPECT_EQ(a.stats().readings_used, b.stats().readings_used);
+}
+
+TEST(Mapping, ClonesAndMultiMapCopiesMapOnIndependently) {
+  mrpt::config::CConfigFileMemory ini;
+  ini.write("map", "mlpSonarGrid_count", 1);
+  ini.write("map_mlpSonarGrid_00_creationOpts", "min_x", -3.0);
+  ini.write("map_mlpSonarGrid_00_creationOpts", "max_x", 4.0);
+  ini.write("map_mlpSonarGrid_00_creationOpts", "model_file", kParams + "b21_mlp.yaml");
+  ini.write("map_mlpSonarGrid_00_creationOpts", "robot_config", kParams + "b21.yaml");
+  mrpt::maps::TSetOfMetricMapInitializers inits;
+  inits.loadFromConfigFile(ini, "map");
+  mrpt::maps::CMultiMetricMap multi(inits);
+  auto grid = std::dynamic_pointer_cast<SonarGridMap>(multi.maps.at(0));
+  ASSERT_TRUE(grid);
+  ASSERT_TRUE(grid->isConfigured()) << "a map made from its definition is configured at once";
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  // One complete ring, then half of the next: readings wait in the ring assembler.
+  ASSERT_TRUE(multi.insertObservation(ringObservation(robot, 0, 23, 0.74f, 1.0), mrpt::poses::CPose3D()));
+  const mrpt::poses::CPose3D moved(0.05, 0.0, 0.0, 0.1, 0.0, 0.0);
+  ASSERT_TRUE(multi.insertObservation(ringObservation(robot, 0, 11, 0.70f, 1.1), moved));
+  ASSERT_EQ(grid->stats().rings, 1u);
+
+  // The copies equal the original at the moment of copying.
+  mrpt::maps::CMultiMetricMap copy = multi;
+  auto copied = std::dynamic_pointer_cast<SonarGridMap>(copy.maps.at(0));
+  ASSERT_TRUE(copied);
+  ASSERT_NE(copied.get(), grid.get()) << "the multi-map copy must be deep";
+  std::unique_ptr<SonarGridMap> cloned(dynamic_cast<SonarGridMap*>(grid->clone()));
+  ASSERT_TRUE(cloned);
+  expectSameGrid(*copied, *grid);
+  expectSameGrid(*cloned, *grid);
+  const SonarGridMap before(*grid);
+
+  // The copy maps on; the original does not change.
+  const auto rest = ringObservation(robot, 12, 23, 0.70f, 1.2);
+  ASSERT_TRUE(copy.insertObservation(rest, moved));
+  EXPECT_EQ(copied->stats().rings, 2u) << "the copy completed the ring begun before copying";
+  expectSameGrid(*grid, before);
+  ASSERT_TRUE(cloned->insertObservation(rest, moved));
+  EXPECT_EQ(cloned->stats().rings, 2u);
+  // The original, given the same readings, arrives at the same map.
+  ASSERT_TRUE(multi.insertObservation(rest, moved));
+  expectSameGrid(*grid, *copied);
+  expectSameGrid(*grid, *cloned);
+  EXPECT_FALSE(grid->getRawMap() == before.getRawMap()) << "the second ring changed the map";
+  // A map never configured says so instead of loading files on its first insertion.
+  SonarGridMap bare;
+  EXPECT_THROW(bare.insertObservation(rest, moved), std::logic_error);
+}
+
 TEST(Mapping, SerializedPluginMapReadsBack) {
   registerSonarGridMap();
   SonarGridMap grid(-1, 1, -1, 1, 0.1f);

@@ -88,7 +88,6 @@ void runMap(const MapOptions& o) {
   std::shared_ptr<SonarGridMap> map;
   if (!o.config.empty()) {
     map = mapFromIni(o.config);
-    map->configureFromOptions();
   } else {
     map = std::make_shared<SonarGridMap>(extent.lo.x(), extent.hi.x(), extent.lo.y(), extent.hi.y(), o.resolution_m);
     map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get()));

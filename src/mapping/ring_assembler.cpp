@@ -1,6 +1,9 @@
 #include "sonar_nn_mapping/mapping/ring_assembler.h"
 
 #include <cmath>
+#include <string>
+
+#include "sonar_nn_mapping/io/error.h"
 
 #include "sonar_nn_mapping/sim/simulator.h"
 
@@ -8,6 +11,18 @@ namespace sonar_nn {
 
 RingAssembler::RingAssembler(const RobotConfig& robot, const RingPolicy& policy)
     : robot_(robot), policy_(policy), pending_(robot.sonars.size()) {}
+
+void RingAssembler::restore(const State& s) {
+  if (s.pending.size() != pending_.size()) {
+    throw InputError("ring assembler: the saved state has " + std::to_string(s.pending.size()) + " sonars, the robot " +
+                     std::to_string(pending_.size()));
+  }
+  pending_ = s.pending;
+  count_ = 0;
+  for (const auto& p : pending_) count_ += p.valid;
+  dropped_ = s.dropped;
+  replaced_ = s.replaced;
+}
 
 int RingAssembler::indexOfSensorId(int id) const {
   for (size_t i = 0; i < robot_.sonars.size(); ++i) {

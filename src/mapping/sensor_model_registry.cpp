@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <stdexcept>
 
 #include "sonar_nn_mapping/io/error.h"
@@ -22,9 +24,26 @@ std::shared_ptr<RingInserter> onLocalMap(const SensorModelRequest& r) {
   return std::make_shared<LocalMapInserter>(std::make_shared<Model>(r.robot, r.geometry));
 }
 
+// The network of a file, parsed once while the file is unchanged: copies of a map (a
+// particle filter makes one per particle) configure themselves from the same file.
+SensorNet loadSensorNetCached(const std::string& file) {
+  namespace fs = std::filesystem;
+  static std::mutex mutex;
+  static std::map<std::string, std::pair<fs::file_time_type, SensorNet>> cache;
+  std::error_code ec;
+  const fs::file_time_type stamp = fs::last_write_time(file, ec);
+  if (ec) return loadSensorNet(file);  // let the loader name the problem
+  const std::lock_guard<std::mutex> lock(mutex);
+  const auto it = cache.find(file);
+  if (it != cache.end() && it->second.first == stamp) return it->second.second;
+  SensorNet net = loadSensorNet(file);
+  cache[file] = {stamp, net};
+  return net;
+}
+
 std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
   const std::string file = givenOrShipped(r.nn_model_file, kShippedNetworkFile);
-  return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(loadSensorNet(file), r.robot, r.geometry, file));
+  return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(loadSensorNetCached(file), r.robot, r.geometry, file));
 }
 
 std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {

@@ -98,6 +98,41 @@ void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
 SonarGridMap::SonarGridMap(float min_x, float max_x, float min_y, float max_y, float resolution)
     : COccupancyGridMap2D(min_x, max_x, min_y, max_y, resolution) {}
 
+SonarGridMap::SonarGridMap(const SonarGridMap& other)
+    : COccupancyGridMap2D(other),
+      sonarOptions(other.sonarOptions),
+      robot_(other.robot_),
+      configured_from_options_(other.configured_from_options_),
+      inserter_(other.inserter_ ? other.inserter_->clone() : nullptr),
+      assembler_(other.assembler_),
+      log_odds_(other.log_odds_),
+      touched_(other.touched_),
+      is_touched_(other.is_touched_),
+      stats_(other.stats_) {}
+
+SonarGridMap& SonarGridMap::operator=(const SonarGridMap& other) {
+  if (this == &other) return *this;
+  COccupancyGridMap2D::operator=(other);
+  sonarOptions = other.sonarOptions;
+  robot_ = other.robot_;
+  configured_from_options_ = other.configured_from_options_;
+  inserter_ = other.inserter_ ? other.inserter_->clone() : nullptr;
+  assembler_ = other.assembler_;
+  log_odds_ = other.log_odds_;
+  touched_ = other.touched_;
+  is_touched_ = other.is_touched_;
+  stats_ = other.stats_;
+  return *this;
+}
+
+void SonarGridMap::requireConfigured() const {
+  if (!inserter_ || !assembler_) {
+    throw std::logic_error(
+        "SonarGridMap: no robot and sensor model configured: call configure() or configureFromOptions() first "
+        "(a map made from an MRPT .ini map definition is configured when it is created)");
+  }
+}
+
 void SonarGridMap::TSonarOptions::loadFromConfigFile(const mrpt::config::CConfigFileBase& source,
                                                      const std::string& section) {
   sensor_model = source.read_string(section, "sensor_model", sensor_model);
@@ -126,9 +161,10 @@ void SonarGridMap::TSonarOptions::saveToConfigFile(mrpt::config::CConfigFileBase
 }
 
 void SonarGridMap::configure(const RobotConfig& robot, std::shared_ptr<RingInserter> inserter) {
+  configured_from_options_ = false;
   robot_ = robot;
   inserter_ = std::move(inserter);
-  assembler_ = std::make_unique<RingAssembler>(robot_, sonarOptions.ring);
+  assembler_.emplace(robot_, sonarOptions.ring);
 }
 
 void SonarGridMap::configureFromOptions() {
@@ -139,6 +175,7 @@ void SonarGridMap::configureFromOptions() {
   g.cell_m = sonarOptions.local_map_cell_m;
   if (g.cells < 4 || g.cells > 400 || !(g.cell_m > 0)) throw InputError("local map: cells must be in [4, 400] and the cell size > 0");
   configure(robot, makeInserter(sonarOptions.sensor_model, robot, sonarOptions.nn_model_file, g));
+  configured_from_options_ = true;
 }
 
 void SonarGridMap::ensureLayer() {
@@ -183,13 +220,13 @@ void SonarGridMap::insertStock(const mrpt::obs::CObservationRange& obs, const mr
 }
 
 void SonarGridMap::insertRing(const SonarRing& ring) {
-  if (!inserter_) configureFromOptions();
+  requireConfigured();
   inserter_->insert(ring, *this);
   ++stats_.rings;
 }
 
 void SonarGridMap::addReading(int sonar_index, double range_m, const Pose2& robot_pose, double time_s) {
-  if (!inserter_) configureFromOptions();
+  requireConfigured();
   ++stats_.readings_used;
   if (auto ring = assembler_->add(sonar_index, range_m, robot_pose, time_s)) insertRing(*ring);
   stats_.rings_dropped_for_motion = assembler_->ringsDropped();
@@ -202,7 +239,7 @@ bool SonarGridMap::internal_insertObservation(const mrpt::obs::CObservation& obs
     if (dynamic_cast<const mrpt::obs::CObservationOdometry*>(&obs)) return false;
     return COccupancyGridMap2D::internal_insertObservation(obs, robot_pose);
   }
-  if (!inserter_) configureFromOptions();
+  requireConfigured();
   if (!robot_pose) {
     stats_.skipped["no pose available"] += range->sensedData.size();
     return false;
@@ -244,7 +281,10 @@ void SonarGridMap::internal_clear() {
   stats_ = InsertionStats{};
 }
 
-uint8_t SonarGridMap::serializeGetVersion() const { return 0; }
+// Version 1 adds the ring policy, the statistics and the readings waiting for their ring,
+// so that a copy made through serialization (CMultiMetricMap's copy, a particle filter's
+// resampling) goes on mapping exactly as the original would.
+uint8_t SonarGridMap::serializeGetVersion() const { return 1; }
 
 void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
   COccupancyGridMap2D::serializeTo(out);
@@ -252,10 +292,24 @@ void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
       << static_cast<int32_t>(sonarOptions.local_map_cells) << sonarOptions.local_map_cell_m << sonarOptions.max_log_odds;
   out << static_cast<uint64_t>(log_odds_.size());
   for (float l : log_odds_) out << l;
+  // Version 1.
+  out << sonarOptions.ring.max_ring_translation_m << sonarOptions.ring.max_ring_rotation_rad << sonarOptions.ring.max_ring_age_s;
+  out << static_cast<uint64_t>(stats_.readings_used) << static_cast<uint64_t>(stats_.rings)
+      << static_cast<uint64_t>(stats_.rings_dropped_for_motion) << static_cast<uint64_t>(stats_.no_echo)
+      << static_cast<uint64_t>(stats_.too_close) << static_cast<uint32_t>(stats_.skipped.size());
+  for (const auto& [why, n] : stats_.skipped) out << why << static_cast<uint64_t>(n);
+  // Only a map configured from its options can be configured again on reading.
+  const bool has_state = assembler_ && configured_from_options_;
+  out << has_state;
+  if (has_state) {
+    const RingAssembler::State s = assembler_->state();
+    out << static_cast<uint32_t>(s.pending.size()) << static_cast<uint64_t>(s.dropped) << static_cast<uint64_t>(s.replaced);
+    for (const auto& p : s.pending) out << p.valid << p.range_m << p.pose.x << p.pose.y << p.pose.phi << p.time_s;
+  }
 }
 
 void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t version) {
-  if (version != 0) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
+  if (version > 1) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
   COccupancyGridMap2D::serializeFrom(in, COccupancyGridMap2D::serializeGetVersion());
   int32_t cells = 0;
   in >> sonarOptions.sensor_model >> sonarOptions.nn_model_file >> sonarOptions.robot_config_file >> cells >>
@@ -269,6 +323,50 @@ void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t vers
   touched_.clear();
   inserter_.reset();
   assembler_.reset();
+  stats_ = InsertionStats{};
+  std::optional<RingAssembler::State> state;
+  if (version >= 1) {
+    in >> sonarOptions.ring.max_ring_translation_m >> sonarOptions.ring.max_ring_rotation_rad >> sonarOptions.ring.max_ring_age_s;
+    uint64_t used, rings, dropped, no_echo, too_close;
+    uint32_t reasons;
+    in >> used >> rings >> dropped >> no_echo >> too_close >> reasons;
+    stats_.readings_used = used;
+    stats_.rings = rings;
+    stats_.rings_dropped_for_motion = dropped;
+    stats_.no_echo = no_echo;
+    stats_.too_close = too_close;
+    for (uint32_t k = 0; k < reasons; ++k) {
+      std::string why;
+      uint64_t count;
+      in >> why >> count;
+      stats_.skipped[why] = count;
+    }
+    bool has_state = false;
+    in >> has_state;
+    if (has_state) {
+      uint32_t sonars;
+      uint64_t ring_dropped, replaced;
+      in >> sonars >> ring_dropped >> replaced;
+      RingAssembler::State s;
+      s.dropped = ring_dropped;
+      s.replaced = replaced;
+      s.pending.resize(sonars);
+      for (auto& p : s.pending) in >> p.valid >> p.range_m >> p.pose.x >> p.pose.y >> p.pose.phi >> p.time_s;
+      state = std::move(s);
+    }
+  }
+  // Configure again from the options, as a map made from its definition is, when their files
+  // are here (a map read elsewhere for viewing need not have them: it then stays unconfigured
+  // and refuses insertions with a clear error).
+  if (state) {
+    try {
+      configureFromOptions();
+      assembler_->restore(*state);
+    } catch (const std::exception&) {
+      inserter_.reset();
+      assembler_.reset();
+    }
+  }
 }
 
 // ---- the map definition (.ini route) -----------------------------------------------------
@@ -302,6 +400,12 @@ mrpt::maps::CMetricMap* SonarGridMap::internal_CreateFromMapDefinition(const mrp
   auto* map = new SonarGridMap(def.min_x, def.max_x, def.min_y, def.max_y, def.resolution);
   map->insertionOptions = def.insertionOpts;
   map->sonarOptions = def.sonarOpts;
+  try {
+    map->configureFromOptions();  // eagerly: no file is loaded on a first insertion
+  } catch (...) {
+    delete map;
+    throw;
+  }
   return map;
 }
 

@@ -37,14 +37,25 @@ class RingAssembler {
   /// Sonar index for a sensor id, or -1.
   int indexOfSensorId(int id) const;
 
- private:
+  /// A reading waiting for its ring.
   struct Pending {
     bool valid = false;
     double range_m = 0.0;
     Pose2 pose;
     double time_s = 0.0;
   };
-  const RobotConfig& robot_;
+  /// The readings waiting, one slot per sonar, and the counters: what a saved map needs to
+  /// go on exactly where it stopped.
+  struct State {
+    std::vector<Pending> pending;
+    size_t dropped = 0, replaced = 0;
+  };
+  State state() const { return State{pending_, dropped_, replaced_}; }
+  /// Restores a state(); InputError when it has another sonar count.
+  void restore(const State& s);
+
+ private:
+  RobotConfig robot_;  ///< its own copy: an assembler (and a map holding one) can be copied
   RingPolicy policy_;
   std::vector<Pending> pending_;
   size_t count_ = 0;

@@ -24,6 +24,8 @@ class RingInserter {
   virtual ~RingInserter() = default;
   virtual std::string name() const = 0;
   virtual void insert(const SonarRing& ring, SonarGridMap& grid) = 0;
+  /// An independent inserter with the same model and settings (for copying a map).
+  virtual std::shared_ptr<RingInserter> clone() const = 0;
 };
 
 /// Fuses an inverse model's local map into the grid: Eq. 4 per global cell under the local
@@ -34,6 +36,8 @@ class LocalMapInserter : public RingInserter {
   explicit LocalMapInserter(std::shared_ptr<const InverseSensorModel> model) : model_(std::move(model)), local_(model_->geometry()) {}
   std::string name() const override { return model_->name(); }
   void insert(const SonarRing& ring, SonarGridMap& grid) override;
+  /// Shares the (immutable) model; the local map is its own.
+  std::shared_ptr<RingInserter> clone() const override { return std::make_shared<LocalMapInserter>(model_); }
   const LocalMap& lastLocalMap() const { return local_; }
 
  private:
@@ -54,6 +58,7 @@ class MrptStockInserter : public RingInserter {
       : robot_(robot), options_(std::move(options)), name_(std::move(name)) {}
   std::string name() const override { return name_; }
   void insert(const SonarRing& ring, SonarGridMap& grid) override;
+  std::shared_ptr<RingInserter> clone() const override { return std::make_shared<MrptStockInserter>(*this); }
 
  private:
   RobotConfig robot_;
@@ -90,12 +95,18 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
 
   SonarGridMap(float min_x = -10.0f, float max_x = 10.0f, float min_y = -10.0f, float max_y = 10.0f,
                float resolution = 0.05f);
+  /// A deep copy (MRPT's clone(), CMultiMetricMap copies, particle filters): the grid, the
+  /// exact layer, the statistics, the readings waiting for their ring and an inserter of
+  /// its own. The copy then maps on independently.
+  SonarGridMap(const SonarGridMap& other);
+  SonarGridMap& operator=(const SonarGridMap& other);
 
   TSonarOptions sonarOptions;
 
   /// Uses this robot and inserter instead of loading them from sonarOptions.
   void configure(const RobotConfig& robot, std::shared_ptr<RingInserter> inserter);
-  /// Loads robot and model from sonarOptions (done on first insertion if not configured).
+  /// Loads robot and model from sonarOptions. A map made from an MRPT map definition (.ini)
+  /// is configured when it is created; inserting into a map never configured throws.
   void configureFromOptions();
   bool isConfigured() const { return static_cast<bool>(inserter_); }
   const RobotConfig& robot() const { return robot_; }
@@ -131,9 +142,11 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
 
  private:
   void ensureLayer();
+  void requireConfigured() const;
   RobotConfig robot_;
+  bool configured_from_options_ = false;  ///< so a copy through serialization can rebuild it
   std::shared_ptr<RingInserter> inserter_;
-  std::unique_ptr<RingAssembler> assembler_;
+  std::optional<RingAssembler> assembler_;
   std::vector<float> log_odds_;
   std::vector<int> touched_;
   std::vector<char> is_touched_;
