@@ -47,6 +47,7 @@ add_library(sonar_nn_core
   src/world/raycast.cpp
   src/sensor/robot_config.cpp
   src/sensor/sonar_model.cpp
+  src/sensor/reading.cpp
   src/sim/trajectory.cpp
   src/sim/simulator.cpp
   src/nn/mlp.cpp

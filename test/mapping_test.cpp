@@ -430,9 +430,13 @@ TEST(MapCli, Rep117RangesAndMissingPosesAreCounted) {
   writeRawlog(dir + "/r.rawlog", {{false, ring}, {true, ring}, {true, ring}});
   ASSERT_EQ(cli::run({"map", "--rawlog", dir + "/r.rawlog", "--robot", kParams + "b21.yaml", "--out", dir + "/m"}), 0);
   const auto s = nlohmann::json::parse(readTextFile(dir + "/m/summary.json"));
-  EXPECT_EQ(s["skipped_reasons"]["no pose available"].get<int>(), 24);
-  EXPECT_EQ(s["skipped_reasons"]["NaN range (invalid, REP 117)"].get<int>(), 2);
-  EXPECT_EQ(s["skipped_reasons"]["negative range"].get<int>(), 2);
+  // Unknown sensor, then an invalid range, then a missing pose: the first ring (before any
+  // odometry) has one NaN, one negative and 22 readings without a pose.
+  EXPECT_EQ(s["skipped_reasons"]["no_pose"].get<int>(), 22);
+  EXPECT_EQ(s["skipped_reasons"]["nan_range"].get<int>(), 3);
+  EXPECT_EQ(s["skipped_reasons"]["negative_range"].get<int>(), 3);
+  EXPECT_EQ(s["skipped_reasons"]["unknown_sensor"].get<int>(), 0);
+  EXPECT_EQ(s["readings_skipped"].get<int>(), 28);
   EXPECT_EQ(s["readings_no_echo"].get<int>(), 2);
   EXPECT_EQ(s["readings_too_close"].get<int>(), 2);
   EXPECT_EQ(s["readings_used"].get<int>(), 2 * 22);

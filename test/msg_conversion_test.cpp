@@ -4,7 +4,9 @@
 #include <limits>
 
 #include "msg_conversion.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+#include "sonar_nn_mapping/sensor/reading.h"
 
 namespace sonar_nn::ros_bridge {
 namespace {
@@ -12,17 +14,76 @@ namespace {
 const std::string kParams = std::string(SONAR_NN_SOURCE_DIR) + "/params/";
 
 TEST(RangeConversion, FollowsRep117) {
-  constexpr float kInf = std::numeric_limits<float>::infinity();
-  EXPECT_EQ(interpretRange(kInf, 0.15, 6.0).kind, RangeKind::kNoEcho);
-  EXPECT_DOUBLE_EQ(interpretRange(kInf, 0.15, 6.0).range_m, 6.0);
-  EXPECT_EQ(interpretRange(-kInf, 0.15, 6.0).kind, RangeKind::kTooClose);
-  EXPECT_DOUBLE_EQ(interpretRange(-kInf, 0.15, 6.0).range_m, 0.15);
-  EXPECT_EQ(interpretRange(std::nanf(""), 0.15, 6.0).kind, RangeKind::kInvalid);
-  EXPECT_EQ(interpretRange(-0.5f, 0.15, 6.0).kind, RangeKind::kInvalid);
-  EXPECT_EQ(interpretRange(2.5f, 0.15, 6.0).kind, RangeKind::kEcho);
-  EXPECT_FLOAT_EQ(static_cast<float>(interpretRange(2.5f, 0.15, 6.0).range_m), 2.5f);
-  EXPECT_EQ(interpretRange(7.0f, 0.15, 6.0).kind, RangeKind::kNoEcho);
-  EXPECT_EQ(interpretRange(0.1f, 0.15, 6.0).kind, RangeKind::kTooClose);
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(interpretReading(kInf, 0.15, 6.0).kind, ReadingKind::kNoEcho);
+  EXPECT_DOUBLE_EQ(interpretReading(kInf, 0.15, 6.0).range_m, 6.0);
+  EXPECT_EQ(interpretReading(-kInf, 0.15, 6.0).kind, ReadingKind::kTooClose);
+  EXPECT_DOUBLE_EQ(interpretReading(-kInf, 0.15, 6.0).range_m, 0.15);
+  EXPECT_EQ(interpretReading(std::nan(""), 0.15, 6.0).kind, ReadingKind::kInvalid);
+  EXPECT_EQ(interpretReading(-0.5, 0.15, 6.0).kind, ReadingKind::kInvalid);
+  EXPECT_EQ(interpretReading(2.5, 0.15, 6.0).kind, ReadingKind::kEcho);
+  EXPECT_DOUBLE_EQ(interpretReading(2.5, 0.15, 6.0).range_m, 2.5);
+  EXPECT_EQ(interpretReading(7.0, 0.15, 6.0).kind, ReadingKind::kNoEcho);
+  EXPECT_EQ(interpretReading(0.1, 0.15, 6.0).kind, ReadingKind::kTooClose);
+  EXPECT_DOUBLE_EQ(interpretReading(0.1, 0.15, 6.0).range_m, 0.15);
+}
+
+// The same readings through a rawlog observation (the plugin, `sonar_nn map`) and through
+// Range messages (mapper_node) give the same counts and the same map.
+TEST(RangeConversion, RawlogAndRangeMessagesAreCountedAlike) {
+  const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
+  const float kInf = std::numeric_limits<float>::infinity();
+  const std::vector<float> specials{std::nanf(""), kInf, -kInf, -1.0f, 0.05f, 7.5f, 1.2f};
+  auto makeMap = [&] {
+    auto m = std::make_unique<SonarGridMap>(-4, 4, -4, 4, 0.05f);
+    m->configure(b21, makeInserter("cone", b21, "", LocalMapGeometry{}));
+    return m;
+  };
+  auto via_rawlog = makeMap();
+  auto via_messages = makeMap();
+  for (int round = 0; round < 6; ++round) {
+    const bool has_pose = round > 0;  // the first round comes before any odometry
+    const Pose2 pose{0.1 * round, 0.0, 0.0};
+    const double t = 100.0 + round;
+    mrpt::obs::CObservationRange obs;
+    obs.timestamp = mrpt::Clock::fromDouble(t);
+    std::vector<sensor_msgs::Range> msgs;
+    for (int k = 0; k < 26; ++k) {  // 24 sonars and two ids no sonar has
+      const float range = specials[(k + round) % specials.size()];
+      mrpt::obs::CObservationRange::TMeasurement m;
+      m.sensorID = static_cast<uint16_t>(k < 24 ? k : 90 + k);
+      m.sensedDistance = range;
+      obs.sensedData.push_back(m);
+      sensor_msgs::Range r;
+      r.header.stamp = ros::Time(t);
+      r.header.frame_id = "sonar_" + std::to_string(m.sensorID);
+      r.range = range;
+      msgs.push_back(r);
+    }
+    if (has_pose) {
+      via_rawlog->insertObservation(obs, mrpt::poses::CPose3D(pose.x, pose.y, 0, pose.phi, 0, 0));
+    } else {
+      via_rawlog->insertObservation(obs, std::nullopt);
+    }
+    for (const auto& r : msgs) {
+      const int index = sonarIndexFromFrameId(r.header.frame_id, b21);
+      std::optional<Pose2> p;
+      if (has_pose && rangeNeedsPose(r, index, b21)) p = pose;
+      offerRange(r, index, p, *via_messages);
+    }
+  }
+  const InsertionStats& a = via_rawlog->stats();
+  const InsertionStats& b = via_messages->stats();
+  std::printf("[ figures  ] rawlog:   %s\n[ figures  ] messages: %s\n", describeStats(a).c_str(), describeStats(b).c_str());
+  EXPECT_EQ(describeStats(a), describeStats(b));
+  EXPECT_GT(a.skipped[SkipReason::kUnknownSensor], 0u);
+  EXPECT_GT(a.skipped[SkipReason::kNaNRange], 0u);
+  EXPECT_GT(a.skipped[SkipReason::kNegativeRange], 0u);
+  EXPECT_GT(a.skipped[SkipReason::kNoPose], 0u);
+  EXPECT_GT(a.no_echo, 0u);
+  EXPECT_GT(a.too_close, 0u);
+  EXPECT_GT(a.rings, 0u);
+  EXPECT_TRUE(via_rawlog->getRawMap() == via_messages->getRawMap());
 }
 
 TEST(FrameIds, NameOrMountPoseIdentifiesTheSonar) {
@@ -31,6 +92,10 @@ TEST(FrameIds, NameOrMountPoseIdentifiesTheSonar) {
   EXPECT_EQ(sonarIndexFromFrameId("base_sonar23", b21), 23);
   EXPECT_EQ(sonarIndexFromFrameId("sonar_24", b21), -1);
   EXPECT_EQ(sonarIndexFromFrameId("laser", b21), -1);
+  // A number far too long for int (std::stoi would throw inside a ROS callback).
+  EXPECT_EQ(sonarIndexFromFrameId("sonar_123456789012345678901234567890", b21), -1);
+  EXPECT_EQ(sonarIndexFromFrameId("sonar_0000000000000000000000000007", b21), -1);
+  EXPECT_EQ(sonarIndexFromFrameId(std::string(100000, '9'), b21), -1);
   const double a = 5 * 15.0 * M_PI / 180;
   EXPECT_EQ(sonarIndexFromMountPose(0.26 * std::cos(a), 0.26 * std::sin(a), a, b21), 5);
   EXPECT_EQ(sonarIndexFromMountPose(0.0, 0.0, 0.0, b21), -1);

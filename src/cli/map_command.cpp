@@ -114,11 +114,10 @@ void runMap(const MapOptions& o) {
   summary["robot"] = robot.name;
   summary["observations"] = observations;
   summary["readings_used"] = s.readings_used;
-  size_t skipped = 0;
+  const size_t skipped = s.skipped.total();
   nlohmann::json reasons = nlohmann::json::object();
-  for (const auto& [why, n] : s.skipped) {
-    reasons[why] = n;
-    skipped += n;
+  for (std::size_t k = 0; k < static_cast<std::size_t>(SkipReason::kCount); ++k) {
+    reasons[skipReasonName(static_cast<SkipReason>(k))] = s.skipped.counts[k];
   }
   summary["readings_skipped"] = skipped;
   summary["skipped_reasons"] = reasons;
@@ -136,8 +135,7 @@ void runMap(const MapOptions& o) {
   makeDirectories(o.out);
   writeMapFiles(o.out, *map);
   writeFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
-  std::cout << "map: " << s.rings << " rings from " << s.readings_used << " readings (" << skipped << " skipped) in "
-            << std::fixed << std::setprecision(2) << seconds << " s; wrote " << o.out
+  std::cout << "map: " << describeStats(s) << "\nmap: " << std::fixed << std::setprecision(2) << seconds << " s; wrote " << o.out
             << "/map.png, map.yaml, map.pgm, map.gridmap.gz, summary.json\n";
 }
 

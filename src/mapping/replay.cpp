@@ -33,10 +33,7 @@ PoseExtent odometryExtent(const std::vector<mrpt::obs::CObservation::Ptr>& obser
 void ObservationReplayer::feed(const mrpt::obs::CObservation& o) {
   if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(&o)) {
     pose_ = mrpt::poses::CPose3D(odo->odometry);
-  } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(&o)) {
-    if (!pose_) map_.stats().skipped["no pose available"] += range->sensedData.size();
-    else map_.insertObservation(*range, *pose_);
-  } else {
+  } else {  // ranges before any odometry reach the map without a pose, which counts them
     map_.insertObservation(o, pose_);
   }
 }

@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <ostream>
+#include <sstream>
 
 #include "sonar_nn_mapping/io/error.h"
 #include "sonar_nn_mapping/io/params_path.h"
@@ -225,6 +226,36 @@ void SonarGridMap::insertRing(const SonarRing& ring) {
   ++stats_.rings;
 }
 
+void SonarGridMap::offerReading(int sonar_index, double raw_range_m, const std::optional<Pose2>& robot_pose, double time_s) {
+  requireConfigured();
+  if (sonar_index < 0 || sonar_index >= static_cast<int>(robot_.sonars.size())) {
+    ++stats_.skipped[SkipReason::kUnknownSensor];
+    return;
+  }
+  const InterpretedReading r = interpretReading(raw_range_m, robot_.range.min_m, robot_.range.max_m);
+  if (r.kind == ReadingKind::kInvalid) {
+    ++stats_.skipped[std::isnan(raw_range_m) ? SkipReason::kNaNRange : SkipReason::kNegativeRange];
+    return;
+  }
+  if (!robot_pose) {
+    ++stats_.skipped[SkipReason::kNoPose];
+    return;
+  }
+  if (r.kind == ReadingKind::kNoEcho) ++stats_.no_echo;
+  if (r.kind == ReadingKind::kTooClose) ++stats_.too_close;
+  addReading(sonar_index, r.range_m, *robot_pose, time_s);
+}
+
+std::string describeStats(const InsertionStats& s) {
+  std::ostringstream out;
+  out << s.readings_used << " readings used (" << s.no_echo << " no echo, " << s.too_close << " too close), " << s.rings
+      << " rings (" << s.rings_dropped_for_motion << " dropped for motion); skipped:";
+  for (std::size_t k = 0; k < static_cast<std::size_t>(SkipReason::kCount); ++k) {
+    out << (k ? ", " : " ") << skipReasonName(static_cast<SkipReason>(k)) << " " << s.skipped.counts[k];
+  }
+  return out.str();
+}
+
 void SonarGridMap::addReading(int sonar_index, double range_m, const Pose2& robot_pose, double time_s) {
   requireConfigured();
   ++stats_.readings_used;
@@ -240,36 +271,11 @@ bool SonarGridMap::internal_insertObservation(const mrpt::obs::CObservation& obs
     return COccupancyGridMap2D::internal_insertObservation(obs, robot_pose);
   }
   requireConfigured();
-  if (!robot_pose) {
-    stats_.skipped["no pose available"] += range->sensedData.size();
-    return false;
-  }
-  const Pose2 pose{robot_pose->x(), robot_pose->y(), robot_pose->yaw()};
+  std::optional<Pose2> pose;
+  if (robot_pose) pose = Pose2{robot_pose->x(), robot_pose->y(), robot_pose->yaw()};
   const double t = mrpt::Clock::toDouble(range->timestamp);
-  for (const auto& m : range->sensedData) {
-    const int index = assembler_->indexOfSensorId(m.sensorID);
-    if (index < 0) {
-      ++stats_.skipped["sensor id not in the robot config"];
-      continue;
-    }
-    double r = m.sensedDistance;
-    if (std::isnan(r)) {
-      ++stats_.skipped["NaN range (invalid, REP 117)"];
-      continue;
-    }
-    if (r == -std::numeric_limits<double>::infinity()) {
-      ++stats_.too_close;
-      r = robot_.range.min_m;
-    } else if (r < 0.0) {
-      ++stats_.skipped["negative range"];
-      continue;
-    } else if (r >= robot_.range.max_m) {  // includes +Inf: no echo within range
-      ++stats_.no_echo;
-      r = robot_.range.max_m;
-    }
-    addReading(index, r, pose, t);
-  }
-  return true;
+  for (const auto& m : range->sensedData) offerReading(assembler_->indexOfSensorId(m.sensorID), m.sensedDistance, pose, t);
+  return static_cast<bool>(pose);
 }
 
 void SonarGridMap::internal_clear() {
@@ -296,8 +302,8 @@ void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
   out << sonarOptions.ring.max_ring_translation_m << sonarOptions.ring.max_ring_rotation_rad << sonarOptions.ring.max_ring_age_s;
   out << static_cast<uint64_t>(stats_.readings_used) << static_cast<uint64_t>(stats_.rings)
       << static_cast<uint64_t>(stats_.rings_dropped_for_motion) << static_cast<uint64_t>(stats_.no_echo)
-      << static_cast<uint64_t>(stats_.too_close) << static_cast<uint32_t>(stats_.skipped.size());
-  for (const auto& [why, n] : stats_.skipped) out << why << static_cast<uint64_t>(n);
+      << static_cast<uint64_t>(stats_.too_close) << static_cast<uint32_t>(stats_.skipped.counts.size());
+  for (std::size_t n : stats_.skipped.counts) out << static_cast<uint64_t>(n);
   // Only a map configured from its options can be configured again on reading.
   const bool has_state = assembler_ && configured_from_options_;
   out << has_state;
@@ -336,10 +342,9 @@ void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t vers
     stats_.no_echo = no_echo;
     stats_.too_close = too_close;
     for (uint32_t k = 0; k < reasons; ++k) {
-      std::string why;
       uint64_t count;
-      in >> why >> count;
-      stats_.skipped[why] = count;
+      in >> count;
+      if (k < stats_.skipped.counts.size()) stats_.skipped.counts[k] = count;
     }
     bool has_state = false;
     in >> has_state;

@@ -175,7 +175,7 @@ class MapperNode {
       replayer.feed(*o);  // the same replay as `sonar_nn map`
       if (p_.publish_replay) {
         if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(o.get())) {
-          broadcaster.sendTransform(odomTransform(odo->odometry, stamp));
+          broadcaster.sendTransform(odomTransform(odo->odometry, stamp, p_.odom_frame, p_.base_frame));
         } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(o.get())) {
           for (const auto& m : range->sensedData) range_pub.publish(rangeMessage(*range, m, stamp));
         }
@@ -184,8 +184,7 @@ class MapperNode {
     });
     if (!error.empty()) ROS_ERROR("mapper_node: %s; the map holds what was read before it", error.c_str());
     publishMap();
-    ROS_INFO("mapper_node: replay done: %zu rings from %zu readings; serving the map", map_->stats().rings,
-             map_->stats().readings_used);
+    ROS_INFO("mapper_node: replay done: %s; serving the map", describeStats(map_->stats()).c_str());
   }
 
   bool replayMode() const { return !p_.rawlog_file.empty(); }
@@ -204,31 +203,6 @@ class MapperNode {
       << "\n  rawlog_file: " << (p_.rawlog_file.empty() ? "(none: live mapping)" : p_.rawlog_file) << "\n  rate: " << p_.rate
       << "\n  publish_replay: " << p_.publish_replay << "\n  publish_clock: " << p_.publish_clock;
     ROS_INFO("%s", s.str().c_str());
-  }
-
-  geometry_msgs::TransformStamped odomTransform(const mrpt::poses::CPose2D& p, const ros::Time& stamp) const {
-    geometry_msgs::TransformStamped t;
-    t.header.stamp = stamp;
-    t.header.frame_id = p_.odom_frame;
-    t.child_frame_id = p_.base_frame;
-    t.transform.translation.x = p.x();
-    t.transform.translation.y = p.y();
-    t.transform.rotation.z = std::sin(p.phi() / 2);
-    t.transform.rotation.w = std::cos(p.phi() / 2);
-    return t;
-  }
-
-  sensor_msgs::Range rangeMessage(const mrpt::obs::CObservationRange& obs, const mrpt::obs::CObservationRange::TMeasurement& m,
-                                  const ros::Time& stamp) const {
-    sensor_msgs::Range r;
-    r.header.stamp = stamp;
-    r.header.frame_id = "sonar_" + std::to_string(m.sensorID);
-    r.radiation_type = sensor_msgs::Range::ULTRASOUND;
-    r.field_of_view = obs.sensorConeApperture;
-    r.min_range = obs.minSensorDistance;
-    r.max_range = obs.maxSensorDistance;
-    r.range = m.sensedDistance >= obs.maxSensorDistance ? std::numeric_limits<float>::infinity() : m.sensedDistance;
-    return r;
   }
 
   // The pose of `frame` (the robot base, or a sonar ring's own frame) in the odometry frame
@@ -265,34 +239,41 @@ class MapperNode {
     return index;
   }
 
-  void onRange(const sensor_msgs::Range::ConstPtr& msg) {
-    const int index = sonarIndex(msg->header.frame_id);
-    if (index < 0) return;
-    const RangeValue v = interpretRange(msg->range, robot_.range.min_m, robot_.range.max_m);
-    if (v.kind == RangeKind::kInvalid) {
-      ++map_->stats().skipped["invalid range (NaN or negative, REP 117)"];
-      return;
+  // No message may stop the node: anything a callback throws is logged (throttled) and
+  // counted, and the node goes on.
+  template <typename F>
+  void guarded(const char* what, F&& f) {
+    try {
+      f();
+    } catch (const std::exception& e) {
+      ++callback_errors_;
+      ROS_ERROR_THROTTLE(5.0, "mapper_node: %s message refused: %s (%zu so far)", what, e.what(), callback_errors_);
     }
-    const auto pose = robotPose(msg->header.stamp);
-    if (!pose) return;
-    if (v.kind == RangeKind::kNoEcho) ++map_->stats().no_echo;
-    if (v.kind == RangeKind::kTooClose) ++map_->stats().too_close;
-    map_->addReading(index, v.range_m, *pose, msg->header.stamp.toSec());
-    publishLocalMapIfNew();
+  }
+
+  void onRange(const sensor_msgs::Range::ConstPtr& msg) {
+    guarded("Range", [&] {
+      const int index = sonarIndex(msg->header.frame_id);
+      // The same interpretation as a rawlog's reading; TF is asked only for usable ones.
+      std::optional<Pose2> pose;
+      if (rangeNeedsPose(*msg, index, robot_)) pose = robotPose(msg->header.stamp);
+      offerRange(*msg, index, pose, *map_);
+      publishLocalMapIfNew();
+    });
   }
 
   // The rflex ring: its points are in the ring's own frame (the B21's body ring turns with
   // the upper body), so the ring's pose is that frame's pose in odom.
   void onCloud(const sensor_msgs::PointCloud::ConstPtr& msg) {
-    const auto pose = robotPose(msg->header.stamp, msg->header.frame_id);
-    if (!pose) return;
-    size_t rejected = 0;
-    for (const auto& r : fromRflexCloud(*msg, ring_, robot_.range.max_m, &rejected)) {
-      if (!r.echo) ++map_->stats().no_echo;
-      map_->addReading(r.index, r.range_m, *pose, msg->header.stamp.toSec());
-    }
-    if (rejected) ROS_WARN_THROTTLE(5.0, "mapper_node: %zu cloud points off every sonar bearing ignored", rejected);
-    publishLocalMapIfNew();
+    guarded("PointCloud", [&] {
+      const auto pose = robotPose(msg->header.stamp, msg->header.frame_id);
+      size_t rejected = 0;
+      for (const auto& r : fromRflexCloud(*msg, ring_, robot_.range.max_m, &rejected)) {
+        map_->offerReading(r.index, r.range_m, pose, msg->header.stamp.toSec());  // absent sonars: max range, no echo
+      }
+      if (rejected) ROS_WARN_THROTTLE(5.0, "mapper_node: %zu cloud points off every sonar bearing ignored", rejected);
+      publishLocalMapIfNew();
+    });
   }
 
   void publishLocalMapIfNew() {
@@ -317,6 +298,7 @@ class MapperNode {
     fillMap(g);
     map_pub_.publish(g);
     meta_pub_.publish(g.info);
+    ROS_INFO_THROTTLE(30.0, "mapper_node: %s", describeStats(map_->stats()).c_str());
   }
 
   bool onGetMap(nav_msgs::GetMap::Request&, nav_msgs::GetMap::Response& res) {
@@ -351,6 +333,7 @@ class MapperNode {
   ros::WallTimer timer_;
   std::map<std::string, int> frame_index_;
   size_t dropped_no_tf_ = 0;
+  size_t callback_errors_ = 0;
   size_t last_local_ring_ = 0;
 };
 

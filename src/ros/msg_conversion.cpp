@@ -6,22 +6,15 @@
 
 namespace sonar_nn::ros_bridge {
 
-RangeValue interpretRange(float range, double min_range_m, double max_range_m) {
-  if (std::isnan(range)) return {RangeKind::kInvalid, 0.0};
-  if (range == std::numeric_limits<float>::infinity()) return {RangeKind::kNoEcho, max_range_m};
-  if (range == -std::numeric_limits<float>::infinity()) return {RangeKind::kTooClose, min_range_m};
-  if (range < 0.0f) return {RangeKind::kInvalid, 0.0};
-  if (range >= max_range_m) return {RangeKind::kNoEcho, max_range_m};
-  if (range < min_range_m) return {RangeKind::kTooClose, min_range_m};
-  return {RangeKind::kEcho, range};
-}
-
 int sonarIndexFromFrameId(const std::string& frame_id, const RobotConfig& robot) {
   size_t end = frame_id.size();
   size_t start = end;
   while (start > 0 && std::isdigit(static_cast<unsigned char>(frame_id[start - 1]))) --start;
-  if (start == end) return -1;
-  const int id = std::stoi(frame_id.substr(start, end - start));
+  // Sensor ids are small: a longer number names none (and must not overflow).
+  constexpr size_t kMaxDigits = 6;
+  if (start == end || end - start > kMaxDigits) return -1;
+  int id = 0;
+  for (size_t k = start; k < end; ++k) id = 10 * id + (frame_id[k] - '0');
   for (size_t i = 0; i < robot.sonars.size(); ++i) {
     if (robot.sonars[i].id == id) return static_cast<int>(i);
   }
@@ -46,7 +39,6 @@ int sonarIndexFromMountPose(double x, double y, double yaw, const RobotConfig& r
 std::vector<RingReading> fromRflexCloud(const sensor_msgs::PointCloud& cloud, const RflexRing& ring, double max_range_m,
                                         size_t* rejected) {
   std::vector<RingReading> out(ring.count);
-  std::vector<char> seen(ring.count, 0);
   for (int i = 0; i < ring.count; ++i) out[i] = RingReading{i, max_range_m, false};
   size_t bad = 0;
   for (const auto& p : cloud.points) {
@@ -64,10 +56,43 @@ std::vector<RingReading> fromRflexCloud(const sensor_msgs::PointCloud& cloud, co
       continue;
     }
     out[index] = RingReading{index, std::min(range, max_range_m), range < max_range_m};
-    seen[index] = 1;
   }
   if (rejected) *rejected = bad;
   return out;
+}
+
+bool rangeNeedsPose(const sensor_msgs::Range& msg, int sonar_index, const RobotConfig& robot) {
+  return sonar_index >= 0 && interpretReading(msg.range, robot.range.min_m, robot.range.max_m).kind != ReadingKind::kInvalid;
+}
+
+void offerRange(const sensor_msgs::Range& msg, int sonar_index, const std::optional<Pose2>& robot_pose, SonarGridMap& map) {
+  map.offerReading(sonar_index, msg.range, robot_pose, msg.header.stamp.toSec());
+}
+
+sensor_msgs::Range rangeMessage(const mrpt::obs::CObservationRange& obs, const mrpt::obs::CObservationRange::TMeasurement& m,
+                                const ros::Time& stamp) {
+  sensor_msgs::Range r;
+  r.header.stamp = stamp;
+  r.header.frame_id = "sonar_" + std::to_string(m.sensorID);
+  r.radiation_type = sensor_msgs::Range::ULTRASOUND;
+  r.field_of_view = obs.sensorConeApperture;
+  r.min_range = obs.minSensorDistance;
+  r.max_range = obs.maxSensorDistance;
+  r.range = m.sensedDistance >= obs.maxSensorDistance ? std::numeric_limits<float>::infinity() : m.sensedDistance;
+  return r;
+}
+
+geometry_msgs::TransformStamped odomTransform(const mrpt::poses::CPose2D& pose, const ros::Time& stamp,
+                                              const std::string& odom_frame, const std::string& base_frame) {
+  geometry_msgs::TransformStamped t;
+  t.header.stamp = stamp;
+  t.header.frame_id = odom_frame;
+  t.child_frame_id = base_frame;
+  t.transform.translation.x = pose.x();
+  t.transform.translation.y = pose.y();
+  t.transform.rotation.z = std::sin(pose.phi() / 2);
+  t.transform.rotation.w = std::cos(pose.phi() / 2);
+  return t;
 }
 
 void toOccupancyGrid(const mrpt::maps::COccupancyGridMap2D& grid, const std::string& frame_id,

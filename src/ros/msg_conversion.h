@@ -1,7 +1,10 @@
 // Conversions between ROS messages and the core's types (no node state here).
 #pragma once
 
+#include <geometry_msgs/TransformStamped.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/obs/CObservationRange.h>
+#include <mrpt/poses/CPose2D.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <sensor_msgs/PointCloud.h>
 #include <sensor_msgs/Range.h>
@@ -11,25 +14,32 @@
 #include <vector>
 
 #include "sonar_nn_mapping/mapping/local_map.h"
+#include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 #include "sonar_nn_mapping/sensor/robot_config.h"
 
 namespace sonar_nn::ros_bridge {
 
-/// What a Range reading means under REP 117.
-enum class RangeKind { kEcho, kNoEcho, kTooClose, kInvalid };
-
-struct RangeValue {
-  RangeKind kind = RangeKind::kInvalid;
-  double range_m = 0.0;  ///< for kEcho the range; kNoEcho the max range; kTooClose the min range
-};
-
-/// REP 117: +Inf no echo within range, -Inf too close, NaN invalid; finite values at or
-/// beyond max_range are no echo, below min_range too close; negative finite values invalid.
-RangeValue interpretRange(float range, double min_range_m, double max_range_m);
-
 /// The sonar index (into RobotConfig::sonars) a frame id names: a trailing number
-/// ("sonar_7", "base_sonar7") taken as the sensor id. -1 when none matches.
+/// ("sonar_7", "base_sonar7") taken as the sensor id. -1 when none matches, including a
+/// number too long to be any sensor id.
 int sonarIndexFromFrameId(const std::string& frame_id, const RobotConfig& robot);
+
+/// Whether a Range message is worth a pose lookup: its sonar is known and its range is not
+/// invalid under REP 117 (the map counts it without one otherwise).
+bool rangeNeedsPose(const sensor_msgs::Range& msg, int sonar_index, const RobotConfig& robot);
+
+/// Offers a Range message to the map, interpreted exactly as the MRPT plugin and the
+/// command line interpret a rawlog's reading (SonarGridMap::offerReading).
+void offerRange(const sensor_msgs::Range& msg, int sonar_index, const std::optional<Pose2>& robot_pose, SonarGridMap& map);
+
+/// A Range message for one reading of a rawlog observation (no echo as +Inf, REP 117),
+/// in frame "sonar_<sensor id>".
+sensor_msgs::Range rangeMessage(const mrpt::obs::CObservationRange& obs, const mrpt::obs::CObservationRange::TMeasurement& m,
+                                const ros::Time& stamp);
+
+/// The TF transform odom_frame -> base_frame of an odometry pose.
+geometry_msgs::TransformStamped odomTransform(const mrpt::poses::CPose2D& pose, const ros::Time& stamp,
+                                              const std::string& odom_frame, const std::string& base_frame);
 
 /// The sonar whose mount (in the robot frame) is nearest to a pose found in TF: position
 /// within `max_offset_m` and heading within 10 degrees; -1 when none is.

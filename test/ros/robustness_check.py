@@ -47,7 +47,8 @@ class Robustness(unittest.TestCase):
         for i in range(10000):
             r = Range()
             r.header.stamp = rospy.Time.now()
-            r.header.frame_id = "sonar_%d" % (i % 24)
+            # Now and then a frame id with a number far too long for any integer type.
+            r.header.frame_id = "sonar_%d" % (i % 24) if i % 997 else "sonar_" + "9" * 40
             r.radiation_type = Range.ULTRASOUND
             r.min_range, r.max_range = 0.15, 6.0
             r.range = specials[i % len(specials)]

@@ -12,6 +12,7 @@
 
 #include "sonar_nn_mapping/mapping/inverse_model.h"
 #include "sonar_nn_mapping/mapping/ring_assembler.h"
+#include "sonar_nn_mapping/sensor/reading.h"
 
 namespace sonar_nn {
 
@@ -70,11 +71,14 @@ class MrptStockInserter : public RingInserter {
 struct InsertionStats {
   size_t readings_used = 0;
   size_t rings = 0;
-  std::map<std::string, size_t> skipped;  ///< reason -> readings
+  SkipCounts skipped;  ///< readings not used, by reason
   size_t rings_dropped_for_motion = 0;
-  size_t no_echo = 0;     ///< +Inf or >= max range: used as no echo (REP 117)
-  size_t too_close = 0;   ///< -Inf: used as the minimum range (REP 117)
+  size_t no_echo = 0;     ///< used as no echo: +Inf or at or beyond max range (REP 117)
+  size_t too_close = 0;   ///< used as the minimum range: -Inf or below min range (REP 117)
 };
+
+/// One line: "N readings used (N no echo, N too close), N rings; skipped: name N, ...".
+std::string describeStats(const InsertionStats& stats);
 
 class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   DEFINE_SERIALIZABLE(SonarGridMap, sonar_nn)
@@ -112,7 +116,13 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   const RobotConfig& robot() const { return robot_; }
   RingInserter& inserter() { return *inserter_; }
 
-  /// Adds one sonar reading (sonar index, robot pose, time); inserts a ring when complete.
+  /// Offers one raw reading as a driver reported it: `sonar_index` -1 when its sensor is
+  /// unknown, the range as reported (REP 117 specials included), the robot pose if one is
+  /// known. Interprets it (interpretReading), counts it, and uses it or says why not:
+  /// unknown sensor, then an invalid range, then a missing pose are skipped, in that order.
+  void offerReading(int sonar_index, double raw_range_m, const std::optional<Pose2>& robot_pose, double time_s);
+  /// Adds one reading already interpreted (sonar index, range to use, robot pose, time);
+  /// inserts a ring when complete.
   void addReading(int sonar_index, double range_m, const Pose2& robot_pose, double time_s);
   /// Inserts a complete ring directly.
   void insertRing(const SonarRing& ring);
