@@ -73,12 +73,17 @@ void runMap(const MapOptions& o) {
   std::cout << "map: reading " << o.rawlog << std::endl;
   PoseExtent raw_extent;
   size_t observations = 0;
-  const std::string error = forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
-    growExtent(raw_extent, *obs);
-    ++observations;
-  });
+  std::string error;
+  try {
+    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
+      growExtent(raw_extent, *obs);
+      ++observations;
+    });
+  } catch (const DamagedRawlogError& e) {
+    if (!o.keep_partial) throw InputError(std::string(e.what()) + " (use --keep-partial to map what was read)");
+    error = e.what();
+  }
   if (!error.empty()) {
-    if (!o.keep_partial) throw InputError(error + " (use --keep-partial to map what was read)");
     std::cout << "warning: " << error << "; mapping the " << observations << " observations read before it (--keep-partial)"
               << std::endl;
   }
@@ -97,13 +102,17 @@ void runMap(const MapOptions& o) {
   ObservationReplayer replayer(*map);
   size_t fed = 0;
   int last_decile = -1;
-  forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
-    if (fed++ >= observations) return;  // stop where the first pass stopped (partial logs)
-    replayer.feed(*obs);
-    const int decile = static_cast<int>(10.0 * fed / observations);
-    if (decile != last_decile) std::cout << "  replay: " << decile * 10 << "%" << std::endl;
-    last_decile = decile;
-  });
+  try {
+    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
+      if (fed++ >= observations) return;  // stop where the first pass stopped (partial logs)
+      replayer.feed(*obs);
+      const int decile = static_cast<int>(10.0 * fed / observations);
+      if (decile != last_decile) std::cout << "  replay: " << decile * 10 << "%" << std::endl;
+      last_decile = decile;
+    });
+  } catch (const DamagedRawlogError&) {
+    if (error.empty()) throw;  // the file changed between the passes
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
   const InsertionStats& s = map->stats();

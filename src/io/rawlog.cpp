@@ -137,19 +137,12 @@ std::string describeReadFailure(const std::string& what, bool nothing_read) {
 }  // namespace
 
 std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path) {
-  RawlogContents c = readRawlogPartial(path);
-  if (!c.error.empty()) throw InputError(c.error);
-  return std::move(c.observations);
+  std::vector<mrpt::obs::CObservation::Ptr> observations;
+  forEachRawlogObservation(path, [&](const mrpt::obs::CObservation::Ptr& o) { observations.push_back(o); });
+  return observations;
 }
 
-RawlogContents readRawlogPartial(const std::string& path) {
-  RawlogContents contents;
-  contents.error = forEachRawlogObservation(path, [&](const mrpt::obs::CObservation::Ptr& o) { contents.observations.push_back(o); });
-  return contents;
-}
-
-std::string forEachRawlogObservation(const std::string& path,
-                                     const std::function<void(const mrpt::obs::CObservation::Ptr&)>& visit) {
+void forEachRawlogObservation(const std::string& path, const std::function<void(const mrpt::obs::CObservation::Ptr&)>& visit) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
   mrpt::io::CFileGZInputStream in;
   if (!in.open(path)) throw InputError(path + ": cannot be opened for reading");
@@ -165,7 +158,8 @@ std::string forEachRawlogObservation(const std::string& path,
       // A clean end of file stops before any byte of a new record, at the end of the
       // compressed stream; anything else is a truncated or corrupt record.
       if (in.getPosition() == start && in.checkEOF()) break;
-      return path + ": record " + std::to_string(record) + ": " + describeReadFailure(e.what(), in.getPosition() == start);
+      throw DamagedRawlogError(path + ": record " + std::to_string(record) + ": " + describeReadFailure(e.what(), in.getPosition() == start),
+                               record);
     }
     if (auto obs = std::dynamic_pointer_cast<mrpt::obs::CObservation>(object)) {
       visit(obs);
@@ -182,12 +176,12 @@ std::string forEachRawlogObservation(const std::string& path,
       }
       for (const auto& o : *frame) visit(o);
     } else {
-      return path + ": record " + std::to_string(record) + ": unexpected object of class " +
-             object->GetRuntimeClass()->className + " (not an observation, action or sensory frame)";
+      throw DamagedRawlogError(path + ": record " + std::to_string(record) + ": unexpected object of class " +
+                                   object->GetRuntimeClass()->className + " (not an observation, action or sensory frame)",
+                               record);
     }
   }
   if (pending_odometry) visit(pending_odometry);
-  return "";
 }
 
 }  // namespace sonar_nn

@@ -157,31 +157,36 @@ class MapperNode {
     double first_t = -1.0;
     const ros::WallTime wall_start = ros::WallTime::now();
     // Streamed: the log is never held in memory.
-    const std::string error = forEachRawlogObservation(p_.rawlog_file, [&](const mrpt::obs::CObservation::Ptr& o) {
-      if (!ros::ok()) return;
-      const double t = mrpt::Clock::toDouble(o->timestamp);
-      if (first_t < 0) first_t = t;
-      if (p_.rate > 0) {
-        const ros::WallTime due = wall_start + ros::WallDuration((t - first_t) / p_.rate);
-        const ros::WallDuration wait = due - ros::WallTime::now();
-        if (wait.toSec() > 0) wait.sleep();
-      }
-      const ros::Time stamp = ros::Time(t);
-      if (p_.publish_clock) {
-        rosgraph_msgs::Clock c;
-        c.clock = stamp;
-        clock_pub.publish(c);
-      }
-      replayer.feed(*o);  // the same replay as `sonar_nn map`
-      if (p_.publish_replay) {
-        if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(o.get())) {
-          broadcaster.sendTransform(odomTransform(odo->odometry, stamp, p_.odom_frame, p_.base_frame));
-        } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(o.get())) {
-          for (const auto& m : range->sensedData) range_pub.publish(rangeMessage(*range, m, stamp));
+    std::string error;
+    try {
+      forEachRawlogObservation(p_.rawlog_file, [&](const mrpt::obs::CObservation::Ptr& o) {
+        if (!ros::ok()) return;
+        const double t = mrpt::Clock::toDouble(o->timestamp);
+        if (first_t < 0) first_t = t;
+        if (p_.rate > 0) {
+          const ros::WallTime due = wall_start + ros::WallDuration((t - first_t) / p_.rate);
+          const ros::WallDuration wait = due - ros::WallTime::now();
+          if (wait.toSec() > 0) wait.sleep();
         }
-      }
-      ros::spinOnce();
-    });
+        const ros::Time stamp = ros::Time(t);
+        if (p_.publish_clock) {
+          rosgraph_msgs::Clock c;
+          c.clock = stamp;
+          clock_pub.publish(c);
+        }
+        replayer.feed(*o);  // the same replay as `sonar_nn map`
+        if (p_.publish_replay) {
+          if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(o.get())) {
+            broadcaster.sendTransform(odomTransform(odo->odometry, stamp, p_.odom_frame, p_.base_frame));
+          } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(o.get())) {
+            for (const auto& m : range->sensedData) range_pub.publish(rangeMessage(*range, m, stamp));
+          }
+        }
+        ros::spinOnce();
+      });
+    } catch (const DamagedRawlogError& e) {
+      error = e.what();
+    }
     if (!error.empty()) ROS_ERROR("mapper_node: %s; the map holds what was read before it", error.c_str());
     publishMap();
     ROS_INFO("mapper_node: replay done: %s; serving the map", describeStats(map_->stats()).c_str());

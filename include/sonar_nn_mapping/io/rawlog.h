@@ -4,6 +4,8 @@
 #include <mrpt/obs/CObservation.h>
 
 #include <functional>
+
+#include "sonar_nn_mapping/io/error.h"
 #include <string>
 #include <vector>
 
@@ -38,18 +40,19 @@ void writeTruthPath(const std::string& path, const SimulatedRun& run);
 /// truncated or corrupt file throws InputError naming the file and the record index.
 std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path);
 
-/// As readRawlog, but keeps what was read before an error: `error` is empty when the whole
-/// file was read, else the InputError message (file and record index).
-struct RawlogContents {
-  std::vector<mrpt::obs::CObservation::Ptr> observations;
-  std::string error;
+/// A rawlog that could be opened but is damaged from record `record` on: the records before
+/// it were read (and visited) normally. The message names the file, the record and why.
+class DamagedRawlogError : public InputError {
+ public:
+  DamagedRawlogError(const std::string& what, size_t record) : InputError(what), record(record) {}
+  size_t record;
 };
-RawlogContents readRawlogPartial(const std::string& path);
 
 /// Streams a rawlog: `visit` gets each observation in file order (the action / sensory-frame
 /// format converted as in readRawlog) without keeping them, so memory does not grow with the
-/// log. Returns the error message (empty when the whole file was read).
-std::string forEachRawlogObservation(const std::string& path,
-                                     const std::function<void(const mrpt::obs::CObservation::Ptr&)>& visit);
+/// log. Every failure is an exception: InputError for a missing or unreadable file,
+/// DamagedRawlogError (after visiting what came before) for a truncated or corrupt one, so
+/// that a caller keeps the partial result only by choosing to catch the latter.
+void forEachRawlogObservation(const std::string& path, const std::function<void(const mrpt::obs::CObservation::Ptr&)>& visit);
 
 }  // namespace sonar_nn
