@@ -14,8 +14,8 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS
-  roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros)
+option(SONAR_NN_WITH_ROS "Build the ROS 1 nodes with catkin (OFF: the core, the MRPT plugin and sonar_nn only)" ON)
+
 find_package(Eigen3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
@@ -23,64 +23,75 @@ find_package(CLI11 REQUIRED)
 find_package(mrpt-obs REQUIRED)
 find_package(mrpt-maps REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
-catkin_package(
-  INCLUDE_DIRS include
-  LIBRARIES sonar_nn_core sonar_nn_mrpt_plugin
-  CATKIN_DEPENDS roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros
-)
+# The areas of the core, lowest first. Each is one library linked only to the areas below
+# it, and the layer check below fails the build when a file includes a header of an area
+# above its own.
+set(SONAR_NN_AREAS common world sensor sim nn mapping eval io cli ros)
 
-# ---- core library: no ROS header anywhere ----------------------------------------------
-add_library(sonar_nn_core
-  src/world/plant.cpp
-  src/world/plant_io.cpp
-  src/world/targets.cpp
-  src/world/presets.cpp
-  src/world/ground_truth.cpp
-  src/world/floorplan_import.cpp
-  src/io/files.cpp
-  src/io/map_server.cpp
-  src/io/picture.cpp
-  src/io/yaml_fields.cpp
-  src/io/params_path.cpp
-  src/io/rawlog.cpp
-  src/world/raycast.cpp
-  src/sensor/robot_config.cpp
-  src/sensor/sonar_model.cpp
-  src/sensor/reading.cpp
-  src/sim/trajectory.cpp
-  src/sim/simulator.cpp
-  src/nn/mlp.cpp
-  src/nn/features.cpp
-  src/nn/sensor_net.cpp
-  src/nn/training.cpp
-  src/mapping/mlp_model.cpp
-  src/mapping/cone_model.cpp
-  src/mapping/oracle_model.cpp
-  src/mapping/rsl_model.cpp
-  src/mapping/resample.cpp
-  src/mapping/ring_assembler.cpp
-  src/eval/map_score.cpp
-  src/eval/map_picture.cpp
-)
-target_include_directories(sonar_nn_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  ${OpenCV_INCLUDE_DIRS})
-target_link_libraries(sonar_nn_core PUBLIC Eigen3::Eigen yaml-cpp ${OpenCV_LIBS} mrpt::obs mrpt::maps)
-target_compile_definitions(sonar_nn_core PRIVATE SONAR_NN_SOURCE_PARAMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/params")
-set_target_properties(sonar_nn_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(SONAR_NN_WITH_ROS)
+  find_package(catkin REQUIRED COMPONENTS
+    roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros)
+  catkin_package(
+    INCLUDE_DIRS include
+    LIBRARIES sonar_nn_common sonar_nn_world sonar_nn_sensor sonar_nn_sim sonar_nn_nn sonar_nn_mrpt_plugin
+              sonar_nn_eval sonar_nn_io
+    CATKIN_DEPENDS roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros
+  )
+else()
+  # Plain CMake, no ROS package needed: the same install layout catkin uses.
+  set(CATKIN_PACKAGE_LIB_DESTINATION lib)
+  set(CATKIN_PACKAGE_BIN_DESTINATION lib/${PROJECT_NAME})
+  set(CATKIN_PACKAGE_SHARE_DESTINATION share/${PROJECT_NAME})
+  set(CATKIN_PACKAGE_INCLUDE_DESTINATION include/${PROJECT_NAME})
+endif()
 
-# ---- the MRPT map plugin: loading it registers sonar_nn::SonarGridMap ('mlpSonarGrid') ----
-add_library(sonar_nn_mrpt_plugin SHARED
-  src/mapping/sonar_grid_map.cpp
-  src/mapping/sensor_model_registry.cpp
-  src/mapping/map_export.cpp
-  src/mapping/replay.cpp
-  src/eval/model_comparison.cpp
-)
-target_link_libraries(sonar_nn_mrpt_plugin PUBLIC sonar_nn_core mrpt::maps)
-# Loadable on its own (LD_PRELOAD, --plugins): find sonar_nn_core beside it.
-set_target_properties(sonar_nn_mrpt_plugin PROPERTIES INSTALL_RPATH "$ORIGIN")
+add_custom_target(sonar_nn_layer_check ALL
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR} ${SONAR_NN_AREAS}
+  COMMENT "Checking that every area includes only the areas below it")
+
+# One shared library per area; `deps` are the areas (and libraries) right below it.
+function(sonar_nn_area target)
+  cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${target} SHARED ${A_SOURCES})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+  target_link_libraries(${target} PUBLIC ${A_DEPS})
+  set_target_properties(${target} PROPERTIES INSTALL_RPATH "$ORIGIN")
+  add_dependencies(${target} sonar_nn_layer_check)
+endfunction()
+
+sonar_nn_area(sonar_nn_common
+  SOURCES src/common/files.cpp src/common/params_path.cpp src/common/picture.cpp src/common/yaml_fields.cpp
+  DEPS Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
+target_include_directories(sonar_nn_common PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(sonar_nn_common PRIVATE SONAR_NN_SOURCE_PARAMS_DIR="${CMAKE_CURRENT_SOURCE_DIR}/params")
+sonar_nn_area(sonar_nn_world
+  SOURCES src/world/plant.cpp src/world/plant_io.cpp src/world/targets.cpp src/world/presets.cpp
+          src/world/ground_truth.cpp src/world/floorplan_import.cpp src/world/raycast.cpp src/world/plant_picture.cpp
+  DEPS sonar_nn_common)
+sonar_nn_area(sonar_nn_sensor
+  SOURCES src/sensor/robot_config.cpp src/sensor/sonar_model.cpp src/sensor/reading.cpp
+  DEPS sonar_nn_world)
+sonar_nn_area(sonar_nn_sim
+  SOURCES src/sim/trajectory.cpp src/sim/simulator.cpp
+  DEPS sonar_nn_sensor)
+sonar_nn_area(sonar_nn_nn
+  SOURCES src/nn/mlp.cpp src/nn/features.cpp src/nn/sensor_net.cpp src/nn/training.cpp
+  DEPS sonar_nn_sim)
+# The mapping area is the MRPT map plugin: loading it registers sonar_nn::SonarGridMap
+# ('mlpSonarGrid'); loadable on its own (LD_PRELOAD, --plugins), it finds its areas beside it.
+sonar_nn_area(sonar_nn_mrpt_plugin
+  SOURCES src/mapping/mlp_model.cpp src/mapping/cone_model.cpp src/mapping/oracle_model.cpp src/mapping/rsl_model.cpp
+          src/mapping/resample.cpp src/mapping/ring_assembler.cpp src/mapping/sonar_grid_map.cpp
+          src/mapping/sensor_model_registry.cpp src/mapping/map_raster.cpp src/mapping/replay.cpp
+  DEPS sonar_nn_nn mrpt::obs mrpt::maps)
+sonar_nn_area(sonar_nn_eval
+  SOURCES src/eval/map_score.cpp src/eval/map_picture.cpp src/eval/local_map_quality.cpp src/eval/model_comparison.cpp
+  DEPS sonar_nn_mrpt_plugin)
+sonar_nn_area(sonar_nn_io
+  SOURCES src/io/map_server.cpp src/io/rawlog.cpp src/io/map_files.cpp
+  DEPS sonar_nn_eval)
 
 # ---- command line ----------------------------------------------------------------------
 add_library(sonar_nn_cli STATIC
@@ -95,30 +106,38 @@ add_library(sonar_nn_cli STATIC
   src/cli/bench_command.cpp
 )
 target_include_directories(sonar_nn_cli PUBLIC src/cli)
-target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_mrpt_plugin sonar_nn_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_dependencies(sonar_nn_cli sonar_nn_layer_check)
 
 add_executable(sonar_nn src/cli/main.cpp)
 target_link_libraries(sonar_nn sonar_nn_cli)
 set_target_properties(sonar_nn PROPERTIES INSTALL_RPATH "$ORIGIN/..")
 
+set(SONAR_NN_LIBRARIES sonar_nn_common sonar_nn_world sonar_nn_sensor sonar_nn_sim sonar_nn_nn sonar_nn_mrpt_plugin
+    sonar_nn_eval sonar_nn_io)
+install(TARGETS ${SONAR_NN_LIBRARIES} sonar_nn
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch params DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(NOT SONAR_NN_WITH_ROS)
+  return()
+endif()
+
 # ---- ROS 1 nodes: the only targets that see ROS headers ------------------------------------
 add_library(sonar_nn_ros STATIC src/ros/msg_conversion.cpp)
 target_include_directories(sonar_nn_ros PUBLIC src/ros ${catkin_INCLUDE_DIRS})
-target_link_libraries(sonar_nn_ros PUBLIC sonar_nn_mrpt_plugin sonar_nn_core ${catkin_LIBRARIES})
+target_link_libraries(sonar_nn_ros PUBLIC sonar_nn_io ${catkin_LIBRARIES})
+add_dependencies(sonar_nn_ros sonar_nn_layer_check)
 
 add_executable(mapper_node src/ros/mapper_node.cpp)
 target_link_libraries(mapper_node sonar_nn_ros)
 add_executable(sim_node src/ros/sim_node.cpp)
 target_link_libraries(sim_node sonar_nn_ros)
 set_target_properties(mapper_node sim_node PROPERTIES INSTALL_RPATH "$ORIGIN/..")
-
 install(TARGETS mapper_node sim_node RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(TARGETS sonar_nn_core sonar_nn_mrpt_plugin sonar_nn
-  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY launch params DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 # ---- tests -----------------------------------------------------------------------------
 if(CATKIN_ENABLE_TESTING)
@@ -152,7 +171,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(name ${SONAR_NN_TESTS})
     catkin_add_gtest(${name}_test test/${name}_test.cpp
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(${name}_test sonar_nn_cli sonar_nn_core gtest_main)
+    target_link_libraries(${name}_test sonar_nn_cli gtest_main)
     target_compile_definitions(${name}_test PRIVATE
       SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
       SONAR_NN_PLUGIN_PATH="$<TARGET_FILE:sonar_nn_mrpt_plugin>")

@@ -7,8 +7,8 @@
 #include <fstream>
 
 #include "cli.h"
-#include "sonar_nn_mapping/io/files.h"
-#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/common/files.h"
+#include "sonar_nn_mapping/common/params_path.h"
 #include "test_util.h"
 
 namespace sonar_nn {

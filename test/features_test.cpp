@@ -4,6 +4,7 @@
 
 #include "sonar_nn_mapping/mapping/cone_model.h"
 #include "sonar_nn_mapping/nn/features.h"
+#include "sonar_nn_mapping/eval/local_map_quality.h"
 #include "sonar_nn_mapping/nn/training.h"
 #include "sonar_nn_mapping/sensor/robot_config.h"
 

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <random>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/io/map_server.h"
 #include "sonar_nn_mapping/world/floorplan_import.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
@@ -137,7 +137,9 @@ TEST(FloorplanImport, ThickWallsAndFilledObstaclesBecomeSolid) {
     EXPECT_EQ(cellAt(plan.doorway_centre), TruthCell::kFree) << "the doorway is closed";
     // The obstacles are solid polygons; thick walls carry a solid region.
     EXPECT_GE(imported.polygons.size(), 3u);
-    if (wall_px > 1) EXPECT_GE(imported.solids.size(), 1u);
+    if (wall_px > 1) {
+      EXPECT_GE(imported.solids.size(), 1u);
+    }
     std::printf("[ figures  ] %d px walls: %zu walls, %zu polygons, %zu solid regions, %zu interior cells\n", wall_px,
                 imported.walls.size(), imported.polygons.size(), imported.solids.size(), interior.free_cells);
   }

@@ -15,10 +15,10 @@
 
 #include "cli.h"
 #include "sonar_nn_mapping/eval/map_score.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/io/map_server.h"
 #include "sonar_nn_mapping/io/rawlog.h"
-#include "sonar_nn_mapping/mapping/map_export.h"
+#include "sonar_nn_mapping/mapping/map_raster.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/resample.h"
 #include "sonar_nn_mapping/mapping/ring_assembler.h"

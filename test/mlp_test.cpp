@@ -4,8 +4,8 @@
 #include <fstream>
 #include <random>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/nn/mlp.h"
 #include "sonar_nn_mapping/nn/sensor_net.h"
 #include "sonar_nn_mapping/sensor/robot_config.h"

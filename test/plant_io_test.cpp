@@ -2,7 +2,7 @@
 
 #include <fstream>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/world/plant_io.h"
 #include "sonar_nn_mapping/world/presets.h"
 #include "test_util.h"

@@ -1,6 +1,6 @@
 #include <gtest/gtest.h>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
 #include "sonar_nn_mapping/world/plant_io.h"
 #include "sonar_nn_mapping/world/presets.h"

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <set>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/sensor/robot_config.h"
 
 namespace sonar_nn {

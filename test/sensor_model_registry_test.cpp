@@ -4,8 +4,8 @@
 
 #include "cli.h"
 #include "sonar_nn_mapping/eval/model_comparison.h"
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/io/map_server.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"

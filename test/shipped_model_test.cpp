@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "cli.h"
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/mapping/mlp_model.h"
 #include "sonar_nn_mapping/nn/training.h"
 #include "sonar_nn_mapping/sensor/sonar_model.h"

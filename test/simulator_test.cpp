@@ -11,7 +11,7 @@
 #include <memory>
 
 #include "cli.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 #include "sonar_nn_mapping/world/plant_io.h"

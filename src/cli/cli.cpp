@@ -2,7 +2,7 @@
 
 #include <iostream>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 
 namespace sonar_nn::cli {
 

@@ -10,9 +10,9 @@
 #include "cli.h"
 #include "sonar_nn_mapping/eval/map_picture.h"
 #include "sonar_nn_mapping/eval/map_score.h"
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/io/map_server.h"
-#include "sonar_nn_mapping/io/picture.h"
+#include "sonar_nn_mapping/common/picture.h"
 
 namespace sonar_nn::cli {
 namespace {

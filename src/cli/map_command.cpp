@@ -12,11 +12,12 @@
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
-#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
+#include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/io/rawlog.h"
-#include "sonar_nn_mapping/mapping/map_export.h"
+#include "sonar_nn_mapping/io/map_files.h"
+#include "sonar_nn_mapping/mapping/map_raster.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/world/plant_io.h"

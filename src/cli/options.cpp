@@ -5,8 +5,8 @@
 
 #include <filesystem>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/params_path.h"
 
 namespace sonar_nn::cli {
 

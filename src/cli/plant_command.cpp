@@ -6,10 +6,11 @@
 #include <sstream>
 
 #include "cli.h"
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/io/map_server.h"
-#include "sonar_nn_mapping/io/picture.h"
+#include "sonar_nn_mapping/common/picture.h"
+#include "sonar_nn_mapping/world/plant_picture.h"
 #include "sonar_nn_mapping/world/floorplan_import.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
 #include "sonar_nn_mapping/world/plant_io.h"

@@ -8,11 +8,12 @@
 
 #include "cli.h"
 #include "options.h"
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
-#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
+#include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/mapping/cone_model.h"
 #include "sonar_nn_mapping/mapping/mlp_model.h"
+#include "sonar_nn_mapping/eval/local_map_quality.h"
 #include "sonar_nn_mapping/nn/training.h"
 #include "sonar_nn_mapping/world/presets.h"
 

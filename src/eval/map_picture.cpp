@@ -4,7 +4,7 @@
 #include <cmath>
 
 #include "sonar_nn_mapping/eval/map_score.h"
-#include "sonar_nn_mapping/io/picture.h"
+#include "sonar_nn_mapping/common/picture.h"
 
 namespace sonar_nn {
 

@@ -4,9 +4,9 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
-#include "sonar_nn_mapping/nn/training.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
+#include "sonar_nn_mapping/eval/local_map_quality.h"
 
 namespace sonar_nn {
 

@@ -2,7 +2,7 @@
 
 #include <chrono>
 
-#include "sonar_nn_mapping/mapping/map_export.h"
+#include "sonar_nn_mapping/mapping/map_raster.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 

@@ -7,8 +7,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
 
 namespace sonar_nn {
 namespace {
@@ -135,6 +135,12 @@ TruthGrid loadTruth(const std::string& yaml_path) {
   return loadMapServer(yaml_path).cells.transformed<TruthCell>([](MapCell c) {
     return c == MapCell::kOccupied ? TruthCell::kOcc : c == MapCell::kFree ? TruthCell::kFree : TruthCell::kOut;
   });
+}
+
+Plant importFloorplanFile(const std::string& yaml_path, const Surface& surface,
+                          const FloorplanImportOptions& options) {
+  const LoadedMap map = loadMapServer(yaml_path);
+  return importFloorplan(map, surface, std::filesystem::path(yaml_path).stem().string(), options);
 }
 
 }  // namespace sonar_nn

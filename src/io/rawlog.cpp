@@ -18,8 +18,8 @@
 #include <sstream>
 #include <unistd.h>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
 
 namespace sonar_nn {
 namespace {
@@ -48,22 +48,10 @@ CObservationRange::Ptr rangeObservation(const Firing& f, const RobotConfig& robo
   return obs;
 }
 
-std::string temporaryName(const std::string& path) { return path + ".tmp." + std::to_string(::getpid()); }
-
-void commit(const std::string& tmp, const std::string& path) {
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot be written: " + ec.message());
-  }
-}
-
 }  // namespace
 
 void writeRunRawlog(const std::string& path, const SimulatedRun& run, const RobotConfig& robot) {
-  const std::string tmp = temporaryName(path);
-  {
+  replaceFileAtomically(path, [&](const std::string& tmp) {
     mrpt::io::CFileGZOutputStream out;
     if (!out.open(tmp)) throw std::runtime_error(path + ": cannot be opened for writing");
     auto archive = mrpt::serialization::archiveFrom(out);
@@ -75,8 +63,7 @@ void writeRunRawlog(const std::string& path, const SimulatedRun& run, const Robo
       archive << *odo;
       archive << *rangeObservation(f, robot, f.readings);
     }
-  }
-  commit(tmp, path);
+  });
 }
 
 void writeRunSimplemap(const std::string& path, const SimulatedRun& run, const RobotConfig& robot) {
@@ -88,12 +75,9 @@ void writeRunSimplemap(const std::string& path, const SimulatedRun& run, const R
     pose->mean = mrpt::poses::CPose3D(f.true_pose.x, f.true_pose.y, 0.0, f.true_pose.phi, 0.0, 0.0);
     map.insert(pose, sf);
   }
-  const std::string tmp = temporaryName(path);
-  if (!map.saveToFile(tmp)) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot be written");
-  }
-  commit(tmp, path);
+  replaceFileAtomically(path, [&](const std::string& tmp) {
+    if (!map.saveToFile(tmp)) throw std::runtime_error(path + ": cannot be written");
+  });
 }
 
 void writeTruthPath(const std::string& path, const SimulatedRun& run) {

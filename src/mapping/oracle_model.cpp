@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "sonar_nn_mapping/sim/simulator.h"
+#include "sonar_nn_mapping/sensor/robot_config.h"
 
 namespace sonar_nn {
 

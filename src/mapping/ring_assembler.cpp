@@ -3,9 +3,9 @@
 #include <cmath>
 #include <string>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 
-#include "sonar_nn_mapping/sim/simulator.h"
+#include "sonar_nn_mapping/sensor/robot_config.h"
 
 namespace sonar_nn {
 

@@ -8,8 +8,8 @@
 #include <mutex>
 #include <stdexcept>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/mapping/cone_model.h"
 #include "sonar_nn_mapping/mapping/mlp_model.h"
 #include "sonar_nn_mapping/mapping/oracle_model.h"

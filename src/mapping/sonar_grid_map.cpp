@@ -10,8 +10,8 @@
 #include <ostream>
 #include <sstream>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/mapping/resample.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 
 namespace sonar_nn {
 namespace {

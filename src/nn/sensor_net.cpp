@@ -4,9 +4,9 @@
 
 #include <cmath>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
-#include "sonar_nn_mapping/io/yaml_fields.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
+#include "sonar_nn_mapping/common/yaml_fields.h"
 
 namespace sonar_nn {
 namespace {

@@ -11,8 +11,8 @@
 #include <limits>
 #include <sstream>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 #include "sonar_nn_mapping/world/plant_io.h"

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <set>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
-#include "sonar_nn_mapping/io/yaml_fields.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
+#include "sonar_nn_mapping/common/yaml_fields.h"
 
 namespace sonar_nn {
 namespace {
@@ -113,5 +113,11 @@ RobotConfig parseRobotConfig(const std::string& yaml_text, const std::string& so
 }
 
 RobotConfig loadRobotConfig(const std::string& path) { return parseRobotConfig(readTextFile(path), path); }
+
+Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount) {
+  const double c = std::cos(robot.phi), s = std::sin(robot.phi);
+  return Pose2{robot.x + c * mount.x_m - s * mount.y_m, robot.y + s * mount.x_m + c * mount.y_m,
+               std::remainder(robot.phi + mount.yaw_rad, 2.0 * M_PI)};
+}
 
 }  // namespace sonar_nn

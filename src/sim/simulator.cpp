@@ -25,12 +25,6 @@ Pose2 noisyOdometryStep(const Pose2& odom, const Pose2& a, const Pose2& b, const
 
 }  // namespace
 
-Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount) {
-  const double c = std::cos(robot.phi), s = std::sin(robot.phi);
-  return Pose2{robot.x + c * mount.x_m - s * mount.y_m, robot.y + s * mount.x_m + c * mount.y_m,
-               wrapPi(robot.phi + mount.yaw_rad)};
-}
-
 SimulatedRun simulateRun(const Plant& plant, const RobotConfig& robot, const Trajectory& trajectory,
                          const SimulationOptions& options, const std::function<void(double)>& progress) {
   const SonarModel model(plant, robot.beam, robot.range);

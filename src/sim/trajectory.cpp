@@ -8,8 +8,8 @@
 #include <queue>
 #include <sstream>
 
-#include "sonar_nn_mapping/io/error.h"
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/world/raycast.h"
 
 namespace sonar_nn {

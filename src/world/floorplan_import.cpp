@@ -2,11 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <Eigen/Eigenvalues>
 #include <opencv2/imgproc.hpp>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/world/presets.h"
 
 namespace sonar_nn {
@@ -281,12 +280,6 @@ Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::s
   plant.description = "Imported floor plan (" + std::to_string(plant.walls.size()) + " walls, " +
                       std::to_string(plant.polygons.size()) + " solid obstacles)";
   return plant;
-}
-
-Plant importFloorplanFile(const std::string& yaml_path, const Surface& surface,
-                          const FloorplanImportOptions& options) {
-  const LoadedMap map = loadMapServer(yaml_path);
-  return importFloorplan(map, surface, std::filesystem::path(yaml_path).stem().string(), options);
 }
 
 }  // namespace sonar_nn

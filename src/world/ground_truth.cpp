@@ -4,7 +4,7 @@
 #include <deque>
 #include <string>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 
 namespace sonar_nn {
 namespace {

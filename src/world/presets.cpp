@@ -5,7 +5,7 @@
 #include <map>
 #include <random>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 
 namespace sonar_nn {
 namespace {

@@ -4,29 +4,11 @@
 #include <cstdint>
 #include <string>
 
+#include "sonar_nn_mapping/common/map_image.h"
+#include "sonar_nn_mapping/world/floorplan_import.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
 
 namespace sonar_nn {
-
-/// The fields of a map_server YAML file.
-struct MapServerMeta {
-  std::string image;            ///< image file, relative to the YAML file's directory
-  double resolution_m = 0.05;   ///< metres per pixel
-  Vec2 origin = Vec2::Zero();   ///< world pose of the lower-left pixel's lower-left corner
-  double origin_yaw_rad = 0.0;  ///< yaw of the origin; the project only handles 0
-  bool negate = false;
-  double occupied_thresh = 0.65;
-  double free_thresh = 0.196;
-};
-
-/// Cell values after map_server's trinary interpretation.
-enum class MapCell : std::int8_t { kUnknown = -1, kFree = 0, kOccupied = 100 };
-
-struct LoadedMap {
-  MapServerMeta meta;
-  Raster<MapCell> cells;  ///< row 0 is the bottom row (y up), unlike the image
-  Raster<double> occupancy_probability;  ///< p = (255 - value) / 255 (or value / 255 when negated)
-};
 
 /// Reads a map_server YAML and its image. Errors (missing or non-numeric field, missing or
 /// unreadable image, thresholds out of order) throw InputError naming the file and field.
@@ -41,5 +23,9 @@ Raster<std::uint8_t> truthToGrey(const TruthGrid& truth);
 
 /// Reads back a truth raster written by writeMapServer(truthToGrey(...)).
 TruthGrid loadTruth(const std::string& yaml_path);
+
+/// Loads a map_server YAML and imports it as a plant named after the file (importFloorplan).
+Plant importFloorplanFile(const std::string& yaml_path, const Surface& surface,
+                          const FloorplanImportOptions& options = {});
 
 }  // namespace sonar_nn

@@ -5,7 +5,7 @@
 
 #include <functional>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 #include <string>
 #include <vector>
 

@@ -4,7 +4,7 @@
 #include <memory>
 #include <string>
 
-#include "sonar_nn_mapping/mapping/local_map.h"
+#include "sonar_nn_mapping/sensor/local_map.h"
 
 namespace sonar_nn {
 

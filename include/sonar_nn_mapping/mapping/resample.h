@@ -4,7 +4,7 @@
 #include <Eigen/Core>
 #include <cmath>
 
-#include "sonar_nn_mapping/mapping/local_map.h"
+#include "sonar_nn_mapping/sensor/local_map.h"
 
 namespace sonar_nn {
 

@@ -4,7 +4,7 @@
 #include <optional>
 #include <vector>
 
-#include "sonar_nn_mapping/mapping/local_map.h"
+#include "sonar_nn_mapping/sensor/local_map.h"
 #include "sonar_nn_mapping/sensor/robot_config.h"
 
 namespace sonar_nn {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "sonar_nn_mapping/mapping/local_map.h"
+#include "sonar_nn_mapping/sensor/local_map.h"
 #include "sonar_nn_mapping/sensor/robot_config.h"
 #include "sonar_nn_mapping/world/plant.h"
 

@@ -1,5 +1,4 @@
-// Training data from simulated plants, back-propagation training with early stopping, and
-// the local-map quality figures used to judge a model.
+// Training data from simulated plants and back-propagation training with early stopping.
 #pragma once
 
 #include <Eigen/Core>
@@ -8,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "sonar_nn_mapping/mapping/inverse_model.h"
+#include "sonar_nn_mapping/sensor/local_map.h"
 #include "sonar_nn_mapping/nn/sensor_net.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
 #include "sonar_nn_mapping/world/presets.h"
@@ -85,18 +84,5 @@ struct EpochReport {
 SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& options,
                          const std::function<void(const std::string&)>& log = {},
                          const std::function<void(const EpochReport&)>& progress = {});
-
-/// Accuracy and ROC AUC of P(occ) over the observable cells of local maps.
-struct LocalMapQuality {
-  double accuracy = 0;  ///< P > 0.5 called occupied, < 0.5 free, exactly 0.5 counts as wrong
-  double balanced_accuracy = 0;  ///< mean of the occupied and free recalls (same rule)
-  double auc = 0;
-  size_t cells = 0;
-};
-
-LocalMapQuality scoreLocalMaps(const InverseSensorModel& model, const std::vector<LabelledView>& views);
-
-/// ROC AUC of scores for positives vs negatives (ties count half).
-double rocAuc(const std::vector<double>& positive_scores, const std::vector<double>& negative_scores);
 
 }  // namespace sonar_nn

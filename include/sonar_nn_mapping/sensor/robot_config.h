@@ -63,4 +63,7 @@ struct RobotConfig {
 RobotConfig loadRobotConfig(const std::string& path);
 RobotConfig parseRobotConfig(const std::string& yaml_text, const std::string& source_name);
 
+/// Pose of a sonar in the world for a robot pose.
+Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount);
+
 }  // namespace sonar_nn

@@ -42,9 +42,6 @@ struct SimulationOptions {
   std::array<double, 4> odometry_noise{0.0, 0.0, 0.0, 0.0};
 };
 
-/// Pose of a sonar in the world for a robot pose.
-Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount);
-
 /// Runs the trajectory from start to end, firing bank after bank at the config's rate.
 /// `progress` (optional) is called with the fraction done.
 SimulatedRun simulateRun(const Plant& plant, const RobotConfig& robot, const Trajectory& trajectory,

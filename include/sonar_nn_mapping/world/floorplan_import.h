@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "sonar_nn_mapping/io/map_server.h"
+#include "sonar_nn_mapping/common/map_image.h"
 #include "sonar_nn_mapping/world/plant.h"
 
 namespace sonar_nn {
@@ -23,9 +23,5 @@ struct FloorplanImportOptions {
 /// no start pose; the caller may set one. Throws InputError when no wall is found.
 Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::string& name,
                       const FloorplanImportOptions& options = {});
-
-/// Loads a map_server YAML and imports it (see importFloorplan).
-Plant importFloorplanFile(const std::string& yaml_path, const Surface& surface,
-                          const FloorplanImportOptions& options = {});
 
 }  // namespace sonar_nn

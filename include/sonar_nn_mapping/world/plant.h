@@ -1,21 +1,13 @@
 // A plant: the indoor space the robot maps (walls, obstacles, surfaces), with exact geometry.
 #pragma once
 
-#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "sonar_nn_mapping/common/geometry.h"
+
 namespace sonar_nn {
-
-using Vec2 = Eigen::Vector2d;
-
-/// Planar pose: position in metres, heading in radians (counter-clockwise from +x).
-struct Pose2 {
-  double x = 0.0;
-  double y = 0.0;
-  double phi = 0.0;
-};
 
 /// Surface roughness in [0, 1]: 0 is a perfectly smooth (specular) surface such as
 /// varnished wood, glass or tiles; 1 is a rough (diffuse) surface such as granular paint or

@@ -1,9 +1,9 @@
-#include "sonar_nn_mapping/io/yaml_fields.h"
+#include "sonar_nn_mapping/common/yaml_fields.h"
 
 #include <cmath>
 #include <sstream>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 
 namespace sonar_nn {
 

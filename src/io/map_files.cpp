@@ -1,35 +1,17 @@
-#include "sonar_nn_mapping/mapping/map_export.h"
+#include "sonar_nn_mapping/io/map_files.h"
 
 #include <mrpt/io/CFileGZOutputStream.h>
 #include <mrpt/serialization/CArchive.h>
 
-#include <cmath>
-#include <cstdio>
-#include <filesystem>
 #include <opencv2/core.hpp>
-#include <unistd.h>
+#include <stdexcept>
 
+#include "sonar_nn_mapping/common/files.h"
+#include "sonar_nn_mapping/common/picture.h"
 #include "sonar_nn_mapping/io/map_server.h"
-#include "sonar_nn_mapping/io/picture.h"
+#include "sonar_nn_mapping/mapping/map_raster.h"
 
 namespace sonar_nn {
-
-Raster<double> occupancyRaster(const mrpt::maps::COccupancyGridMap2D& grid) {
-  Raster<double> r;
-  r.width = static_cast<int>(grid.getSizeX());
-  r.height = static_cast<int>(grid.getSizeY());
-  r.resolution_m = grid.getResolution();
-  r.origin = Vec2(grid.getXMin(), grid.getYMin());
-  r.cells.resize(static_cast<size_t>(r.width) * r.height);
-  for (int iy = 0; iy < r.height; ++iy)
-    for (int ix = 0; ix < r.width; ++ix) r.at(ix, iy) = 1.0 - grid.getCell(ix, iy);
-  return r;
-}
-
-Raster<std::uint8_t> occupancyToGrey(const Raster<double>& p_occ) {
-  return p_occ.transformed<std::uint8_t>(
-      [](double p) { return static_cast<std::uint8_t>(std::lround(255.0 * (1.0 - std::clamp(p, 0.0, 1.0)))); });
-}
 
 void writeMapFiles(const std::string& dir, const mrpt::maps::COccupancyGridMap2D& grid) {
   const Raster<std::uint8_t> grey = occupancyToGrey(occupancyRaster(grid));
@@ -46,19 +28,12 @@ void writeMapFiles(const std::string& dir, const mrpt::maps::COccupancyGridMap2D
   writeMapServer(dir + "/map.yaml", grey, meta);
 
   const std::string path = dir + "/map.gridmap.gz";
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
+  replaceFileAtomically(path, [&](const std::string& tmp) {
     mrpt::io::CFileGZOutputStream out;
     if (!out.open(tmp)) throw std::runtime_error(path + ": cannot be opened for writing");
     const mrpt::maps::COccupancyGridMap2D plain(grid);  // the base class: readable without the plugin
     mrpt::serialization::archiveFrom(out) << plain;
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": cannot be written: " + ec.message());
-  }
+  });
 }
 
 }  // namespace sonar_nn

@@ -6,7 +6,7 @@
 #include <set>
 #include <string>
 
-#include "sonar_nn_mapping/world/plant.h"
+#include "sonar_nn_mapping/common/geometry.h"
 
 namespace sonar_nn {
 

@@ -1,4 +1,4 @@
-#include "sonar_nn_mapping/io/files.h"
+#include "sonar_nn_mapping/common/files.h"
 
 #include <cmath>
 #include <cstdio>
@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <unistd.h>
 
-#include "sonar_nn_mapping/io/error.h"
+#include "sonar_nn_mapping/common/error.h"
 
 namespace sonar_nn {
 
@@ -24,17 +24,13 @@ std::string readTextFile(const std::string& path) {
   return buffer.str();
 }
 
-void writeFileAtomically(const std::string& path, const std::string& content) {
+void replaceFileAtomically(const std::string& path, const std::function<void(const std::string& temporary)>& write) {
   const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(path + ": cannot be opened for writing");
-    out << content;
-    out.flush();
-    if (!out) {
-      std::remove(tmp.c_str());
-      throw std::runtime_error(path + ": write failed");
-    }
+  try {
+    write(tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    throw;
   }
   std::error_code ec;
   std::filesystem::rename(tmp, path, ec);
@@ -42,6 +38,16 @@ void writeFileAtomically(const std::string& path, const std::string& content) {
     std::remove(tmp.c_str());
     throw std::runtime_error(path + ": cannot be written: " + ec.message());
   }
+}
+
+void writeFileAtomically(const std::string& path, const std::string& content) {
+  replaceFileAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error(path + ": cannot be opened for writing");
+    out << content;
+    out.flush();
+    if (!out) throw std::runtime_error(path + ": write failed");
+  });
 }
 
 void makeDirectories(const std::string& path) {

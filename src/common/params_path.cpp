@@ -1,4 +1,4 @@
-#include "sonar_nn_mapping/io/params_path.h"
+#include "sonar_nn_mapping/common/params_path.h"
 
 #include <cstdlib>
 #include <filesystem>

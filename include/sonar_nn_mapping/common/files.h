@@ -1,6 +1,7 @@
 // Small file helpers: whole-file reads and atomic writes (temp file, then rename).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -8,6 +9,12 @@ namespace sonar_nn {
 
 /// Reads a whole file. Throws InputError naming the file when it cannot be read.
 std::string readTextFile(const std::string& path);
+
+/// Writes `path` atomically: `write` fills a temporary file in the same directory (its name
+/// is passed in), which then replaces `path` by a rename, so a reader, or a process killed
+/// mid-write, never leaves a half-written `path`. The temporary file is removed on failure.
+/// Throws std::runtime_error naming `path`.
+void replaceFileAtomically(const std::string& path, const std::function<void(const std::string& temporary)>& write);
 
 /// Writes `content` to `path` through a temporary file in the same directory and a rename,
 /// so a reader never sees a half-written file. Throws std::runtime_error on failure.

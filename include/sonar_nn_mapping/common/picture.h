@@ -1,4 +1,4 @@
-// Pictures for people: plants, paths and maps drawn to PNG with OpenCV.
+// Pictures for people: a canvas in world coordinates, drawn with OpenCV and written to PNG.
 #pragma once
 
 #include <cstdint>
@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "sonar_nn_mapping/world/ground_truth.h"
+#include "sonar_nn_mapping/common/raster.h"
 
 namespace sonar_nn {
 
@@ -38,12 +38,6 @@ class Canvas {
 
 /// Colour for a surface roughness: blue for smooth through to orange for rough.
 cv::Scalar surfaceColour(double roughness);
-
-/// Draws the plant's walls and obstacles coloured by surface, and its start pose.
-void drawPlant(Canvas& canvas, const Plant& plant);
-
-/// A picture of the plant over its ground-truth raster, with a title and a legend.
-cv::Mat plantPicture(const Plant& plant, const TruthGrid& truth);
 
 /// Places pictures side by side (tops aligned) on a white background.
 cv::Mat sideBySide(const std::vector<cv::Mat>& pictures, int gap_px = 10);
