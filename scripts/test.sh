@@ -6,9 +6,10 @@ case "${1:-}" in
   -h|--help)
     cat <<EOF
 Usage: scripts/test.sh
-Sets up and builds (scripts/setup.sh), then runs the whole test suite (GoogleTest unit tests,
-rostests, script checks) through colcon test; exits non-zero on any failure. Full output:
-log/test_output.txt.
+Sets up and builds (scripts/setup.sh), builds and checks the ROS-free core
+(scripts/check_core_build.sh; SONAR_NN_SKIP_CORE_BUILD=1 skips it), then runs the whole test
+suite (GoogleTest unit tests, rostests, script checks) through colcon test; exits non-zero on
+any failure. Full output: log/test_output.txt.
 EOF
     exit 0 ;;
   ?*) echo "test.sh: takes no arguments (see --help)" >&2; exit 2 ;;
@@ -19,6 +20,8 @@ cd "$ROOT"
 "$ROOT/scripts/setup.sh"
 
 export PATH="/usr/bin:$PATH"
+# The core without ROS must build and map on its own (skip with SONAR_NN_SKIP_CORE_BUILD=1).
+if [ "${SONAR_NN_SKIP_CORE_BUILD:-0}" != 1 ]; then "$ROOT/scripts/check_core_build.sh"; fi
 export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"
 echo "test: running the suite (colcon test)"
 set +e
