@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 
 #include "sonar_nn_mapping/mapping/cone_model.h"
@@ -41,8 +42,14 @@ TEST(Features, MirrorImagePointsGetIdenticalInputs) {
   for (int k = 0; k < 4; ++k) EXPECT_NEAR(a.angles_rad[k], b.angles_rad[k], 1e-12);
   // The ordered encoding keeps the sign and the counter-clockwise order instead.
   const PointFeatures c = describePoint(Vec2(1.0 * std::cos(5 * kDeg), -std::sin(5 * kDeg)), b21.sonars, FeatureEncoding::kSignedOrder);
-  EXPECT_LT(c.angles_rad[0], c.angles_rad[3] + 1e9);
-  EXPECT_GT(c.angles_rad[0], c.angles_rad[1]);
+  // The point is 5 degrees clockwise of sonar 0: the nearest four axes are sonars 22, 23, 0
+  // and 1 in counter-clockwise order, and the signed angles step down by 15 degrees.
+  const std::array<int, 4> ccw{22, 23, 0, 1};
+  const std::array<double, 4> expected_deg{25.0, 10.0, -5.0, -20.0};
+  for (int k = 0; k < 4; ++k) {
+    EXPECT_EQ(c.sensors[k], ccw[k]) << "slot " << k;
+    EXPECT_NEAR(c.angles_rad[k], expected_deg[k] * kDeg, 1e-9) << "slot " << k;
+  }
 }
 
 TEST(Rocauc, MatchesHandComputedValues) {
@@ -64,6 +71,10 @@ TEST(ConeModel, FreeBeforeTheReadingOccupiedAtItNothingBeyond) {
   auto at = [&](double x) { return map.p_occ[g.index(static_cast<int>(std::floor(x / g.cell_m + 12)), 12)]; };
   EXPECT_DOUBLE_EQ(at(0.26 + 0.5), 0.3);   // free on the way
   EXPECT_DOUBLE_EQ(at(0.26 + 1.0), 0.7);   // occupied at the reading
+  // Beyond the reading along sonar 0's axis the model says nothing: the last cell of the
+  // row (centre x = 1.38 m, 1.12 m from the transducer) stays at the prior.
+  ASSERT_LT(static_cast<int>(std::floor(1.41 / g.cell_m + 12)), g.cells);
+  EXPECT_DOUBLE_EQ(at(1.41), 0.5);
   // Max-range readings carve free space to the edge of the map: the classic failure.
   EXPECT_DOUBLE_EQ(map.p_occ[g.index(12, 23)], 0.3);
 }

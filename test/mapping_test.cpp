@@ -8,6 +8,7 @@
 #include <mrpt/obs/CObservationRange.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -520,6 +521,47 @@ TEST(Eval, ResamplesAndPrintsTheFigures) {
   EXPECT_DOUBLE_EQ(f.wall_recall, 0.0);
   EXPECT_GT(f.false_free_rate, 0.1);
   EXPECT_DOUBLE_EQ(f.balanced_accuracy, 0.5);
+  EXPECT_DOUBLE_EQ(s.wall_precision, 1.0);
+  // A map that calls one band of free cells beside every wall occupied: thick walls lose
+  // precision, not recall.
+  Raster<double> thick = perfect;
+  for (int iy = 1; iy + 1 < thick.height; ++iy)
+    for (int ix = 1; ix + 1 < thick.width; ++ix) {
+      if (perfect.at(ix, iy) != 0.0) continue;
+      for (int d = -3; d <= 3; ++d) {
+        if (perfect.at(std::clamp(ix + d, 0, thick.width - 1), iy) == 1.0 || perfect.at(ix, std::clamp(iy + d, 0, thick.height - 1)) == 1.0) {
+          thick.at(ix, iy) = 1.0;
+        }
+      }
+    }
+  const MapScore t = scoreMap(thick, truth, path);
+  EXPECT_DOUBLE_EQ(t.wall_recall, 1.0);
+  EXPECT_LT(t.wall_precision, 0.8);
+  EXPECT_GT(t.wall_precision, 0.2);
+
+  // The CLI prints the same figures as JSON.
+  const std::string dir = test::scratchDir("eval");
+  MapServerMeta meta;
+  meta.resolution_m = perfect.resolution_m;
+  meta.origin = perfect.origin;
+  meta.occupied_thresh = kMapOccupiedThreshold;
+  meta.free_thresh = kMapFreeThreshold;
+  writeMapServer(dir + "/map.yaml", occupancyToGrey(thick), meta);
+  writeMapServer(dir + "/truth.yaml", truthToGrey(truth), MapServerMeta{"", truth.resolution_m, truth.origin});
+  std::ofstream(dir + "/path.txt") << "0 1 1 0\n1 3 1 0\n2 1 3 0\n";
+  testing::internal::CaptureStdout();
+  const int code = cli::run({"eval", "--map", dir + "/map.yaml", "--truth", dir + "/truth.yaml", "--trajectory", dir + "/path.txt"});
+  const std::string out = testing::internal::GetCapturedStdout();
+  ASSERT_EQ(code, 0);
+  const auto j = nlohmann::json::parse(out);
+  for (const char* key : {"wall_recall", "wall_precision", "free_recall", "false_free_rate", "balanced_accuracy", "auc", "brier",
+                          "cells_scored"}) {
+    EXPECT_TRUE(j.contains(key)) << key;
+  }
+  // The map went through 8-bit grey values: the figures agree to that precision.
+  EXPECT_NEAR(j["wall_recall"].get<double>(), t.wall_recall, 1e-9);
+  EXPECT_NEAR(j["wall_precision"].get<double>(), t.wall_precision, 0.02);
+  EXPECT_NEAR(j["balanced_accuracy"].get<double>(), t.balanced_accuracy, 0.02);
 }
 
 }  // namespace

@@ -103,14 +103,23 @@ ChildResult runChild(const std::vector<std::string>& args, const std::string& su
   pid_t pid = 0;
   const auto start = Clock::now();
   ChildResult r;
-  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) return r;
+  if (posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ) != 0) {
+    posix_spawn_file_actions_destroy(&actions);
+    throw std::runtime_error("bench: cannot start " + args.front());
+  }
   int status = 0;
   rusage usage{};
   wait4(pid, &status, 0, &usage);
   posix_spawn_file_actions_destroy(&actions);
   r.seconds = std::chrono::duration<double>(Clock::now() - start).count();
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  if (r.status == 0) r.peak_mib = nlohmann::json::parse(readTextFile(summary))["peak_memory_mib"].get<double>();
+  // A failed run is no measurement: never a row of zeros.
+  if (r.status != 0) {
+    std::string command;
+    for (const auto& a : args) command += (command.empty() ? "" : " ") + a;
+    throw std::runtime_error("bench: '" + command + "' failed (exit status " + std::to_string(r.status) + ")");
+  }
+  r.peak_mib = nlohmann::json::parse(readTextFile(summary))["peak_memory_mib"].get<double>();
   return r;
 }
 
@@ -186,7 +195,7 @@ void runBench(const BenchOptions& o) {
   md << "\n## Replay throughput\n\nStreaming replay (read, ring assembly, MLP, Eq. 4, Bayes) of a " << long_run.rings
      << "-ring rawlog: **" << fmt(rings_per_s, 0) << " rings/s** (median of " << throughput.size()
      << " runs). A one-hour B21 log (4 Hz, 14,400 rings) therefore replays in " << fmt(14400.0 / rings_per_s, 2)
-     << " s (target: under 2 s).\n";
+     << " s.\n";
 
   // 3. Time and peak memory as the plant grows and as the log grows (the real CLI, one process each).
   const std::string exe = selfExecutable();

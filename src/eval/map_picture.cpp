@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sonar_nn_mapping/common/map_image.h"
 #include "sonar_nn_mapping/eval/map_score.h"
 #include "sonar_nn_mapping/common/picture.h"
 
@@ -24,7 +25,7 @@ cv::Mat mapPicture(const Raster<double>& p_occ, const TruthGrid& truth, const st
       const auto v = static_cast<std::uint8_t>(std::lround(255 * (1 - occ)));
       img.at<cv::Vec3b>(row, col) = cv::Vec3b(v, v, v);
       const int ix = truth.xToIndex(p.x()), iy = truth.yToIndex(p.y());
-      if (truth.contains(ix, iy) && truth.at(ix, iy) == TruthCell::kOcc && occ < 0.65) {
+      if (truth.contains(ix, iy) && truth.at(ix, iy) == TruthCell::kOcc && occ < kMapOccupiedThreshold) {
         img.at<cv::Vec3b>(row, col) = cv::Vec3b(120, 120, 255);  // a true wall the map misses
       }
     }

@@ -23,8 +23,8 @@ void writeMapFiles(const std::string& dir, const mrpt::maps::COccupancyGridMap2D
   MapServerMeta meta;
   meta.resolution_m = grey.resolution_m;
   meta.origin = grey.origin;
-  meta.occupied_thresh = 0.65;
-  meta.free_thresh = 0.35;
+  meta.occupied_thresh = kMapOccupiedThreshold;
+  meta.free_thresh = kMapFreeThreshold;
   writeMapServer(dir + "/map.yaml", grey, meta);
 
   const std::string path = dir + "/map.gridmap.gz";

@@ -9,6 +9,12 @@
 
 namespace sonar_nn {
 
+/// How every map of the package is read: a cell is occupied at P(occ) >= this ...
+inline constexpr double kMapOccupiedThreshold = 0.65;
+/// ... and free at P(occ) <= this; unknown in between (map.yaml's occupied_thresh and
+/// free_thresh, and the thresholds of the scores).
+inline constexpr double kMapFreeThreshold = 0.35;
+
 /// The fields of a map_server YAML file.
 struct MapServerMeta {
   std::string image;            ///< image file, relative to the YAML file's directory

@@ -4,18 +4,20 @@
 #include <string>
 #include <vector>
 
+#include "sonar_nn_mapping/common/map_image.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
 
 namespace sonar_nn {
 
 struct ScoreOptions {
   double radius_m = 1.44;          ///< score cells within this distance of the true trajectory
-  double occupied_threshold = 0.65;  ///< P(occ) >= this: the map calls the cell occupied
-  double free_threshold = 0.35;      ///< P(occ) <= this: free; in between: unknown
+  double occupied_threshold = kMapOccupiedThreshold;  ///< P(occ) >= this: the map calls the cell occupied
+  double free_threshold = kMapFreeThreshold;          ///< P(occ) <= this: free; in between: unknown
   double wall_tolerance_m = -1.0;  ///< < 0: one cell of the truth raster
 };
 
-/// The figures of a map (DOMAIN §6), on the truth raster's cells within the radius:
+/// The figures of a map against the ground truth, on the truth raster's cells within the
+/// radius of the true path:
 struct MapScore {
   double wall_recall = 0;        ///< OCC cells with a map-occupied cell within the tolerance
   double wall_precision = 0;     ///< map-occupied cells with a true OCC cell within the tolerance
