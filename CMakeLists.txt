@@ -157,6 +157,7 @@ if(CATKIN_ENABLE_TESTING)
     mapping
     sensor_model_registry
     cli
+    commands
   )
   catkin_add_gtest(msg_conversion_test test/msg_conversion_test.cpp WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(msg_conversion_test sonar_nn_ros gtest_main)
@@ -174,6 +175,8 @@ if(CATKIN_ENABLE_TESTING)
     target_link_libraries(${name}_test sonar_nn_cli gtest_main)
     target_compile_definitions(${name}_test PRIVATE
       SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
-      SONAR_NN_PLUGIN_PATH="$<TARGET_FILE:sonar_nn_mrpt_plugin>")
+      SONAR_NN_PLUGIN_PATH="$<TARGET_FILE:sonar_nn_mrpt_plugin>"
+      SONAR_NN_EXECUTABLE="$<TARGET_FILE:sonar_nn>")
+    add_dependencies(${name}_test sonar_nn)
   endforeach()
 endif()

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sonar_nn_mapping/mapping/cone_model.h"
+#include "sonar_nn_mapping/mapping/rsl_model.h"
 #include "sonar_nn_mapping/nn/features.h"
 #include "sonar_nn_mapping/eval/local_map_quality.h"
 #include "sonar_nn_mapping/nn/training.h"
@@ -77,6 +78,23 @@ TEST(ConeModel, FreeBeforeTheReadingOccupiedAtItNothingBeyond) {
   EXPECT_DOUBLE_EQ(at(1.41), 0.5);
   // Max-range readings carve free space to the edge of the map: the classic failure.
   EXPECT_DOUBLE_EQ(map.p_occ[g.index(12, 23)], 0.3);
+}
+
+TEST(RangeSensorLayerModel, FreeBeforeAPeakAtTheReadingNothingBeyondAndNoEchoIgnored) {
+  const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
+  const RangeSensorLayerModel rsl(b21);
+  SonarRing ring;
+  ring.range_m.assign(24, b21.range.max_m);
+  ring.range_m[0] = 1.0;  // sonar 0 (along +x from x = 0.26) hears a wall at 1.0 m
+  LocalMap map;
+  rsl.fillLocalMap(ring, map);
+  const LocalMapGeometry& g = map.geometry;
+  auto at = [&](double x, int row = 12) { return map.p_occ[g.index(static_cast<int>(std::floor(x / g.cell_m + 12)), row)]; };
+  EXPECT_LT(at(0.26 + 0.5), 0.5);   // free on the way
+  EXPECT_GT(at(0.26 + 1.0), 0.5);   // a peak at the reading
+  EXPECT_DOUBLE_EQ(at(1.41), 0.5);  // beyond it, nothing
+  // The layer's default: a no-echo reading changes nothing (here sonar 6, looking along +y).
+  EXPECT_DOUBLE_EQ(map.p_occ[g.index(12, 23)], 0.5);
 }
 
 }  // namespace

@@ -5,7 +5,9 @@
 #include "cli.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/mapping/mlp_model.h"
+#include "sonar_nn_mapping/nn/features.h"
 #include "sonar_nn_mapping/nn/training.h"
+#include "sonar_nn_mapping/world/presets.h"
 #include "sonar_nn_mapping/sensor/sonar_model.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 #include "test_util.h"
@@ -45,6 +47,40 @@ TEST(ShippedModel, LoadsAndGivesSensibleOutputsInFrontOfARoughWall) {
     EXPECT_GT(at_wall, 0.8);
     EXPECT_LT(half_way, 0.2);
   }
+}
+
+// The mapper runs the network in single precision; training and the saved weights are in
+// double. Both must agree on real rings.
+TEST(ShippedModel, SinglePrecisionInferenceMatchesTheDoubleNetwork) {
+  const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
+  const SensorNet net = loadSensorNet(kParams + "b21_mlp.yaml");
+  const MlpInverseModel model(net, b21);
+  const LocalMapGeometry& g = model.geometry();
+  const auto views = sampleViews(makeRandomPlant(7, SurfaceMix::kMixed), b21, g, 10, 77);
+  ASSERT_EQ(views.size(), 10u);
+  double worst = 0.0;
+  size_t cells = 0;
+  LocalMap local(g);
+  for (const auto& v : views) {
+    model.fillLocalMap(v.ring, local);
+    Eigen::MatrixXd inputs(kFeatureCount, g.count());
+    std::vector<int> index;
+    for (int j = 0; j < g.cells; ++j)
+      for (int i = 0; i < g.cells; ++i) {
+        if (g.isFootprint(i, j)) continue;
+        auto col = inputs.col(static_cast<Eigen::Index>(index.size()));
+        writeFeatures(describePoint(g.cellCentre(i, j), b21.sonars, net.encoding), v.ring.range_m, col);
+        index.push_back(g.index(i, j));
+      }
+    const Eigen::Index n = static_cast<Eigen::Index>(index.size());
+    Eigen::MatrixXd scaled = (inputs.leftCols(n).colwise() - net.input_mean).array().colwise() / net.input_scale.array();
+    Eigen::RowVectorXd p(n);
+    net.net.forward(scaled, p);
+    for (Eigen::Index c = 0; c < n; ++c) worst = std::max(worst, std::abs(p(c) - local.p_occ[index[c]]));
+    cells += static_cast<size_t>(n);
+  }
+  std::printf("[ figures  ] float vs double network over %zu cells: max |dP| %.2e\n", cells, worst);
+  EXPECT_LT(worst, 1e-4);
 }
 
 TEST(Training, ShortTrainingLearnsAndBeatsChance) {

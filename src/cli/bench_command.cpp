@@ -4,6 +4,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <fcntl.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <map>
@@ -38,6 +39,7 @@ using Clock = std::chrono::steady_clock;
 
 struct BenchOptions {
   std::string robot, out, work = "/tmp/sonar_nn_bench";
+  std::string exe;  ///< the sonar_nn timed as a process; empty: this executable
   int repetitions = 5;
   bool quick = false;
 };
@@ -123,7 +125,20 @@ ChildResult runChild(const std::vector<std::string>& args, const std::string& su
   return r;
 }
 
-std::string selfExecutable() { return std::filesystem::read_symlink("/proc/self/exe").string(); }
+// The sonar_nn to time as a separate process: --exe, else this executable, which must then
+// be sonar_nn itself (a program embedding the command line, such as a test, would start
+// itself again).
+std::string mapperExecutable(const std::string& given) {
+  if (!given.empty()) {
+    if (::access(given.c_str(), X_OK) != 0) throw InputError("--exe: " + given + ": not an executable file");
+    return given;
+  }
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe");
+  if (self.filename() != "sonar_nn") {
+    throw InputError("bench: this program (" + self.string() + ") is not sonar_nn: pass --exe PATH_TO_SONAR_NN");
+  }
+  return self.string();
+}
 
 // A square room of side L with a pillar grid, and a path round it at 1 m from the walls.
 Plant squarePlant(double side) {
@@ -198,7 +213,7 @@ void runBench(const BenchOptions& o) {
      << " s.\n";
 
   // 3. Time and peak memory as the plant grows and as the log grows (the real CLI, one process each).
-  const std::string exe = selfExecutable();
+  const std::string exe = mapperExecutable(o.exe);
   md << "\n## Scale: the plant grows\n\n`sonar_nn map --model mlp` on 2,000 rings driven round a square room with pillars; "
      << "the map covers the room plus 3 m.\n\n| plant | map cells | time (s) | peak memory (MiB) |\n|---|---|---|---|\n";
   for (double side : o.quick ? std::vector<double>{10, 30} : std::vector<double>{10, 30, 100}) {
@@ -247,6 +262,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
   cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
   cmd->add_option("--repetitions", o->repetitions, "Repetitions of the per-ring measurement")->capture_default_str();
   cmd->add_flag("--quick", o->quick, "Smaller logs and plants (for a fast look)");
+  cmd->add_option("--exe", o->exe, "The sonar_nn executable timed as a process (default: this one)");
   cmd->add_option("--work", o->work, "Scratch directory for the generated logs")->capture_default_str();
   cmd->add_option("--out", o->out, "Also write the figures as Markdown to this file");
   cmd->callback([&action, o] { action = [o] { runBench(*o); }; });

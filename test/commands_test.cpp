@@ -1,0 +1,138 @@
+// One short run of each command that evaluates: compare, tune-mrpt, bench; the oracle's
+// positive path; the action / sensory-frame rawlog format.
+#include <gtest/gtest.h>
+
+#include <mrpt/config/CConfigFile.h>
+#include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/maps/COccupancyGridMap2D.h>
+#include <mrpt/obs/CActionCollection.h>
+#include <mrpt/obs/CActionRobotMovement2D.h>
+#include <mrpt/obs/CObservationOdometry.h>
+#include <mrpt/obs/CObservationRange.h>
+#include <mrpt/obs/CSensoryFrame.h>
+#include <mrpt/serialization/CArchive.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "cli.h"
+#include "sonar_nn_mapping/common/files.h"
+#include "sonar_nn_mapping/eval/map_score.h"
+#include "sonar_nn_mapping/io/map_server.h"
+#include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
+#include "test_util.h"
+
+namespace sonar_nn {
+namespace {
+
+struct SimulatedPlant {
+  std::string dir;
+};
+
+SimulatedPlant simulatedPlant1() {
+  SimulatedPlant r{test::scratchDir("commands")};
+  EXPECT_EQ(cli::run({"plant", "--preset", "plant1", "--out", r.dir + "/plant"}), 0);
+  EXPECT_EQ(cli::run({"simulate", "--plant", r.dir + "/plant/plant.yaml", "--out", r.dir + "/run"}), 0);
+  return r;
+}
+
+MapScore scoreOf(const SimulatedPlant& r, const std::string& map_dir) {
+  return scoreMap(loadMapServer(map_dir + "/map.yaml").occupancy_probability, loadTruth(r.dir + "/plant/truth.yaml"),
+                  loadTrajectoryPoints(r.dir + "/run/truth_path.txt"));
+}
+
+TEST(Commands, CompareScoresEveryRegisteredModelOnTheSameCells) {
+  const SimulatedPlant r = simulatedPlant1();
+  ASSERT_EQ(cli::run({"compare", "--plant", r.dir + "/plant/plant.yaml", "--out", r.dir + "/compare"}), 0);
+  const auto j = nlohmann::json::parse(readTextFile(r.dir + "/compare/compare.json"));
+  for (const auto& m : sensorModels()) {
+    ASSERT_TRUE(j["models"].contains(m.name)) << m.name;
+    EXPECT_EQ(j["models"][m.name]["cells_scored"], j["cells_scored"]) << m.name << ": not the same cells";
+  }
+  const auto& models = j["models"];
+  std::printf("[ figures  ] compare plant1: balanced accuracy mlp %.3f, mrpt %.3f, oracle %.3f\n",
+              models["mlp"]["balanced_accuracy"].get<double>(), models["mrpt"]["balanced_accuracy"].get<double>(),
+              models["oracle"]["balanced_accuracy"].get<double>());
+  // Stated bars on the smooth plant1: the oracle is near perfect, the learned model beats MRPT stock.
+  EXPECT_GT(models["oracle"]["balanced_accuracy"].get<double>(), 0.95);
+  EXPECT_GT(models["mlp"]["balanced_accuracy"].get<double>(), models["mrpt"]["balanced_accuracy"].get<double>());
+  EXPECT_TRUE(std::filesystem::exists(r.dir + "/compare/compare.png"));
+  EXPECT_TRUE(std::filesystem::exists(r.dir + "/compare/compare.md"));
+}
+
+TEST(Commands, TheOracleMapsTheTrueWalls) {
+  const SimulatedPlant r = simulatedPlant1();
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--model", "oracle", "--plant", r.dir + "/plant/plant.yaml",
+                      "--out", r.dir + "/oracle"}),
+            0);
+  const MapScore s = scoreOf(r, r.dir + "/oracle");
+  std::printf("[ figures  ] oracle plant1: wall recall %.3f, false-free %.3f\n", s.wall_recall, s.false_free_rate);
+  EXPECT_GT(s.wall_recall, 0.93);
+  EXPECT_LT(s.false_free_rate, 0.02);
+}
+
+TEST(Commands, TuneMrptWritesOptionsMrptReads) {
+  const std::string dir = test::scratchDir("tune");
+  ASSERT_EQ(cli::run({"tune-mrpt", "--seeds", "20", "--out", dir + "/tuned.ini"}), 0);
+  const std::string text = readTextFile(dir + "/tuned.ini");
+  EXPECT_NE(text.find("--out " + dir + "/tuned.ini"), std::string::npos) << "the recorded command names the real --out";
+  mrpt::maps::COccupancyGridMap2D::TInsertionOptions o;
+  o.maxOccupancyUpdateCertainty = -1;
+  o.loadFromConfigFile(mrpt::config::CConfigFile(dir + "/tuned.ini"), "mrpt_tuned_insertOpts");
+  EXPECT_GE(o.maxOccupancyUpdateCertainty, 0.55f);
+  EXPECT_LE(o.maxOccupancyUpdateCertainty, 0.95f);
+  EXPECT_TRUE(o.maxDistanceInsertion == 2.0f || o.maxDistanceInsertion == 3.5f || o.maxDistanceInsertion == 6.0f);
+  // Evaluation seeds are refused.
+  EXPECT_EQ(cli::run({"tune-mrpt", "--seeds", "1000", "--out", dir + "/no.ini"}), 2);
+}
+
+TEST(Commands, BenchPrintsEveryModelAndTheReplayRate) {
+  const std::string dir = test::scratchDir("bench");
+  ASSERT_EQ(cli::run({"bench", "--quick", "--repetitions", "1", "--exe", SONAR_NN_EXECUTABLE, "--work", dir + "/work", "--out",
+                      dir + "/bench.md"}), 0);
+  const std::string md = readTextFile(dir + "/bench.md");
+  for (const auto& m : sensorModels()) EXPECT_NE(md.find("| " + m.name + " |"), std::string::npos) << m.name;
+  EXPECT_NE(md.find("rings/s"), std::string::npos);
+  EXPECT_NE(md.find("peak memory"), std::string::npos);
+}
+
+// The same run written in MRPT's other rawlog format (an action with the odometry increment,
+// then a sensory frame) maps to the same grid.
+TEST(Commands, ActionAndSensoryFrameRawlogsMapLikeObservationOnlyOnes) {
+  const SimulatedPlant r = simulatedPlant1();
+  const auto observations = readRawlog(r.dir + "/run/run.rawlog");
+  {
+    mrpt::io::CFileGZOutputStream out(r.dir + "/run/frames.rawlog");
+    auto archive = mrpt::serialization::archiveFrom(out);
+    mrpt::poses::CPose2D previous;
+    for (const auto& o : observations) {
+      if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(o.get())) {
+        mrpt::obs::CActionCollection actions;
+        mrpt::obs::CActionRobotMovement2D move;
+        mrpt::obs::CActionRobotMovement2D::TMotionModelOptions model;
+        move.computeFromOdometry(odo->odometry - previous, model);
+        move.timestamp = odo->timestamp;
+        actions.insert(move);
+        archive << actions;
+        previous = odo->odometry;
+      } else {
+        mrpt::obs::CSensoryFrame frame;
+        frame.insert(o);
+        archive << frame;
+      }
+    }
+  }
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--out", r.dir + "/m_obs"}), 0);
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/frames.rawlog", "--out", r.dir + "/m_frames"}), 0);
+  const auto a = nlohmann::json::parse(readTextFile(r.dir + "/m_obs/summary.json"));
+  const auto b = nlohmann::json::parse(readTextFile(r.dir + "/m_frames/summary.json"));
+  EXPECT_EQ(a["rings"], b["rings"]);
+  EXPECT_EQ(a["readings_used"], b["readings_used"]);
+  const MapScore sa = scoreOf(r, r.dir + "/m_obs"), sb = scoreOf(r, r.dir + "/m_frames");
+  EXPECT_NEAR(sa.balanced_accuracy, sb.balanced_accuracy, 0.005);
+  EXPECT_NEAR(sa.wall_recall, sb.wall_recall, 0.005);
+}
+
+}  // namespace
+}  // namespace sonar_nn
