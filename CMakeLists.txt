@@ -88,6 +88,7 @@ sonar_nn_area(sonar_nn_mrpt_plugin
   DEPS sonar_nn_nn mrpt::obs mrpt::maps)
 sonar_nn_area(sonar_nn_eval
   SOURCES src/eval/map_score.cpp src/eval/map_picture.cpp src/eval/local_map_quality.cpp src/eval/model_comparison.cpp
+          src/eval/mrpt_tuning.cpp
   DEPS sonar_nn_mrpt_plugin)
 sonar_nn_area(sonar_nn_io
   SOURCES src/io/map_server.cpp src/io/rawlog.cpp src/io/map_files.cpp
@@ -127,7 +128,7 @@ if(NOT SONAR_NN_WITH_ROS)
 endif()
 
 # ---- ROS 1 nodes: the only targets that see ROS headers ------------------------------------
-add_library(sonar_nn_ros STATIC src/ros/msg_conversion.cpp)
+add_library(sonar_nn_ros STATIC src/ros/msg_conversion.cpp src/ros/rawlog_player.cpp)
 target_include_directories(sonar_nn_ros PUBLIC src/ros ${catkin_INCLUDE_DIRS})
 target_link_libraries(sonar_nn_ros PUBLIC sonar_nn_io ${catkin_LIBRARIES})
 add_dependencies(sonar_nn_ros sonar_nn_layer_check)

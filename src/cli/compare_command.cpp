@@ -12,6 +12,7 @@
 #include "options.h"
 #include "sonar_nn_mapping/eval/map_picture.h"
 #include "sonar_nn_mapping/eval/model_comparison.h"
+#include "sonar_nn_mapping/eval/mrpt_tuning.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/io/map_server.h"
@@ -146,34 +147,10 @@ void runTune(const TuneOptions& o) {
     plants.push_back(simulateScenario(p, robot, 1, "/tmp/sonar_nn_tune_" + std::to_string(seed)));
     seed_list += (seed_list.empty() ? "" : ", ") + text;
   }
-  struct Result {
-    mrpt::maps::COccupancyGridMap2D::TInsertionOptions options;
-    double balanced = 0, false_free = 0;
-  };
-  std::vector<Result> results;
-  for (float occ : {0.55f, 0.65f, 0.8f, 0.95f}) {
-    for (float fre : {0.0f, 0.52f, 0.55f, 0.6f, 0.7f}) {
-      for (float dist : {2.0f, 3.5f, 6.0f}) {
-        for (bool invalid_free : {true, false}) {
-          Result r;
-          r.options.maxOccupancyUpdateCertainty = occ;
-          r.options.maxFreenessUpdateCertainty = fre;
-          r.options.maxDistanceInsertion = dist;
-          r.options.considerInvalidRangesAsFreeSpace = invalid_free;
-          for (const auto& s : plants) {
-            const ModelRun run = mapAndScoreWith(s.observations, std::make_shared<MrptStockInserter>(robot, r.options, "mrpt-tuned"),
-                                                 robot, s.truth, s.path);
-            r.balanced += run.score.balanced_accuracy / plants.size();
-            r.false_free += run.score.false_free_rate / plants.size();
-          }
-          results.push_back(r);
-        }
-      }
-    }
-    std::cout << "  tuned " << results.size() << " option sets" << std::endl;
-  }
-  std::sort(results.begin(), results.end(), [](const Result& a, const Result& b) {
-    return a.balanced != b.balanced ? a.balanced > b.balanced : a.false_free < b.false_free;
+  std::vector<MrptTuningScenario> scenarios;
+  for (const auto& s : plants) scenarios.push_back(MrptTuningScenario{&s.observations, &s.truth, &s.path});
+  const std::vector<MrptTuningResult> results = tuneMrptInsertion(scenarios, robot, [](size_t done, size_t total) {
+    std::cout << "  tuned " << done << " of " << total << " option sets" << std::endl;
   });
   // MRPT 2.5 cannot save these options itself: write the keys its loader reads.
   const auto& best = results.front().options;

@@ -47,25 +47,6 @@ std::string describe(const Plant& plant, const TruthGrid& truth) {
   return s.str();
 }
 
-// Puts the start at the most open point of the largest free region (for imported plans).
-void chooseStart(Plant& plant, const TruthGrid& truth) {
-  double best = -1.0;
-  Vec2 best_p = Vec2::Zero();
-  const int step = std::max(1, static_cast<int>(0.1 / truth.resolution_m));
-  for (int iy = 0; iy < truth.height; iy += step) {
-    for (int ix = 0; ix < truth.width; ix += step) {
-      if (truth.at(ix, iy) != TruthCell::kFree) continue;
-      const Vec2 p = truth.cellCentre(ix, iy);
-      const double d = distanceToNearestSurface(plant, p);
-      if (d > best) {
-        best = d;
-        best_p = p;
-      }
-    }
-  }
-  if (best > 0.0) plant.start = Pose2{best_p.x(), best_p.y(), 0.0};
-}
-
 void runPlant(const PlantOptions& o) {
   if (o.list) {
     for (const auto& p : listPresets()) std::cout << std::left << std::setw(10) << p.name << " " << p.summary << "\n";
@@ -99,7 +80,7 @@ void runPlant(const PlantOptions& o) {
     if (analyseInterior(truth, plant).free_cells == 0) {
       throw InputError(o.from_map + ": the imported walls enclose no interior; close the plan's gaps (or raise --gap-close)");
     }
-    chooseStart(plant, truth);
+    placeStartInOpenSpace(plant, truth);
   }
   // An imported plan passes the same validation as --check before anything is written.
   checkClosedAndConnected(plant, source, raster);

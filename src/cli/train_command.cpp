@@ -81,23 +81,15 @@ void runTrain(const TrainCliOptions& c) {
     std::cout << "test plants: random seeds " << kFirstTestSeed << "-" << kFirstTestSeed + c.test_plants - 1
               << ", smooth and rough; observable cells of the local map\n";
     std::cout << "  surface  model  accuracy  balanced  AUC    cells\n";
-    for (SurfaceMix mix : {SurfaceMix::kSmooth, SurfaceMix::kRough}) {
-      std::vector<LabelledView> views;
-      for (int i = 0; i < c.test_plants; ++i) {
-        const std::uint64_t seed = kFirstTestSeed + i;
-        auto v = sampleViews(makeRandomPlant(seed, mix), robot, o.geometry, o.views_per_plant, seed * 104729 + 3);
-        views.insert(views.end(), v.begin(), v.end());
-      }
-      for (const InverseSensorModel* m : {static_cast<const InverseSensorModel*>(&mlp), static_cast<const InverseSensorModel*>(&cone)}) {
-        const LocalMapQuality q = scoreLocalMaps(*m, views);
-        const std::string key = "test_" + surfaceMixName(mix) + "_" + m->name();
-        model.provenance.emplace_back(key + "_accuracy", fixed(q.accuracy, 4));
-        model.provenance.emplace_back(key + "_balanced_accuracy", fixed(q.balanced_accuracy, 4));
-        model.provenance.emplace_back(key + "_auc", fixed(q.auc, 4));
-        std::cout << "  " << std::left << std::setw(8) << surfaceMixName(mix) << " " << std::setw(6) << m->name()
-                  << std::right << " " << fixed(q.accuracy) << "     " << fixed(q.balanced_accuracy) << "     " << fixed(q.auc)
-                  << "  " << q.cells << "\n";
-      }
+    for (const HeldOutScore& s : scoreOnTestPlants({&mlp, &cone}, robot, o.geometry, c.test_plants, o.views_per_plant)) {
+      const LocalMapQuality& q = s.quality;
+      const std::string key = "test_" + surfaceMixName(s.surface) + "_" + s.model;
+      model.provenance.emplace_back(key + "_accuracy", fixed(q.accuracy, 4));
+      model.provenance.emplace_back(key + "_balanced_accuracy", fixed(q.balanced_accuracy, 4));
+      model.provenance.emplace_back(key + "_auc", fixed(q.auc, 4));
+      std::cout << "  " << std::left << std::setw(8) << surfaceMixName(s.surface) << " " << std::setw(6) << s.model << std::right
+                << " " << fixed(q.accuracy) << "     " << fixed(q.balanced_accuracy) << "     " << fixed(q.auc) << "  " << q.cells
+                << "\n";
     }
     model.provenance.emplace_back("test_plants", "random seeds " + std::to_string(kFirstTestSeed) + "-" +
                                                      std::to_string(kFirstTestSeed + c.test_plants - 1) + ", smooth and rough");

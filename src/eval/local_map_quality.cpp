@@ -52,4 +52,22 @@ LocalMapQuality scoreLocalMaps(const InverseSensorModel& model, const std::vecto
   return q;
 }
 
+std::vector<HeldOutScore> scoreOnTestPlants(const std::vector<const InverseSensorModel*>& models, const RobotConfig& robot,
+                                            const LocalMapGeometry& geometry, int plants, int views_per_plant) {
+  // The view seed of a plant: a fixed function of its plant seed, so every model and every
+  // training sees the same views.
+  constexpr std::uint64_t kViewSeedFactor = 104729, kViewSeedOffset = 3;
+  std::vector<HeldOutScore> scores;
+  for (SurfaceMix mix : {SurfaceMix::kSmooth, SurfaceMix::kRough}) {
+    std::vector<LabelledView> views;
+    for (int i = 0; i < plants; ++i) {
+      const std::uint64_t seed = kFirstEvaluationSeed + static_cast<std::uint64_t>(i);
+      auto v = sampleViews(makeRandomPlant(seed, mix), robot, geometry, views_per_plant, seed * kViewSeedFactor + kViewSeedOffset);
+      views.insert(views.end(), v.begin(), v.end());
+    }
+    for (const InverseSensorModel* m : models) scores.push_back(HeldOutScore{mix, m->name(), scoreLocalMaps(*m, views)});
+  }
+  return scores;
+}
+
 }  // namespace sonar_nn

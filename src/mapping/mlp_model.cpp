@@ -16,8 +16,7 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
   const auto n = static_cast<Eigen::Index>(cells_.size());
   inputs_.resize(kFeatureCount, n);
   for (const auto& l : model_.net.layers()) {
-    weights_f_.push_back(l.weights.cast<float>());
-    bias_f_.push_back(l.bias.cast<float>());
+    layers_f_.push_back(LayerParams<float>{l.weights.cast<float>(), l.bias.cast<float>()});
     activations_.emplace_back(l.weights.rows(), n);
   }
   mean_f_ = model_.input_mean.cast<float>();
@@ -30,18 +29,7 @@ void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {
     writeFeatures(features_[c], ring.range_m, col);
   }
   inputs_ = (inputs_.colwise() - mean_f_).array().colwise() * inv_scale_f_.array();
-  const size_t layers = weights_f_.size();
-  const bool relu = model_.net.hiddenActivation() == Activation::kRelu;
-  const bool sigmoid_hidden = model_.net.hiddenActivation() == Activation::kSigmoid;
-  for (size_t l = 0; l < layers; ++l) {
-    Eigen::MatrixXf& a = activations_[l];
-    if (l == 0) a.noalias() = weights_f_[l] * inputs_;
-    else a.noalias() = weights_f_[l] * activations_[l - 1];
-    a.colwise() += bias_f_[l];
-    if (l + 1 == layers || sigmoid_hidden) a = (1.0f + (-a.array()).exp()).inverse();
-    else if (relu) a = a.cwiseMax(0.0f);
-    else a = a.array().tanh();
-  }
+  forwardLayers(layers_f_, model_.net.hiddenActivation(), inputs_, activations_);
   out.geometry = geometry_;
   out.p_occ.assign(geometry_.count(), kFootprintPOcc);
   const Eigen::MatrixXf& p = activations_.back();

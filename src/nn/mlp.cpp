@@ -8,20 +8,6 @@
 namespace sonar_nn {
 namespace {
 
-void applyActivation(Activation a, Eigen::MatrixXd& m) {
-  switch (a) {
-    case Activation::kTanh:
-      m = m.array().tanh();
-      break;
-    case Activation::kRelu:
-      m = m.cwiseMax(0.0);
-      break;
-    case Activation::kSigmoid:
-      m = (1.0 + (-m.array()).exp()).inverse();
-      break;
-  }
-}
-
 // Derivative from the activation's output value.
 Eigen::ArrayXXd activationSlope(Activation a, const Eigen::MatrixXd& out) {
   switch (a) {
@@ -97,15 +83,7 @@ std::vector<int> Mlp::sizes() const {
 }
 
 void Mlp::forwardInternal(const Eigen::Ref<const Eigen::MatrixXd>& inputs) const {
-  activations_.resize(layers_.size());
-  for (size_t l = 0; l < layers_.size(); ++l) {
-    Eigen::MatrixXd& a = activations_[l];
-    a.resize(layers_[l].weights.rows(), inputs.cols());  // no reallocation for a repeated size
-    if (l == 0) a.noalias() = layers_[l].weights * inputs;
-    else a.noalias() = layers_[l].weights * activations_[l - 1];
-    a.colwise() += layers_[l].bias;
-    applyActivation(l + 1 == layers_.size() ? Activation::kSigmoid : hidden_, a);
-  }
+  forwardLayers(layers_, hidden_, inputs, activations_);
 }
 
 void Mlp::forward(const Eigen::Ref<const Eigen::MatrixXd>& inputs, Eigen::Ref<Eigen::RowVectorXd> out) const {

@@ -190,52 +190,54 @@ std::vector<std::uint64_t> validationSeeds(const TrainingOptions& o) {
   return s;
 }
 
-SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o,
-                         const std::function<void(const std::string&)>& log,
-                         const std::function<void(const EpochReport&)>& progress) {
-  const auto started = std::chrono::steady_clock::now();
-  auto say = [&](const std::string& s) {
-    if (log) log(s);
-  };
+namespace {
+
+void checkTrainingOptions(const TrainingOptions& o) {
   if (o.epochs < 1) throw InputError("--epochs: must be >= 1");
   if (o.hidden.empty()) throw InputError("--hidden: give at least one hidden layer size");
   for (int h : o.hidden) {
     if (h < 1 || h > 1024) throw InputError("--hidden: layer sizes must be in [1, 1024]");
   }
-  auto makeViews = [&](const std::vector<std::uint64_t>& seeds, const char* what) {
-    std::vector<LabelledView> views;
-    for (size_t i = 0; i < seeds.size(); ++i) {
-      const Plant plant = makeRandomPlant(seeds[i], surfaceForSeed(seeds[i]));
-      auto v = sampleViews(plant, robot, o.geometry, o.views_per_plant, seeds[i] * 7919 + o.seed);
-      views.insert(views.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
-      if ((i + 1) % 10 == 0 || i + 1 == seeds.size()) {
-        say(std::string("  ") + what + " plants simulated: " + std::to_string(i + 1) + "/" + std::to_string(seeds.size()));
-      }
-    }
-    return views;
-  };
-  const auto train_seeds = trainingSeeds(o), val_seeds = validationSeeds(o);
-  say("generating training data: " + std::to_string(train_seeds.size()) + " plants (seeds 0-" +
-      std::to_string(train_seeds.back()) + "), validation " + std::to_string(val_seeds.size()) + " plants (seeds " +
-      std::to_string(val_seeds.front()) + "-" + std::to_string(val_seeds.back()) + "), " + std::to_string(o.views_per_plant) +
-      " views each");
-  SampleSet train = buildSamples(makeViews(train_seeds, "training"), robot, o.geometry, o.encoding);
-  SampleSet val = buildSamples(makeViews(val_seeds, "validation"), robot, o.geometry, o.encoding);
-  say("samples: training " + std::to_string(train.size()) + " (occupied " + std::to_string(train.occupied) + ", free " +
-      std::to_string(train.free) + ", unobservable " + std::to_string(train.unobservable) + "), validation " +
-      std::to_string(val.size()));
+}
 
-  SensorNet model;
-  model.encoding = o.encoding;
-  model.robot_name = robot.name;
-  for (const auto& s : robot.sonars) model.sensor_yaw_rad.push_back(s.yaw_rad);
+using Log = std::function<void(const std::string&)>;
+
+// The labelled views of the random plants of these seeds (each plant's surfaces from its seed).
+std::vector<LabelledView> viewsOfPlants(const std::vector<std::uint64_t>& seeds, const char* what, const RobotConfig& robot,
+                                        const TrainingOptions& o, const Log& say) {
+  constexpr std::uint64_t kViewSeedFactor = 7919;  // a prime: distinct view seeds per plant
+  std::vector<LabelledView> views;
+  for (size_t i = 0; i < seeds.size(); ++i) {
+    const Plant plant = makeRandomPlant(seeds[i], surfaceForSeed(seeds[i]));
+    auto v = sampleViews(plant, robot, o.geometry, o.views_per_plant, seeds[i] * kViewSeedFactor + o.seed);
+    views.insert(views.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
+    if ((i + 1) % 10 == 0 || i + 1 == seeds.size()) {
+      say(std::string("  ") + what + " plants simulated: " + std::to_string(i + 1) + "/" + std::to_string(seeds.size()));
+    }
+  }
+  return views;
+}
+
+// Standardises the inputs with the training set's mean and deviation, stored in the model.
+void fitInputScaling(SensorNet& model, SampleSet& train, SampleSet& val) {
   model.input_mean = train.features.rowwise().mean();
   model.input_scale =
       ((train.features.colwise() - model.input_mean).array().square().rowwise().mean()).sqrt().max(1e-6).matrix();
   auto scale = [&](Eigen::MatrixXd& x) { x = (x.colwise() - model.input_mean).array().colwise() / model.input_scale.array(); };
   scale(train.features);
   scale(val.features);
+}
 
+struct FitResult {
+  Mlp best;
+  double best_validation_loss = std::numeric_limits<double>::infinity();
+  double best_validation_accuracy = 0.0;
+  int best_epoch = 0, epochs_run = 0;
+};
+
+// Adam on shuffled mini-batches with early stopping on the validation loss; keeps the best epoch.
+FitResult fitNetwork(const SampleSet& train, const SampleSet& val, const TrainingOptions& o, const Log& say,
+                     const std::function<void(const EpochReport&)>& progress) {
   std::vector<int> sizes{kFeatureCount};
   sizes.insert(sizes.end(), o.hidden.begin(), o.hidden.end());
   sizes.push_back(1);
@@ -250,10 +252,8 @@ SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o,
   Eigen::RowVectorXd bt(batch), bw(batch);
   Eigen::RowVectorXd val_p(val.size());
 
-  Mlp best = net;
-  double best_val = std::numeric_limits<double>::infinity();
-  double best_acc = 0.0;
-  int best_epoch = 0, since_best = 0, epochs_run = 0;
+  FitResult fit{net};
+  int since_best = 0;
   for (int epoch = 1; epoch <= o.epochs; ++epoch) {
     std::shuffle(order.begin(), order.end(), rng);
     double train_loss = 0.0;
@@ -275,13 +275,13 @@ SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o,
     r.validation_loss = net.loss(val.features, val.target, val.weight);
     net.forward(val.features, val_p);
     r.validation_accuracy = accuracyOf(val_p, val.target);
-    r.improved = r.validation_loss < best_val - 1e-5;
-    epochs_run = epoch;
+    r.improved = r.validation_loss < fit.best_validation_loss - 1e-5;
+    fit.epochs_run = epoch;
     if (r.improved) {
-      best_val = r.validation_loss;
-      best_acc = r.validation_accuracy;
-      best = net;
-      best_epoch = epoch;
+      fit.best_validation_loss = r.validation_loss;
+      fit.best_validation_accuracy = r.validation_accuracy;
+      fit.best = net;
+      fit.best_epoch = epoch;
       since_best = 0;
     } else {
       ++since_best;
@@ -292,9 +292,38 @@ SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o,
       break;
     }
   }
-  model.net = best;
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return fit;
+}
+
+}  // namespace
+
+SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o, const Log& log,
+                         const std::function<void(const EpochReport&)>& progress) {
+  const auto started = std::chrono::steady_clock::now();
+  auto say = [&](const std::string& s) {
+    if (log) log(s);
+  };
+  checkTrainingOptions(o);
+  const auto train_seeds = trainingSeeds(o), val_seeds = validationSeeds(o);
+  say("generating training data: " + std::to_string(train_seeds.size()) + " plants (seeds 0-" +
+      std::to_string(train_seeds.back()) + "), validation " + std::to_string(val_seeds.size()) + " plants (seeds " +
+      std::to_string(val_seeds.front()) + "-" + std::to_string(val_seeds.back()) + "), " + std::to_string(o.views_per_plant) +
+      " views each");
+  SampleSet train = buildSamples(viewsOfPlants(train_seeds, "training", robot, o, say), robot, o.geometry, o.encoding);
+  SampleSet val = buildSamples(viewsOfPlants(val_seeds, "validation", robot, o, say), robot, o.geometry, o.encoding);
+  say("samples: training " + std::to_string(train.size()) + " (occupied " + std::to_string(train.occupied) + ", free " +
+      std::to_string(train.free) + ", unobservable " + std::to_string(train.unobservable) + "), validation " +
+      std::to_string(val.size()));
+
+  SensorNet model;
+  model.encoding = o.encoding;
+  model.robot_name = robot.name;
+  for (const auto& s : robot.sonars) model.sensor_yaw_rad.push_back(s.yaw_rad);
+  fitInputScaling(model, train, val);
+  const FitResult fit = fitNetwork(train, val, o, say, progress);
+  model.net = fit.best;
+
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   std::ostringstream hidden;
   for (size_t i = 0; i < o.hidden.size(); ++i) hidden << (i ? "," : "") << o.hidden[i];
   auto fmt = [](double v) {
@@ -312,10 +341,10 @@ SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o,
       {"views_per_plant", std::to_string(o.views_per_plant)},
       {"training_samples", std::to_string(train.size())},
       {"validation_samples", std::to_string(val.size())},
-      {"epochs_run", std::to_string(epochs_run)},
-      {"best_epoch", std::to_string(best_epoch)},
-      {"validation_loss", fmt(best_val)},
-      {"validation_accuracy", fmt(best_acc)},
+      {"epochs_run", std::to_string(fit.epochs_run)},
+      {"best_epoch", std::to_string(fit.best_epoch)},
+      {"validation_loss", fmt(fit.best_validation_loss)},
+      {"validation_accuracy", fmt(fit.best_validation_accuracy)},
       {"training_seconds", fmt(seconds)},
   };
   return model;

@@ -1,16 +1,12 @@
 // mapper_node: live sonar mapping from sensor_msgs/Range (or the rflex driver's PointCloud)
 // and TF, or replay of a rawlog; publishes the map like gmapping does.
 #include <map_msgs/SaveMap.h>
-#include <mrpt/obs/CObservationOdometry.h>
-#include <mrpt/obs/CObservationRange.h>
 #include <nav_msgs/GetMap.h>
 #include <nav_msgs/MapMetaData.h>
 #include <nav_msgs/OccupancyGrid.h>
 #include <ros/ros.h>
-#include <rosgraph_msgs/Clock.h>
 #include <tf2/utils.h>
 #include <tf2_ros/buffer.h>
-#include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <map>
@@ -18,13 +14,12 @@
 #include <sstream>
 
 #include "msg_conversion.h"
+#include "rawlog_player.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/common/params_path.h"
-#include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/io/map_files.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
-#include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 
@@ -146,47 +141,18 @@ class MapperNode {
     publishMap();
   }
 
-  /// Replay mode: plays the rawlog, then keeps serving the map.
+  /// Replay mode: plays the rawlog through the same replay as `sonar_nn map`, publishing
+  /// what it plays, then keeps serving the map.
   void replay() {
     ROS_INFO("mapper_node: replaying %s", p_.rawlog_file.c_str());
-    ros::Publisher range_pub = nh_.advertise<sensor_msgs::Range>("sonar", 100);
-    ros::Publisher clock_pub;
-    if (p_.publish_clock) clock_pub = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
-    tf2_ros::TransformBroadcaster broadcaster;
-    ObservationReplayer replayer(*map_);
-    double first_t = -1.0;
-    const ros::WallTime wall_start = ros::WallTime::now();
-    // Streamed: the log is never held in memory.
-    std::string error;
-    try {
-      forEachRawlogObservation(p_.rawlog_file, [&](const mrpt::obs::CObservation::Ptr& o) {
-        if (!ros::ok()) return;
-        const double t = mrpt::Clock::toDouble(o->timestamp);
-        if (first_t < 0) first_t = t;
-        if (p_.rate > 0) {
-          const ros::WallTime due = wall_start + ros::WallDuration((t - first_t) / p_.rate);
-          const ros::WallDuration wait = due - ros::WallTime::now();
-          if (wait.toSec() > 0) wait.sleep();
-        }
-        const ros::Time stamp = ros::Time(t);
-        if (p_.publish_clock) {
-          rosgraph_msgs::Clock c;
-          c.clock = stamp;
-          clock_pub.publish(c);
-        }
-        replayer.feed(*o);  // the same replay as `sonar_nn map`
-        if (p_.publish_replay) {
-          if (const auto* odo = dynamic_cast<const mrpt::obs::CObservationOdometry*>(o.get())) {
-            broadcaster.sendTransform(odomTransform(odo->odometry, stamp, p_.odom_frame, p_.base_frame));
-          } else if (const auto* range = dynamic_cast<const mrpt::obs::CObservationRange*>(o.get())) {
-            for (const auto& m : range->sensedData) range_pub.publish(rangeMessage(*range, m, stamp));
-          }
-        }
-        ros::spinOnce();
-      });
-    } catch (const DamagedRawlogError& e) {
-      error = e.what();
-    }
+    RawlogPlayer::Options o;
+    o.rate = p_.rate;
+    o.publish_clock = p_.publish_clock;
+    o.publish_messages = p_.publish_replay;
+    o.odom_frame = p_.odom_frame;
+    o.base_frame = p_.base_frame;
+    RawlogPlayer player(nh_, o);
+    const std::string error = player.play(p_.rawlog_file, *map_);
     if (!error.empty()) ROS_ERROR("mapper_node: %s; the map holds what was read before it", error.c_str());
     publishMap();
     ROS_INFO("mapper_node: replay done: %s; serving the map", describeStats(map_->stats()).c_str());

@@ -16,7 +16,13 @@ namespace sonar_nn {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr double kGridResolution_m = 0.05;
+constexpr double kGridResolution_m = 0.05;   // the planning grid
+constexpr double kGridMargin_m = 0.5;        // of OUT cells around the plant
+constexpr double kCrowdingReach_m = 0.8;     // cells nearer a wall than this cost more ...
+constexpr double kCrowdingWeight = 2.0;      // ... up to 1 + this times the plain step
+constexpr double kStopSampleStep_m = 0.1;    // wall samples a candidate stop must see
+constexpr double kSightBackoff_m = 0.02;     // a sight line ends this short of its wall sample
+constexpr double kCoverageSampleStep_m = 0.05;
 
 double wrapPi(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
@@ -51,7 +57,7 @@ struct PlanningGrid {
 
 PlanningGrid makePlanningGrid(const Plant& plant, const RobotConfig& robot) {
   PlanningGrid g;
-  g.truth = rasteriseTruth(plant, RasterOptions{kGridResolution_m, 0.5});
+  g.truth = rasteriseTruth(plant, RasterOptions{kGridResolution_m, kGridMargin_m});
   cv::Mat free_mask(g.truth.height, g.truth.width, CV_8UC1);
   for (int iy = 0; iy < g.truth.height; ++iy) {
     for (int ix = 0; ix < g.truth.width; ++ix) {
@@ -95,7 +101,8 @@ CostField dijkstra(const PlanningGrid& g, int source) {
         if ((dx == 0 && dy == 0) || !g.isSafe(ix + dx, iy + dy)) continue;
         const int j = g.index(ix + dx, iy + dy);
         // Cells near walls cost more, so paths keep to the middle of open space.
-        const double crowding = 1.0 + 2.0 * std::max(0.0, 0.8 - g.clearance(ix + dx, iy + dy)) / 0.8;
+        const double crowding =
+            1.0 + kCrowdingWeight * std::max(0.0, kCrowdingReach_m - g.clearance(ix + dx, iy + dy)) / kCrowdingReach_m;
         const double step = std::hypot(dx, dy) * kGridResolution_m * crowding;
         if (c + step < f.cost[j]) {
           f.cost[j] = c + step;
@@ -186,7 +193,7 @@ Trajectory planAutoTrajectory(const Plant& plant, const RobotConfig& robot, cons
 
   // Candidate stops on a lattice, reachable from the start.
   const RayCaster caster(plant);
-  const std::vector<Vec2> samples = wallSamples(plant, 0.1);
+  const std::vector<Vec2> samples = wallSamples(plant, kStopSampleStep_m);
   std::vector<Vec2> candidates;
   std::vector<std::vector<int>> sees;
   const int stride = std::max(1, static_cast<int>(std::round(options.candidate_spacing_m / kGridResolution_m)));
@@ -199,7 +206,7 @@ Trajectory planAutoTrajectory(const Plant& plant, const RobotConfig& robot, cons
         const Vec2 to = samples[k] - c;
         const double d = to.norm();
         if (d > options.sensing_reach_m) continue;
-        if (caster.clearLine(c, samples[k] - 0.02 * to / d, 1e-4)) seen.push_back(static_cast<int>(k));
+        if (caster.clearLine(c, samples[k] - kSightBackoff_m * to / d, 1e-4)) seen.push_back(static_cast<int>(k));
       }
       if (!seen.empty()) {
         candidates.push_back(c);
@@ -269,7 +276,7 @@ Trajectory loadWaypointTrajectory(const std::string& path, const Plant& plant, c
   Trajectory t;
   std::string line;
   int line_no = 0;
-  const TruthGrid truth = rasteriseTruth(plant, RasterOptions{kGridResolution_m, 0.5});
+  const TruthGrid truth = rasteriseTruth(plant, RasterOptions{kGridResolution_m, kGridMargin_m});
   auto where = [&](int n) { return path + ":" + std::to_string(n) + ": "; };
   bool first = true;
   while (std::getline(in, line)) {
@@ -319,7 +326,7 @@ double minimumClearance(const Trajectory& trajectory, const Plant& plant, double
 }
 
 double wallCoverage(const Trajectory& trajectory, const Plant& plant, double reach_m) {
-  const std::vector<Vec2> samples = wallSamples(plant, 0.05);
+  const std::vector<Vec2> samples = wallSamples(plant, kCoverageSampleStep_m);
   if (samples.empty()) return 0.0;
   size_t near = 0;
   for (const auto& s : samples) {

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/world/ground_truth.h"
 #include "sonar_nn_mapping/world/presets.h"
 
 namespace sonar_nn {
@@ -280,6 +281,25 @@ Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::s
   plant.description = "Imported floor plan (" + std::to_string(plant.walls.size()) + " walls, " +
                       std::to_string(plant.polygons.size()) + " solid obstacles)";
   return plant;
+}
+
+void placeStartInOpenSpace(Plant& plant, const TruthGrid& truth) {
+  constexpr double kSearchStep_m = 0.1;  // candidate positions on a 10 cm lattice
+  double best = -1.0;
+  Vec2 best_p = Vec2::Zero();
+  const int step = std::max(1, static_cast<int>(kSearchStep_m / truth.resolution_m));
+  for (int iy = 0; iy < truth.height; iy += step) {
+    for (int ix = 0; ix < truth.width; ix += step) {
+      if (truth.at(ix, iy) != TruthCell::kFree) continue;
+      const Vec2 p = truth.cellCentre(ix, iy);
+      const double d = distanceToNearestSurface(plant, p);
+      if (d > best) {
+        best = d;
+        best_p = p;
+      }
+    }
+  }
+  if (best > 0.0) plant.start = Pose2{best_p.x(), best_p.y(), 0.0};
 }
 
 }  // namespace sonar_nn

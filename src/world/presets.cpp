@@ -83,6 +83,21 @@ Plant corridor2() {
   return p;
 }
 
+// The random plants' dimensions and odds (changing any changes every random plant).
+constexpr double kRoomMin_m = 2.6, kRoomMaxX_m = 4.6, kRoomMaxY_m = 4.2;  // grid cell sides
+constexpr double kRoomSidesPerMetre = 20.0;                               // sides rounded to 5 cm
+constexpr double kDoorMin_m = 0.9, kDoorMax_m = 1.4;                      // doorway widths
+constexpr double kDoorJamb_m = 0.4;          // wall kept at each end of a doorway's wall piece
+constexpr double kMergeChance = 0.25;        // a tree edge becomes no wall: rooms merge
+constexpr double kExtraDoorChance = 0.4;     // a non-tree edge still gets a doorway
+constexpr double kObstacleChance = 0.6;      // a room gets an obstacle ...
+constexpr double kCylinderChance = 0.5;      // ... a cylinder, else a box
+constexpr double kCylinderMin_m = 0.1, kCylinderMax_m = 0.3;  // radii
+constexpr double kBoxMin_m = 0.3, kBoxMax_m = 0.7;            // box sides
+constexpr double kObstacleStartGap_m = 0.8;  // obstacles keep this far from the start
+constexpr double kMixedRoughnessMin = 0.1, kMixedRoughnessMax = 0.9;
+
+
 // Deterministic uniform numbers from the raw 64-bit engine output, so that a seed gives the
 // same plant with any standard library.
 class Uniform {
@@ -113,7 +128,7 @@ double drawRoughness(Uniform& u, SurfaceMix mix) {
   const int kind = u.integer(0, 2);
   if (kind == 0) return kSmooth;
   if (kind == 1) return kRough;
-  return std::round(u.real(0.1, 0.9) * 100.0) / 100.0;
+  return std::round(u.real(kMixedRoughnessMin, kMixedRoughnessMax) * 100.0) / 100.0;
 }
 
 struct GridLayout {
@@ -131,8 +146,8 @@ void addEdgeWall(std::vector<Wall>& walls, const Vec2& p, const Vec2& q, bool do
     return;
   }
   const double len = (q - p).norm();
-  const double width = u.real(0.9, std::min(1.4, len - 0.8));
-  const double start = u.real(0.4, len - 0.4 - width);
+  const double width = u.real(kDoorMin_m, std::min(kDoorMax_m, len - 2 * kDoorJamb_m));
+  const double start = u.real(kDoorJamb_m, len - kDoorJamb_m - width);
   const Vec2 dir = (q - p) / len;
   walls.push_back(Wall{p, p + dir * start, Surface{roughness}});
   walls.push_back(Wall{p + dir * (start + width), q, Surface{roughness}});
@@ -221,9 +236,9 @@ Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
   const int cols = u.integer(2, 3);
   const int rows = u.integer(1, 2);
   grid.xs.push_back(0.0);
-  for (int c = 0; c < cols; ++c) grid.xs.push_back(grid.xs.back() + std::round(u.real(2.6, 4.6) * 20.0) / 20.0);
+  for (int c = 0; c < cols; ++c) grid.xs.push_back(grid.xs.back() + std::round(u.real(kRoomMin_m, kRoomMaxX_m) * kRoomSidesPerMetre) / kRoomSidesPerMetre);
   grid.ys.push_back(0.0);
-  for (int r = 0; r < rows; ++r) grid.ys.push_back(grid.ys.back() + std::round(u.real(2.6, 4.2) * 20.0) / 20.0);
+  for (int r = 0; r < rows; ++r) grid.ys.push_back(grid.ys.back() + std::round(u.real(kRoomMin_m, kRoomMaxY_m) * kRoomSidesPerMetre) / kRoomSidesPerMetre);
 
   // Grow a connected set of rooms from a random cell; remember how each was reached.
   const int cells = cols * rows;
@@ -274,8 +289,8 @@ Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
       const double rough = roughnessOf(0, cx);
       if (left && right) {
         const bool tree = isTreeEdge(cy * cols + cx - 1, cy * cols + cx);
-        if (tree && u.chance(0.25)) continue;  // merged into one larger room
-        addEdgeWall(walls, p, q, tree || u.chance(0.4), u, rough);
+        if (tree && u.chance(kMergeChance)) continue;  // merged into one larger room
+        addEdgeWall(walls, p, q, tree || u.chance(kExtraDoorChance), u, rough);
       } else {
         addEdgeWall(walls, p, q, false, u, rough);
       }
@@ -289,8 +304,8 @@ Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
       const double rough = roughnessOf(1, cy);
       if (below && above) {
         const bool tree = isTreeEdge((cy - 1) * cols + cx, cy * cols + cx);
-        if (tree && u.chance(0.25)) continue;
-        addEdgeWall(walls, p, q, tree || u.chance(0.4), u, rough);
+        if (tree && u.chance(kMergeChance)) continue;
+        addEdgeWall(walls, p, q, tree || u.chance(kExtraDoorChance), u, rough);
       } else {
         addEdgeWall(walls, p, q, false, u, rough);
       }
@@ -311,22 +326,22 @@ Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
   plant.start = Pose2{start.x(), start.y(), 0.0};
   constexpr double kClearance_m = 0.9;
   for (int c : order) {
-    if (!u.chance(0.6)) continue;
+    if (!u.chance(kObstacleChance)) continue;
     const double x0 = grid.xs[c % cols] + kClearance_m, x1 = grid.xs[c % cols + 1] - kClearance_m;
     const double y0 = grid.ys[c / cols] + kClearance_m, y1 = grid.ys[c / cols + 1] - kClearance_m;
-    const bool cylinder = u.chance(0.5);
+    const bool cylinder = u.chance(kCylinderChance);
     const double rough = drawRoughness(u, mix);
     if (cylinder) {
-      const double r = std::round(u.real(0.1, 0.3) * 100.0) / 100.0;
+      const double r = std::round(u.real(kCylinderMin_m, kCylinderMax_m) * 100.0) / 100.0;
       const Vec2 centre(u.real(x0 + r, std::max(x0 + r, x1 - r)), u.real(y0 + r, std::max(y0 + r, y1 - r)));
-      if ((centre - start).norm() < r + 0.8) continue;
+      if ((centre - start).norm() < r + kObstacleStartGap_m) continue;
       plant.cylinders.push_back(Cylinder{centre, r, Surface{rough}});
     } else {
-      const double w = std::round(u.real(0.3, 0.7) * 100.0) / 100.0;
-      const double h = std::round(u.real(0.3, 0.7) * 100.0) / 100.0;
+      const double w = std::round(u.real(kBoxMin_m, kBoxMax_m) * 100.0) / 100.0;
+      const double h = std::round(u.real(kBoxMin_m, kBoxMax_m) * 100.0) / 100.0;
       const double bx = u.real(x0, std::max(x0, x1 - w)), by = u.real(y0, std::max(y0, y1 - h));
       const Vec2 centre(bx + w / 2, by + h / 2);
-      if ((centre - start).norm() < std::hypot(w, h) / 2 + 0.8) continue;
+      if ((centre - start).norm() < std::hypot(w, h) / 2 + kObstacleStartGap_m) continue;
       plant.polygons.push_back(PolygonObstacle{box(bx, by, bx + w, by + h), Surface{rough}});
     }
   }

@@ -2,10 +2,12 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 #include "sonar_nn_mapping/mapping/inverse_model.h"
 #include "sonar_nn_mapping/nn/training.h"
+#include "sonar_nn_mapping/world/presets.h"
 
 namespace sonar_nn {
 
@@ -21,5 +23,19 @@ LocalMapQuality scoreLocalMaps(const InverseSensorModel& model, const std::vecto
 
 /// ROC AUC of scores for positives vs negatives (ties count half).
 double rocAuc(const std::vector<double>& positive_scores, const std::vector<double>& negative_scores);
+
+/// One model's figures on the held-out test plants of one surface.
+struct HeldOutScore {
+  SurfaceMix surface;
+  std::string model;
+  LocalMapQuality quality;
+};
+
+/// The models on held-out test plants: random plants with seeds kFirstEvaluationSeed ..
+/// kFirstEvaluationSeed + plants - 1 (never used for training or any choice), once with
+/// smooth and once with rough walls, `views_per_plant` views each; smooth first, then
+/// rough, each in the order of `models`.
+std::vector<HeldOutScore> scoreOnTestPlants(const std::vector<const InverseSensorModel*>& models, const RobotConfig& robot,
+                                            const LocalMapGeometry& geometry, int plants, int views_per_plant);
 
 }  // namespace sonar_nn

@@ -23,8 +23,7 @@ class MlpInverseModel : public InverseSensorModel {
   std::vector<int> cells_;               ///< local-map indices evaluated (not the footprint)
   std::vector<PointFeatures> features_;  ///< their fixed point features
   // Inference runs in single precision (vectorised tanh); training stays in double.
-  std::vector<Eigen::MatrixXf> weights_f_;
-  std::vector<Eigen::VectorXf> bias_f_;
+  std::vector<LayerParams<float>> layers_f_;  ///< the network's weights in single precision
   Eigen::VectorXf mean_f_, inv_scale_f_;
   mutable Eigen::MatrixXf inputs_;
   mutable std::vector<Eigen::MatrixXf> activations_;

@@ -12,14 +12,52 @@ enum class Activation { kTanh, kRelu, kSigmoid };
 Activation parseActivation(const std::string& name);  ///< throws InputError
 std::string activationName(Activation a);
 
+/// One fully connected layer's parameters, in double for training or float for inference.
+template <typename Scalar>
+struct LayerParams {
+  Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic> weights;  ///< outputs x inputs
+  Eigen::Matrix<Scalar, Eigen::Dynamic, 1> bias;
+};
+
+/// Applies an activation in place.
+template <typename Matrix>
+void applyActivation(Activation a, Matrix& m) {
+  using Scalar = typename Matrix::Scalar;
+  switch (a) {
+    case Activation::kTanh:
+      m = m.array().tanh();
+      break;
+    case Activation::kRelu:
+      m = m.cwiseMax(Scalar(0));
+      break;
+    case Activation::kSigmoid:
+      m = (Scalar(1) + (-m.array()).exp()).inverse();
+      break;
+  }
+}
+
+/// The forward pass, one implementation for both precisions: every layer's output goes to
+/// `activations` (resized once per batch size, so no allocation afterwards); hidden layers
+/// use `hidden`, the last one a sigmoid.
+template <typename Scalar, typename Inputs>
+void forwardLayers(const std::vector<LayerParams<Scalar>>& layers, Activation hidden, const Inputs& inputs,
+                   std::vector<Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& activations) {
+  activations.resize(layers.size());
+  for (size_t l = 0; l < layers.size(); ++l) {
+    auto& a = activations[l];
+    a.resize(layers[l].weights.rows(), inputs.cols());
+    if (l == 0) a.noalias() = layers[l].weights * inputs;
+    else a.noalias() = layers[l].weights * activations[l - 1];
+    a.colwise() += layers[l].bias;
+    applyActivation(l + 1 == layers.size() ? Activation::kSigmoid : hidden, a);
+  }
+}
+
 /// A fully connected network: inputs -> hidden layers (one activation) -> one sigmoid output.
 /// Batches are matrices with one column per sample.
 class Mlp {
  public:
-  struct Layer {
-    Eigen::MatrixXd weights;  ///< outputs x inputs
-    Eigen::VectorXd bias;
-  };
+  using Layer = LayerParams<double>;
   struct Gradients {
     std::vector<Eigen::MatrixXd> weights;
     std::vector<Eigen::VectorXd> bias;

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "sonar_nn_mapping/common/map_image.h"
+#include "sonar_nn_mapping/world/ground_truth.h"
 #include "sonar_nn_mapping/world/plant.h"
 
 namespace sonar_nn {
@@ -23,5 +24,9 @@ struct FloorplanImportOptions {
 /// no start pose; the caller may set one. Throws InputError when no wall is found.
 Plant importFloorplan(const LoadedMap& map, const Surface& surface, const std::string& name,
                       const FloorplanImportOptions& options = {});
+
+/// Puts the plant's start pose (heading 0) at the free cell of `truth` farthest from every
+/// surface: the most open point of the interior, for plans that name no start.
+void placeStartInOpenSpace(Plant& plant, const TruthGrid& truth);
 
 }  // namespace sonar_nn
