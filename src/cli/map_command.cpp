@@ -61,6 +61,79 @@ std::shared_ptr<SonarGridMap> mapFromIni(const std::string& path) {
   throw InputError(path + ": section [map] defines no mlpSonarGrid map (mlpSonarGrid_count=1)");
 }
 
+// The first streaming pass: the odometry's extent (to size the map) and how many
+// observations can be read; a damaged log ends the pass early only with --keep-partial.
+struct FirstPass {
+  PoseExtent extent;
+  size_t observations = 0;
+  std::string damage;  ///< why the log ended early (empty: read to the end)
+};
+
+FirstPass scanRawlog(const MapOptions& o) {
+  FirstPass p;
+  try {
+    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
+      growExtent(p.extent, *obs);
+      ++p.observations;
+    });
+  } catch (const DamagedRawlogError& e) {
+    if (!o.keep_partial) throw InputError(std::string(e.what()) + " (use --keep-partial to map what was read)");
+    p.damage = e.what();
+    std::cout << "warning: " << p.damage << "; mapping the " << p.observations
+              << " observations read before it (--keep-partial)" << std::endl;
+  }
+  p.extent = withMargin(p.extent, o.margin_m);
+  if (p.extent.poses == 0) throw InputError(o.rawlog + ": no odometry in the rawlog: no pose for any reading");
+  return p;
+}
+
+// The second pass: the replay itself, with progress in tenths.
+void replayRawlog(const MapOptions& o, const FirstPass& first, SonarGridMap& map) {
+  ObservationReplayer replayer(map);
+  size_t fed = 0;
+  int last_decile = -1;
+  try {
+    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
+      if (fed++ >= first.observations) return;  // stop where the first pass stopped (partial logs)
+      replayer.feed(*obs);
+      const int decile = static_cast<int>(10.0 * fed / first.observations);
+      if (decile != last_decile) std::cout << "  replay: " << decile * 10 << "%" << std::endl;
+      last_decile = decile;
+    });
+  } catch (const DamagedRawlogError&) {
+    if (first.damage.empty()) throw;  // the file changed between the passes
+  }
+}
+
+nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const FirstPass& first, SonarGridMap& map,
+                         double seconds) {
+  const InsertionStats& s = map.stats();
+  nlohmann::json summary;
+  summary["rawlog"] = o.rawlog;
+  summary["model"] = map.inserter().name();
+  summary["nn_model"] = map.inserter().name() == "mlp" ? givenOrShipped(o.nn_model, kShippedNetworkFile) : "";
+  summary["robot"] = robot.name;
+  summary["observations"] = first.observations;
+  summary["readings_used"] = s.readings_used;
+  nlohmann::json reasons = nlohmann::json::object();
+  for (std::size_t k = 0; k < static_cast<std::size_t>(SkipReason::kCount); ++k) {
+    reasons[skipReasonName(static_cast<SkipReason>(k))] = s.skipped.counts[k];
+  }
+  summary["readings_skipped"] = s.skipped.total();
+  summary["skipped_reasons"] = reasons;
+  summary["readings_no_echo"] = s.no_echo;
+  summary["readings_too_close"] = s.too_close;
+  summary["rings"] = s.rings;
+  summary["rings_dropped_for_motion"] = s.rings_dropped_for_motion;
+  summary["resolution_m"] = map.getResolution();
+  summary["size_cells"] = {map.getSizeX(), map.getSizeY()};
+  summary["wall_clock_s"] = seconds;
+  summary["peak_memory_mib"] = peakMemoryMiB();
+  summary["partial"] = !first.damage.empty();
+  if (!first.damage.empty()) summary["error"] = first.damage;
+  return summary;
+}
+
 void runMap(const MapOptions& o) {
   const auto started = std::chrono::steady_clock::now();
   checkOutputDirectory(o.out, "--out");
@@ -72,81 +145,26 @@ void runMap(const MapOptions& o) {
   // Two streaming passes: the odometry's extent sizes the map, then the replay. Neither keeps
   // the observations, so memory follows the mapped area, not the log's length.
   std::cout << "map: reading " << o.rawlog << std::endl;
-  PoseExtent raw_extent;
-  size_t observations = 0;
-  std::string error;
-  try {
-    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
-      growExtent(raw_extent, *obs);
-      ++observations;
-    });
-  } catch (const DamagedRawlogError& e) {
-    if (!o.keep_partial) throw InputError(std::string(e.what()) + " (use --keep-partial to map what was read)");
-    error = e.what();
-  }
-  if (!error.empty()) {
-    std::cout << "warning: " << error << "; mapping the " << observations << " observations read before it (--keep-partial)"
-              << std::endl;
-  }
-  const PoseExtent extent = withMargin(raw_extent, o.margin_m);
-  if (extent.poses == 0) throw InputError(o.rawlog + ": no odometry in the rawlog: no pose for any reading");
-
+  const FirstPass first = scanRawlog(o);
   std::shared_ptr<SonarGridMap> map;
   if (!o.config.empty()) {
     map = mapFromIni(o.config);
   } else {
-    map = std::make_shared<SonarGridMap>(extent.lo.x(), extent.hi.x(), extent.lo.y(), extent.hi.y(), o.resolution_m);
+    const PoseExtent& e = first.extent;
+    map = std::make_shared<SonarGridMap>(e.lo.x(), e.hi.x(), e.lo.y(), e.hi.y(), o.resolution_m);
     map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get()));
   }
-  std::cout << "map: " << observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
+  std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
-  ObservationReplayer replayer(*map);
-  size_t fed = 0;
-  int last_decile = -1;
-  try {
-    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
-      if (fed++ >= observations) return;  // stop where the first pass stopped (partial logs)
-      replayer.feed(*obs);
-      const int decile = static_cast<int>(10.0 * fed / observations);
-      if (decile != last_decile) std::cout << "  replay: " << decile * 10 << "%" << std::endl;
-      last_decile = decile;
-    });
-  } catch (const DamagedRawlogError&) {
-    if (error.empty()) throw;  // the file changed between the passes
-  }
+  replayRawlog(o, first, *map);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-
-  const InsertionStats& s = map->stats();
-  nlohmann::json summary;
-  summary["rawlog"] = o.rawlog;
-  summary["model"] = map->inserter().name();
-  summary["nn_model"] = map->inserter().name() == "mlp" ? givenOrShipped(o.nn_model, kShippedNetworkFile) : "";
-  summary["robot"] = robot.name;
-  summary["observations"] = observations;
-  summary["readings_used"] = s.readings_used;
-  const size_t skipped = s.skipped.total();
-  nlohmann::json reasons = nlohmann::json::object();
-  for (std::size_t k = 0; k < static_cast<std::size_t>(SkipReason::kCount); ++k) {
-    reasons[skipReasonName(static_cast<SkipReason>(k))] = s.skipped.counts[k];
-  }
-  summary["readings_skipped"] = skipped;
-  summary["skipped_reasons"] = reasons;
-  summary["readings_no_echo"] = s.no_echo;
-  summary["readings_too_close"] = s.too_close;
-  summary["rings"] = s.rings;
-  summary["rings_dropped_for_motion"] = s.rings_dropped_for_motion;
-  summary["resolution_m"] = map->getResolution();
-  summary["size_cells"] = {map->getSizeX(), map->getSizeY()};
-  summary["wall_clock_s"] = seconds;
-  summary["peak_memory_mib"] = peakMemoryMiB();
-  summary["partial"] = !error.empty();
-  if (!error.empty()) summary["error"] = error;
+  const nlohmann::json summary = summaryOf(o, robot, first, *map, seconds);
 
   makeDirectories(o.out);
   writeMapFiles(o.out, *map);
   writeFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
-  std::cout << "map: " << describeStats(s) << "\nmap: " << std::fixed << std::setprecision(2) << seconds << " s; wrote " << o.out
-            << "/map.png, map.yaml, map.pgm, map.gridmap.gz, summary.json\n";
+  std::cout << "map: " << describeStats(map->stats()) << "\nmap: " << std::fixed << std::setprecision(2) << seconds
+            << " s; wrote " << o.out << "/map.png, map.yaml, map.pgm, map.gridmap.gz, summary.json\n";
 }
 
 }  // namespace

@@ -7,9 +7,6 @@
 #include "sonar_nn_mapping/common/error.h"
 
 namespace sonar_nn {
-namespace {
-double wrapPi(double a) { return std::atan2(std::sin(a), std::cos(a)); }
-}  // namespace
 
 std::string encodingName(FeatureEncoding e) {
   return e == FeatureEncoding::kMirrored ? "nearest4-mirrored-v1" : "nearest4-ordered-v1";

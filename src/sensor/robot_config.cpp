@@ -117,7 +117,7 @@ RobotConfig loadRobotConfig(const std::string& path) { return parseRobotConfig(r
 Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount) {
   const double c = std::cos(robot.phi), s = std::sin(robot.phi);
   return Pose2{robot.x + c * mount.x_m - s * mount.y_m, robot.y + s * mount.x_m + c * mount.y_m,
-               std::remainder(robot.phi + mount.yaw_rad, 2.0 * M_PI)};
+               wrapPi(robot.phi + mount.yaw_rad)};
 }
 
 }  // namespace sonar_nn

@@ -6,7 +6,6 @@
 namespace sonar_nn {
 namespace {
 
-double wrapPi(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 // Adds odometry noise to the motion from `a` to `b` and applies it to `odom`.
 Pose2 noisyOdometryStep(const Pose2& odom, const Pose2& a, const Pose2& b, const std::array<double, 4>& alpha,

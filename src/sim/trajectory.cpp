@@ -24,7 +24,6 @@ constexpr double kStopSampleStep_m = 0.1;    // wall samples a candidate stop mu
 constexpr double kSightBackoff_m = 0.02;     // a sight line ends this short of its wall sample
 constexpr double kCoverageSampleStep_m = 0.05;
 
-double wrapPi(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 // Points every `step_m` along every reflecting outline.
 std::vector<Vec2> wallSamples(const Plant& plant, double step_m) {

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 
 namespace sonar_nn {
 
@@ -13,5 +14,8 @@ struct Pose2 {
   double y = 0.0;
   double phi = 0.0;
 };
+
+/// An angle wrapped to (-pi, pi].
+inline double wrapPi(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
 }  // namespace sonar_nn
