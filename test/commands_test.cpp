@@ -95,6 +95,15 @@ TEST(Commands, BenchPrintsEveryModelAndTheReplayRate) {
   for (const auto& m : sensorModels()) EXPECT_NE(md.find("| " + m.name + " |"), std::string::npos) << m.name;
   EXPECT_NE(md.find("rings/s"), std::string::npos);
   EXPECT_NE(md.find("peak memory"), std::string::npos);
+  // A mapping run that fails is an error, never a row of zeros.
+  testing::internal::CaptureStderr();
+  EXPECT_NE(cli::run({"bench", "--quick", "--repetitions", "1", "--exe", "/bin/false", "--work", dir + "/work2", "--out",
+                      dir + "/bench2.md"}),
+            0);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("/bin/false"), std::string::npos) << err;
+  EXPECT_NE(err.find("failed"), std::string::npos) << err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bench2.md"));
 }
 
 // The same run written in MRPT's other rawlog format (an action with the odometry increment,

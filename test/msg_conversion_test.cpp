@@ -86,6 +86,36 @@ TEST(RangeConversion, RawlogAndRangeMessagesAreCountedAlike) {
   EXPECT_TRUE(via_rawlog->getRawMap() == via_messages->getRawMap());
 }
 
+TEST(MessageBuilders, RangeAndOdometryTransformFollowRep117AndRep105) {
+  mrpt::obs::CObservationRange obs;
+  obs.minSensorDistance = 0.15f;
+  obs.maxSensorDistance = 6.0f;
+  obs.sensorConeApperture = 0.44f;
+  mrpt::obs::CObservationRange::TMeasurement m;
+  m.sensorID = 7;
+  m.sensedDistance = 2.5f;
+  const ros::Time stamp(1234.5);
+  sensor_msgs::Range r = rangeMessage(obs, m, stamp);
+  EXPECT_EQ(r.header.frame_id, "sonar_7");
+  EXPECT_EQ(r.header.stamp, stamp);
+  EXPECT_EQ(r.radiation_type, sensor_msgs::Range::ULTRASOUND);
+  EXPECT_FLOAT_EQ(r.range, 2.5f);
+  EXPECT_FLOAT_EQ(r.field_of_view, 0.44f);
+  EXPECT_FLOAT_EQ(r.min_range, 0.15f);
+  EXPECT_FLOAT_EQ(r.max_range, 6.0f);
+  m.sensedDistance = 6.0f;  // no echo within range: +Inf under REP 117
+  r = rangeMessage(obs, m, stamp);
+  EXPECT_TRUE(std::isinf(r.range) && r.range > 0);
+  const auto t = odomTransform(mrpt::poses::CPose2D(1.0, -2.0, M_PI / 2), stamp, "odom", "base_link");
+  EXPECT_EQ(t.header.frame_id, "odom");
+  EXPECT_EQ(t.child_frame_id, "base_link");
+  EXPECT_DOUBLE_EQ(t.transform.translation.x, 1.0);
+  EXPECT_DOUBLE_EQ(t.transform.translation.y, -2.0);
+  EXPECT_NEAR(t.transform.rotation.z, std::sin(M_PI / 4), 1e-12);
+  EXPECT_NEAR(t.transform.rotation.w, std::cos(M_PI / 4), 1e-12);
+  EXPECT_DOUBLE_EQ(t.transform.rotation.x, 0.0);
+}
+
 TEST(FrameIds, NameOrMountPoseIdentifiesTheSonar) {
   const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
   EXPECT_EQ(sonarIndexFromFrameId("sonar_7", b21), 7);
