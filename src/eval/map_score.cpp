@@ -31,12 +31,12 @@ double sampleOccupancy(const Raster<double>& p_occ, const Vec2& p) {
   return p_occ.contains(ix, iy) ? p_occ.at(ix, iy) : 0.5;
 }
 
-MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std::vector<Vec2>& trajectory,
-                  const ScoreOptions& o) {
-  const int w = truth.width, h = truth.height;
+namespace {
+
+// Distance (in cells) of every truth cell from the polyline of the trajectory.
+cv::Mat distanceFromPath(const TruthGrid& truth, const std::vector<Vec2>& trajectory) {
   const double res = truth.resolution_m;
-  // Distance of every truth cell from the trajectory.
-  cv::Mat path_mask(h, w, CV_8UC1, cv::Scalar(255));
+  cv::Mat path_mask(truth.height, truth.width, CV_8UC1, cv::Scalar(255));
   for (size_t i = 0; i < trajectory.size(); ++i) {
     const Vec2 a = trajectory[i], b = i + 1 < trajectory.size() ? trajectory[i + 1] : a;
     const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / (res / 2))));
@@ -48,19 +48,43 @@ MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std
   }
   cv::Mat distance;
   cv::distanceTransform(path_mask, distance, cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  const double tol = o.wall_tolerance_m < 0 ? res : o.wall_tolerance_m;
-  const int tol_cells = static_cast<int>(std::floor(tol / res + 1e-9));
+  return distance;
+}
 
-  std::vector<double> p(truth.cells.size(), 0.5);
-  std::vector<char> in_region(truth.cells.size(), 0), called_occ(truth.cells.size(), 0);
-  for (int iy = 0; iy < h; ++iy) {
-    for (int ix = 0; ix < w; ++ix) {
-      const size_t k = static_cast<size_t>(iy) * w + ix;
-      in_region[k] = distance.at<float>(iy, ix) * res <= o.radius_m;
-      p[k] = sampleOccupancy(p_occ, truth.cellCentre(ix, iy));
-      called_occ[k] = p[k] >= o.occupied_threshold;
+// The map sampled at every truth cell centre, which cells are scored and which are called occupied.
+struct SampledMap {
+  std::vector<double> p;
+  std::vector<char> in_region, called_occ;
+};
+
+SampledMap sampleAtTruthCells(const Raster<double>& p_occ, const TruthGrid& truth, const cv::Mat& distance_cells,
+                              const ScoreOptions& o) {
+  SampledMap m;
+  const size_t n = truth.cells.size();
+  m.p.assign(n, 0.5);
+  m.in_region.assign(n, 0);
+  m.called_occ.assign(n, 0);
+  for (int iy = 0; iy < truth.height; ++iy) {
+    for (int ix = 0; ix < truth.width; ++ix) {
+      const size_t k = static_cast<size_t>(iy) * truth.width + ix;
+      m.in_region[k] = distance_cells.at<float>(iy, ix) * truth.resolution_m <= o.radius_m;
+      m.p[k] = sampleOccupancy(p_occ, truth.cellCentre(ix, iy));
+      m.called_occ[k] = m.p[k] >= o.occupied_threshold;
     }
   }
+  return m;
+}
+
+}  // namespace
+
+MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std::vector<Vec2>& trajectory,
+                  const ScoreOptions& o) {
+  const int w = truth.width, h = truth.height;
+  const double res = truth.resolution_m;
+  const SampledMap m = sampleAtTruthCells(p_occ, truth, distanceFromPath(truth, trajectory), o);
+  const double tol = o.wall_tolerance_m < 0 ? res : o.wall_tolerance_m;
+  const int tol_cells = static_cast<int>(std::floor(tol / res + 1e-9));
+  // Whether a cell within the wall tolerance of (ix, iy) satisfies the predicate.
   auto nearby = [&](int ix, int iy, auto&& predicate) {
     for (int dy = -tol_cells; dy <= tol_cells; ++dy)
       for (int dx = -tol_cells; dx <= tol_cells; ++dx) {
@@ -79,28 +103,29 @@ MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std
   for (int iy = 0; iy < h; ++iy) {
     for (int ix = 0; ix < w; ++ix) {
       const size_t k = static_cast<size_t>(iy) * w + ix;
-      if (!in_region[k]) continue;
+      if (!m.in_region[k]) continue;
       ++s.cells_scored;
       const TruthCell t = truth.cells[k];
-      const bool is_free = p[k] <= o.free_threshold;
+      const double p = m.p[k];
+      const bool is_free = p <= o.free_threshold;
       if (is_free) {
         ++called_free;
         false_free += t != TruthCell::kFree;
       }
-      if (called_occ[k]) {
+      if (m.called_occ[k]) {
         ++called_occupied;
         occ_precise += nearby(ix, iy, [&](size_t j) { return truth.cells[j] == TruthCell::kOcc; });
       }
       if (t == TruthCell::kOcc) {
         ++occ;
-        occ_hit += nearby(ix, iy, [&](size_t j) { return called_occ[j] != 0; });
-        pos.push_back(p[k]);
-        brier += (p[k] - 1.0) * (p[k] - 1.0);
+        occ_hit += nearby(ix, iy, [&](size_t j) { return m.called_occ[j] != 0; });
+        pos.push_back(p);
+        brier += (p - 1.0) * (p - 1.0);
       } else if (t == TruthCell::kFree) {
         ++free_cells;
         free_hit += is_free;
-        neg.push_back(p[k]);
-        brier += p[k] * p[k];
+        neg.push_back(p);
+        brier += p * p;
       }
     }
   }
