@@ -230,8 +230,10 @@ std::vector<Wall> mergeCollinearWalls(const std::vector<Wall>& walls) {
   return out;
 }
 
-Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
-  Uniform u(seed * 0x9E3779B97F4A7C15ULL + 0x5EED);
+namespace {
+
+// Column and row boundaries of the room grid.
+GridLayout drawGrid(Uniform& u) {
   GridLayout grid;
   const int cols = u.integer(2, 3);
   const int rows = u.integer(1, 2);
@@ -239,41 +241,54 @@ Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
   for (int c = 0; c < cols; ++c) grid.xs.push_back(grid.xs.back() + std::round(u.real(kRoomMin_m, kRoomMaxX_m) * kRoomSidesPerMetre) / kRoomSidesPerMetre);
   grid.ys.push_back(0.0);
   for (int r = 0; r < rows; ++r) grid.ys.push_back(grid.ys.back() + std::round(u.real(kRoomMin_m, kRoomMaxY_m) * kRoomSidesPerMetre) / kRoomSidesPerMetre);
+  return grid;
+}
 
-  // Grow a connected set of rooms from a random cell; remember how each was reached.
-  const int cells = cols * rows;
+// A connected set of grid cells grown from a random one, and the edges it grew along.
+struct RoomSet {
+  std::vector<int> in_set;                     ///< per grid cell
+  std::vector<int> order;                      ///< cells in the order they joined; order[0] holds the start
+  std::vector<std::pair<int, int>> tree_edges;  ///< (lower cell, higher cell)
+  bool inside(const GridLayout& g, int cx, int cy) const {
+    return cx >= 0 && cy >= 0 && cx < g.cols() && cy < g.rows() && in_set[cy * g.cols() + cx];
+  }
+  bool isTreeEdge(int a, int b) const {
+    return std::find(tree_edges.begin(), tree_edges.end(), std::make_pair(std::min(a, b), std::max(a, b))) != tree_edges.end();
+  }
+};
+
+RoomSet growRooms(Uniform& u, const GridLayout& grid) {
+  const int cols = grid.cols(), rows = grid.rows(), cells = cols * rows;
   const int wanted = u.integer(2, cells);
-  std::vector<int> in_set(cells, 0);
-  std::vector<std::pair<int, int>> tree_edges;
-  std::vector<int> order{u.integer(0, cells - 1)};
-  in_set[order[0]] = 1;
-  while (static_cast<int>(order.size()) < wanted) {
+  RoomSet rooms;
+  rooms.in_set.assign(cells, 0);
+  rooms.order = {u.integer(0, cells - 1)};
+  rooms.in_set[rooms.order[0]] = 1;
+  while (static_cast<int>(rooms.order.size()) < wanted) {
     std::vector<std::pair<int, int>> frontier;
-    for (int c : order) {
+    for (int c : rooms.order) {
       const int cx = c % cols, cy = c / cols;
       const int nx[4] = {cx + 1, cx - 1, cx, cx};
       const int ny[4] = {cy, cy, cy + 1, cy - 1};
       for (int k = 0; k < 4; ++k) {
         if (nx[k] < 0 || ny[k] < 0 || nx[k] >= cols || ny[k] >= rows) continue;
         const int n = ny[k] * cols + nx[k];
-        if (!in_set[n]) frontier.emplace_back(c, n);
+        if (!rooms.in_set[n]) frontier.emplace_back(c, n);
       }
     }
     const auto [from, to] = frontier[u.integer(0, static_cast<int>(frontier.size()) - 1)];
-    in_set[to] = 1;
-    order.push_back(to);
-    tree_edges.emplace_back(std::min(from, to), std::max(from, to));
+    rooms.in_set[to] = 1;
+    rooms.order.push_back(to);
+    rooms.tree_edges.emplace_back(std::min(from, to), std::max(from, to));
   }
-  auto inside = [&](int cx, int cy) {
-    return cx >= 0 && cy >= 0 && cx < cols && cy < rows && in_set[cy * cols + cx];
-  };
-  auto isTreeEdge = [&](int a, int b) {
-    return std::find(tree_edges.begin(), tree_edges.end(), std::make_pair(std::min(a, b), std::max(a, b))) !=
-           tree_edges.end();
-  };
+  return rooms;
+}
 
-  // Walls along every grid edge that has a room on at least one side. Each grid line keeps
-  // one surface so that straight runs merge into single walls.
+// Walls along every grid edge that has a room on at least one side: between two rooms a
+// tree edge may vanish (the rooms merge) or gets a doorway, another edge sometimes gets one.
+// Each grid line keeps one surface so that straight runs merge into single walls.
+std::vector<Wall> roomWalls(Uniform& u, SurfaceMix mix, const GridLayout& grid, const RoomSet& rooms) {
+  const int cols = grid.cols(), rows = grid.rows();
   std::map<std::pair<int, int>, double> line_roughness;  // (axis, index) -> roughness
   auto roughnessOf = [&](int axis, int index) {
     auto it = line_roughness.find({axis, index});
@@ -281,51 +296,42 @@ Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
     return it->second;
   };
   std::vector<Wall> walls;
+  auto edge = [&](const Vec2& p, const Vec2& q, bool side_a, bool side_b, int cell_a, int cell_b, double rough) {
+    if (side_a && side_b) {
+      const bool tree = rooms.isTreeEdge(cell_a, cell_b);
+      if (tree && u.chance(kMergeChance)) return;  // merged into one larger room
+      addEdgeWall(walls, p, q, tree || u.chance(kExtraDoorChance), u, rough);
+    } else {
+      addEdgeWall(walls, p, q, false, u, rough);
+    }
+  };
   for (int cy = 0; cy < rows; ++cy) {
     for (int cx = 0; cx <= cols; ++cx) {  // vertical edges, between (cx-1, cy) and (cx, cy)
-      const bool left = inside(cx - 1, cy), right = inside(cx, cy);
+      const bool left = rooms.inside(grid, cx - 1, cy), right = rooms.inside(grid, cx, cy);
       if (!left && !right) continue;
-      const Vec2 p(grid.xs[cx], grid.ys[cy]), q(grid.xs[cx], grid.ys[cy + 1]);
       const double rough = roughnessOf(0, cx);
-      if (left && right) {
-        const bool tree = isTreeEdge(cy * cols + cx - 1, cy * cols + cx);
-        if (tree && u.chance(kMergeChance)) continue;  // merged into one larger room
-        addEdgeWall(walls, p, q, tree || u.chance(kExtraDoorChance), u, rough);
-      } else {
-        addEdgeWall(walls, p, q, false, u, rough);
-      }
+      edge(Vec2(grid.xs[cx], grid.ys[cy]), Vec2(grid.xs[cx], grid.ys[cy + 1]), left, right, cy * cols + cx - 1, cy * cols + cx,
+           rough);
     }
   }
   for (int cy = 0; cy <= rows; ++cy) {
     for (int cx = 0; cx < cols; ++cx) {  // horizontal edges, between (cx, cy-1) and (cx, cy)
-      const bool below = inside(cx, cy - 1), above = inside(cx, cy);
+      const bool below = rooms.inside(grid, cx, cy - 1), above = rooms.inside(grid, cx, cy);
       if (!below && !above) continue;
-      const Vec2 p(grid.xs[cx], grid.ys[cy]), q(grid.xs[cx + 1], grid.ys[cy]);
       const double rough = roughnessOf(1, cy);
-      if (below && above) {
-        const bool tree = isTreeEdge((cy - 1) * cols + cx, cy * cols + cx);
-        if (tree && u.chance(kMergeChance)) continue;
-        addEdgeWall(walls, p, q, tree || u.chance(kExtraDoorChance), u, rough);
-      } else {
-        addEdgeWall(walls, p, q, false, u, rough);
-      }
+      edge(Vec2(grid.xs[cx], grid.ys[cy]), Vec2(grid.xs[cx + 1], grid.ys[cy]), below, above, (cy - 1) * cols + cx,
+           cy * cols + cx, rough);
     }
   }
+  return walls;
+}
 
-  Plant plant;
-  plant.name = "random-" + std::to_string(seed) + "-" + surfaceMixName(mix);
-  plant.description = "Random plant, seed " + std::to_string(seed) + ", " + surfaceMixName(mix) + " surfaces, " +
-                      std::to_string(wanted) + " rooms";
-  plant.walls = mergeCollinearWalls(walls);
-
-  // The start: the centre of the first room. Obstacles: at most one per room, kept at
-  // least 0.9 m from the room's walls and away from the start.
-  const int first = order[0];
-  const Vec2 start((grid.xs[first % cols] + grid.xs[first % cols + 1]) / 2.0,
-                   (grid.ys[first / cols] + grid.ys[first / cols + 1]) / 2.0);
-  plant.start = Pose2{start.x(), start.y(), 0.0};
+// At most one obstacle per room, kept at least 0.9 m from the room's walls and away from
+// the start.
+void addObstacles(Uniform& u, SurfaceMix mix, const GridLayout& grid, const RoomSet& rooms, const Vec2& start, Plant& plant) {
   constexpr double kClearance_m = 0.9;
-  for (int c : order) {
+  const int cols = grid.cols();
+  for (int c : rooms.order) {
     if (!u.chance(kObstacleChance)) continue;
     const double x0 = grid.xs[c % cols] + kClearance_m, x1 = grid.xs[c % cols + 1] - kClearance_m;
     const double y0 = grid.ys[c / cols] + kClearance_m, y1 = grid.ys[c / cols + 1] - kClearance_m;
@@ -345,6 +351,27 @@ Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
       plant.polygons.push_back(PolygonObstacle{box(bx, by, bx + w, by + h), Surface{rough}});
     }
   }
+}
+
+}  // namespace
+
+Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
+  Uniform u(seed * 0x9E3779B97F4A7C15ULL + 0x5EED);
+  const GridLayout grid = drawGrid(u);
+  const RoomSet rooms = growRooms(u, grid);
+  const std::vector<Wall> walls = roomWalls(u, mix, grid, rooms);
+
+  Plant plant;
+  plant.name = "random-" + std::to_string(seed) + "-" + surfaceMixName(mix);
+  plant.description = "Random plant, seed " + std::to_string(seed) + ", " + surfaceMixName(mix) + " surfaces, " +
+                      std::to_string(rooms.order.size()) + " rooms";
+  plant.walls = mergeCollinearWalls(walls);
+  // The start: the centre of the first room.
+  const int first = rooms.order[0], cols = grid.cols();
+  const Vec2 start((grid.xs[first % cols] + grid.xs[first % cols + 1]) / 2.0,
+                   (grid.ys[first / cols] + grid.ys[first / cols + 1]) / 2.0);
+  plant.start = Pose2{start.x(), start.y(), 0.0};
+  addObstacles(u, mix, grid, rooms, start, plant);
   return plant;
 }
 
