@@ -6,6 +6,7 @@
 #include <filesystem>
 
 #include "sonar_nn_mapping/common/error.h"
+#include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/common/params_path.h"
 
 namespace sonar_nn::cli {
@@ -23,15 +24,9 @@ std::vector<std::string> splitList(const std::string& text) {
 std::vector<double> parseNumberList(const std::string& text, const std::string& option) {
   std::vector<double> values;
   for (const auto& item : splitList(text)) {
-    size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !std::isfinite(v)) throw InputError(option + ": '" + item + "' is not a number");
-    values.push_back(v);
+    const std::optional<double> v = parseFiniteNumber(item);
+    if (!v) throw InputError(option + ": '" + item + "' is not a number");
+    values.push_back(*v);
   }
   return values;
 }

@@ -78,6 +78,18 @@ void checkOutputFile(const std::string& path, const std::string& option) {
   checkOutputDirectory(parentDirectory(path), option);
 }
 
+std::optional<double> parseFiniteNumber(const std::string& text) {
+  size_t used = 0;
+  double x = 0.0;
+  try {
+    x = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(x)) return std::nullopt;
+  return x;
+}
+
 std::vector<double> parseNumberLine(std::string line, const std::string& where) {
   const auto hash = line.find('#');
   if (hash != std::string::npos) line.resize(hash);
@@ -85,15 +97,9 @@ std::vector<double> parseNumberLine(std::string line, const std::string& where) 
   std::vector<double> values;
   std::string token;
   while (fields >> token) {
-    size_t used = 0;
-    double x = 0;
-    try {
-      x = std::stod(token, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != token.size() || !std::isfinite(x)) throw InputError(where + ": '" + token + "' is not a number");
-    values.push_back(x);
+    const std::optional<double> x = parseFiniteNumber(token);
+    if (!x) throw InputError(where + ": '" + token + "' is not a number");
+    values.push_back(*x);
   }
   return values;
 }

@@ -145,18 +145,10 @@ Surface parseSurface(const std::string& text, const std::string& where) {
   const std::string prefix = where.empty() ? "" : where + ": ";
   if (text == "smooth") return Surface{Surface::kSmooth};
   if (text == "rough") return Surface{Surface::kRough};
-  size_t used = 0;
-  double v = 0.0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty()) {
-    throw InputError(prefix + "'" + text + "' is not a surface: use smooth, rough or a roughness in [0, 1]");
-  }
-  if (!(v >= 0.0 && v <= 1.0)) throw InputError(prefix + "roughness " + text + " is outside [0, 1]");
-  return Surface{v};
+  const std::optional<double> v = parseFiniteNumber(text);
+  if (!v) throw InputError(prefix + "'" + text + "' is not a surface: use smooth, rough or a roughness in [0, 1]");
+  if (!(*v >= 0.0 && *v <= 1.0)) throw InputError(prefix + "roughness " + text + " is outside [0, 1]");
+  return Surface{*v};
 }
 
 std::string surfaceToString(const Surface& surface) {

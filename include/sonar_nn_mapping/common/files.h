@@ -2,6 +2,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@ void checkOutputDirectory(const std::string& dir, const std::string& option);
 /// checkOutputDirectory for the directory a file will be written to; also refuses a path
 /// that is an existing directory.
 void checkOutputFile(const std::string& path, const std::string& option);
+
+/// The finite number that `text` is, entirely ("2", "-0.5", "1e-3"); nothing for anything
+/// else (empty, trailing characters, NaN, Inf).
+std::optional<double> parseFiniteNumber(const std::string& text);
 
 /// The whitespace-separated numbers of one line of a text file ('#' starts a comment; an
 /// empty result for a blank line). Throws InputError "where: 'x' is not a number".
