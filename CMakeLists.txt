@@ -51,7 +51,7 @@ add_custom_target(sonar_nn_layer_check ALL
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_layers.py ${CMAKE_CURRENT_SOURCE_DIR} ${SONAR_NN_AREAS}
   COMMENT "Checking that every area includes only the areas below it")
 
-# One shared library per area; `deps` are the areas (and libraries) right below it.
+# One shared library per area; `deps` are the areas (and libraries) below it that it uses.
 function(sonar_nn_area target)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${target} SHARED ${A_SOURCES})
@@ -78,7 +78,7 @@ sonar_nn_area(sonar_nn_sim
   DEPS sonar_nn_sensor)
 sonar_nn_area(sonar_nn_nn
   SOURCES src/nn/mlp.cpp src/nn/features.cpp src/nn/sensor_net.cpp src/nn/training.cpp
-  DEPS sonar_nn_sim)
+  DEPS sonar_nn_sensor)
 # The mapping area is the MRPT map plugin: loading it registers sonar_nn::SonarGridMap
 # ('mlpSonarGrid'); loadable on its own (LD_PRELOAD, --plugins), it finds its areas beside it.
 sonar_nn_area(sonar_nn_mrpt_plugin
@@ -92,7 +92,7 @@ sonar_nn_area(sonar_nn_eval
   DEPS sonar_nn_mrpt_plugin)
 sonar_nn_area(sonar_nn_io
   SOURCES src/io/map_server.cpp src/io/rawlog.cpp src/io/map_files.cpp
-  DEPS sonar_nn_eval)
+  DEPS sonar_nn_eval sonar_nn_sim)
 
 # ---- command line ----------------------------------------------------------------------
 add_library(sonar_nn_cli STATIC

@@ -79,6 +79,14 @@ std::vector<SensorModelEntry>& registry() {
   return models;
 }
 
+// The entry of that name, or nullptr.
+const SensorModelEntry* lookup(const std::string& name) {
+  for (const auto& e : registry()) {
+    if (e.name == name) return &e;
+  }
+  return nullptr;
+}
+
 std::string needsText(const SensorModelEntry& e) {
   std::vector<std::string> needs;
   if (e.needs_network) needs.push_back("a network file");
@@ -93,19 +101,14 @@ std::string needsText(const SensorModelEntry& e) {
 
 void registerSensorModel(SensorModelEntry entry) {
   if (entry.name.empty() || !entry.make) throw std::logic_error("a sensor model needs a name and a factory");
-  auto& models = registry();
-  if (std::any_of(models.begin(), models.end(), [&](const SensorModelEntry& e) { return e.name == entry.name; })) {
-    throw std::logic_error("sensor model '" + entry.name + "' is registered twice");
-  }
-  models.push_back(std::move(entry));
+  if (lookup(entry.name)) throw std::logic_error("sensor model '" + entry.name + "' is registered twice");
+  registry().push_back(std::move(entry));
 }
 
 const std::vector<SensorModelEntry>& sensorModels() { return registry(); }
 
 const SensorModelEntry& findSensorModel(const std::string& name) {
-  for (const auto& e : registry()) {
-    if (e.name == name) return e;
-  }
+  if (const SensorModelEntry* e = lookup(name)) return *e;
   throw InputError("unknown sensor model '" + name + "' (known: " + sensorModelNames() + ")");
 }
 
@@ -119,12 +122,11 @@ std::string sensorModelNames(bool live_only) {
 }
 
 void checkLiveSensorModel(const std::string& name, const std::string& where) {
-  const auto& models = registry();
-  const auto it = std::find_if(models.begin(), models.end(), [&](const SensorModelEntry& e) { return e.name == name; });
-  if (it == models.end()) {
+  const SensorModelEntry* e = lookup(name);
+  if (!e) {
     throw InputError(where + ": unknown sensor model '" + name + "' (live mapping accepts: " + sensorModelNames(true) + ")");
   }
-  if (it->needs_plant) {
+  if (e->needs_plant) {
     throw InputError(where + ": sensor model '" + name + "' needs the true plant, which a live robot does not have; use one of: " +
                      sensorModelNames(true));
   }

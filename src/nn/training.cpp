@@ -11,7 +11,6 @@
 
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/sensor/sonar_model.h"
-#include "sonar_nn_mapping/sim/simulator.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
 #include "sonar_nn_mapping/world/raycast.h"
 

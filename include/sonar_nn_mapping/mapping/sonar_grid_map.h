@@ -6,7 +6,6 @@
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/obs/CObservationRange.h>
 
-#include <map>
 #include <memory>
 #include <string>
 
