@@ -28,16 +28,16 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 # The areas of the core, lowest first. Each is one library linked only to the areas below
 # it, and the layer check below fails the build when a file includes a header of an area
 # above its own.
-set(SONAR_NN_AREAS common world sensor sim nn mapping eval io cli ros)
+set(SONAR_NN_AREAS common world sensor sim nn mapping eval io bag cli ros)
 
 if(SONAR_NN_WITH_ROS)
   find_package(catkin REQUIRED COMPONENTS
-    roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros)
+    roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros tf2_msgs rosbag_storage)
   catkin_package(
     INCLUDE_DIRS include
     LIBRARIES sonar_nn_common sonar_nn_world sonar_nn_sensor sonar_nn_sim sonar_nn_nn sonar_nn_mrpt_plugin
-              sonar_nn_eval sonar_nn_io
-    CATKIN_DEPENDS roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros
+              sonar_nn_eval sonar_nn_io sonar_nn_bag
+    CATKIN_DEPENDS roscpp sensor_msgs nav_msgs map_msgs geometry_msgs rosgraph_msgs tf2 tf2_ros tf2_msgs rosbag_storage
   )
 else()
   # Plain CMake, no ROS package needed: the same install layout catkin uses.
@@ -71,7 +71,7 @@ sonar_nn_area(sonar_nn_world
           src/world/ground_truth.cpp src/world/floorplan_import.cpp src/world/raycast.cpp src/world/plant_picture.cpp
   DEPS sonar_nn_common)
 sonar_nn_area(sonar_nn_sensor
-  SOURCES src/sensor/robot_config.cpp src/sensor/sonar_model.cpp src/sensor/reading.cpp
+  SOURCES src/sensor/robot_config.cpp src/sensor/sonar_model.cpp src/sensor/reading.cpp src/sensor/sonar_identity.cpp
   DEPS sonar_nn_world)
 sonar_nn_area(sonar_nn_sim
   SOURCES src/sim/trajectory.cpp src/sim/simulator.cpp
@@ -94,6 +94,18 @@ sonar_nn_area(sonar_nn_io
   SOURCES src/io/map_server.cpp src/io/rawlog.cpp src/io/map_files.cpp
   DEPS sonar_nn_eval sonar_nn_sim)
 
+# ROS bags (rosbag_storage and tf2, no roscore): only in the ROS build; without it the
+# command line says that --bag needs it.
+set(SONAR_NN_LIBRARIES sonar_nn_common sonar_nn_world sonar_nn_sensor sonar_nn_sim sonar_nn_nn sonar_nn_mrpt_plugin
+    sonar_nn_eval sonar_nn_io)
+if(SONAR_NN_WITH_ROS)
+  sonar_nn_area(sonar_nn_bag
+    SOURCES src/bag/sonar_messages.cpp src/bag/bag_reader.cpp src/bag/bag_writer.cpp
+    DEPS sonar_nn_io ${catkin_LIBRARIES})
+  target_include_directories(sonar_nn_bag PUBLIC ${catkin_INCLUDE_DIRS})
+  list(APPEND SONAR_NN_LIBRARIES sonar_nn_bag)
+endif()
+
 # ---- command line ----------------------------------------------------------------------
 add_library(sonar_nn_cli STATIC
   src/cli/cli.cpp
@@ -105,17 +117,20 @@ add_library(sonar_nn_cli STATIC
   src/cli/eval_command.cpp
   src/cli/compare_command.cpp
   src/cli/bench_command.cpp
+  src/cli/bag_commands.cpp
 )
 target_include_directories(sonar_nn_cli PUBLIC src/cli)
 target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+if(SONAR_NN_WITH_ROS)
+  target_link_libraries(sonar_nn_cli PUBLIC sonar_nn_bag)
+  target_compile_definitions(sonar_nn_cli PUBLIC SONAR_NN_HAVE_BAG=1)
+endif()
 add_dependencies(sonar_nn_cli sonar_nn_layer_check)
 
 add_executable(sonar_nn src/cli/main.cpp)
 target_link_libraries(sonar_nn sonar_nn_cli)
 set_target_properties(sonar_nn PROPERTIES INSTALL_RPATH "$ORIGIN/..")
 
-set(SONAR_NN_LIBRARIES sonar_nn_common sonar_nn_world sonar_nn_sensor sonar_nn_sim sonar_nn_nn sonar_nn_mrpt_plugin
-    sonar_nn_eval sonar_nn_io)
 install(TARGETS ${SONAR_NN_LIBRARIES} sonar_nn
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
@@ -130,7 +145,7 @@ endif()
 # ---- ROS 1 nodes: the only targets that see ROS headers ------------------------------------
 add_library(sonar_nn_ros STATIC src/ros/msg_conversion.cpp src/ros/rawlog_player.cpp)
 target_include_directories(sonar_nn_ros PUBLIC src/ros ${catkin_INCLUDE_DIRS})
-target_link_libraries(sonar_nn_ros PUBLIC sonar_nn_io ${catkin_LIBRARIES})
+target_link_libraries(sonar_nn_ros PUBLIC sonar_nn_bag ${catkin_LIBRARIES})
 add_dependencies(sonar_nn_ros sonar_nn_layer_check)
 
 add_executable(mapper_node src/ros/mapper_node.cpp)

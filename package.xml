@@ -20,6 +20,8 @@
   <depend>rosgraph_msgs</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
+  <depend>tf2_msgs</depend>
+  <depend>rosbag_storage</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
   <depend>libmrpt-dev</depend>
@@ -30,6 +32,7 @@
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>rospy</test_depend>
+  <test_depend>rosbag</test_depend>
 
   <export>
   </export>

@@ -28,7 +28,8 @@ PACKAGES=(
   libmrpt-dev mrpt-apps libmrpt-ros1bridge-dev
   # ROS 1
   catkin ros-core-dev libroscpp-dev rosbash python3-roslaunch python3-rostest librostest-dev
-  ros-sensor-msgs ros-nav-msgs libtf2-ros-dev libtf2-geometry-msgs-dev librosbag-dev
+  ros-sensor-msgs ros-nav-msgs libtf2-ros-dev libtf2-geometry-msgs-dev librosbag-dev libtf2-msgs-dev
+  python3-rosbag
   python3-rostopic python3-rosservice python3-sensor-msgs python3-nav-msgs python3-geometry-msgs
   libmap-msgs-dev python3-map-msgs libstd-srvs-dev python3-rospy python3-tf2-ros
 )

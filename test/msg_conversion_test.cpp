@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "msg_conversion.h"
+#include "sonar_nn_mapping/bag/sonar_messages.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 #include "sonar_nn_mapping/sensor/reading.h"
@@ -41,6 +42,8 @@ TEST(RangeConversion, RawlogAndRangeMessagesAreCountedAlike) {
   };
   auto via_rawlog = makeMap();
   auto via_messages = makeMap();
+  tf2::BufferCore tf(ros::Duration(100.0));
+  SonarMessageConverter converter(b21, SonarFrames{});
   for (int round = 0; round < 6; ++round) {
     const bool has_pose = round > 0;  // the first round comes before any odometry
     const Pose2 pose{0.1 * round, 0.0, 0.0};
@@ -62,14 +65,13 @@ TEST(RangeConversion, RawlogAndRangeMessagesAreCountedAlike) {
     }
     if (has_pose) {
       via_rawlog->insertObservation(obs, mrpt::poses::CPose3D(pose.x, pose.y, 0, pose.phi, 0, 0));
+      tf.setTransform(odomTransform(mrpt::poses::CPose2D(pose.x, pose.y, pose.phi), ros::Time(t), "odom", "base_link"), "test");
     } else {
       via_rawlog->insertObservation(obs, std::nullopt);
     }
     for (const auto& r : msgs) {
-      const int index = sonarIndexFromFrameId(r.header.frame_id, b21);
-      std::optional<Pose2> p;
-      if (has_pose && rangeNeedsPose(r, index, b21)) p = pose;
-      offerRange(r, index, p, *via_messages);
+      const ConvertedSonar c = converter.range(r, tf);
+      for (const auto& reading : c.readings) via_messages->offerReading(reading.index, reading.range_m, c.pose, t);
     }
   }
   const InsertionStats& a = via_rawlog->stats();
@@ -131,42 +133,128 @@ TEST(FrameIds, NameOrMountPoseIdentifiesTheSonar) {
   EXPECT_EQ(sonarIndexFromMountPose(0.0, 0.0, 0.0, b21), -1);
 }
 
-TEST(RflexCloud, RecoversIndicesAndTreatsMissingSonarsAsNoEcho) {
-  RflexRing ring;  // 24 sonars, 0.26 m, 15 degree steps from 0
-  sensor_msgs::PointCloud cloud;
-  cloud.header.frame_id = "body";
+geometry_msgs::Point32 pointOnAxis(const SonarMount& m, double range) {
+  geometry_msgs::Point32 p;
+  p.x = static_cast<float>(m.x_m + range * std::cos(m.yaw_rad));
+  p.y = static_cast<float>(m.y_m + range * std::sin(m.yaw_rad));
+  return p;
+}
+
+TEST(SonarCloud, PointsGoToTheSonarWhoseAxisTheyLieOnAndMissingSonarsAreNoEcho) {
+  const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
+  std::vector<Vec2> points;
   auto add = [&](int index, double range) {
-    const double a = ring.start_angle_rad + index * ring.increment_rad;
-    geometry_msgs::Point32 p;
-    p.x = static_cast<float>((ring.ring_radius_m + range) * std::cos(a));
-    p.y = static_cast<float>((ring.ring_radius_m + range) * std::sin(a));
-    cloud.points.push_back(p);
+    const auto p = pointOnAxis(b21.sonars[index], range);
+    points.emplace_back(p.x, p.y);
   };
   add(0, 1.0);
   add(5, 0.4);
   add(23, 1.9);
   add(12, 0.75);
-  geometry_msgs::Point32 off;  // 7 degrees off sonar 0's bearing: not a sonar point
-  off.x = static_cast<float>(std::cos(0.12));
-  off.y = static_cast<float>(std::sin(0.12));
-  cloud.points.push_back(off);
-  size_t rejected = 0;
-  const auto readings = fromRflexCloud(cloud, ring, 2.0, &rejected);
-  ASSERT_EQ(readings.size(), 24u);
-  EXPECT_EQ(rejected, 1u);
-  EXPECT_NEAR(readings[0].range_m, 1.0, 1e-5);
-  EXPECT_NEAR(readings[5].range_m, 0.4, 1e-5);
-  EXPECT_NEAR(readings[12].range_m, 0.75, 1e-5);
-  EXPECT_NEAR(readings[23].range_m, 1.9, 1e-5);
+  points.emplace_back(std::cos(0.12), std::sin(0.12));  // 7 degrees off sonar 0's bearing
+  const CloudAssignment a = assignCloudPoints(points, b21);
+  ASSERT_EQ(a.readings.size(), 24u);
+  EXPECT_EQ(a.unfit, 1u);
+  EXPECT_NEAR(a.readings[0].range_m, 1.0, 1e-5);
+  EXPECT_NEAR(a.readings[5].range_m, 0.4, 1e-5);
+  EXPECT_NEAR(a.readings[12].range_m, 0.75, 1e-5);
+  EXPECT_NEAR(a.readings[23].range_m, 1.9, 1e-5);
   int echoes = 0;
-  for (const auto& r : readings) {
-    EXPECT_EQ(r.index, &r - readings.data());
+  for (const auto& r : a.readings) {
     echoes += r.echo;
-    if (!r.echo) {
-      EXPECT_DOUBLE_EQ(r.range_m, 2.0);
-    }
+    if (!r.echo) EXPECT_DOUBLE_EQ(r.range_m, b21.range.max_m);
   }
   EXPECT_EQ(echoes, 4);
+}
+
+// The Pioneer's sonars are not on a ring around the centre: a point's bearing must be seen
+// from the mount. Sonar 3 (x 0.166, y 0.027, 10 degrees) reading 0.5 m: from the robot centre
+// the point lies at 9.6 degrees, nearer no other axis, and its range is 0.5, not |p| = 0.67.
+TEST(SonarCloud, PioneerRangesAreFromTheMountAndNoEchoFiveMetresOut) {
+  const RobotConfig p3dx = loadRobotConfig(kParams + "p3dx.yaml");
+  std::vector<Vec2> points;
+  for (int i : {3, 8, 12}) {
+    const auto p = pointOnAxis(p3dx.sonars[i], i == 12 ? p3dx.range.max_m : 0.5);
+    points.emplace_back(p.x, p.y);
+  }
+  const CloudAssignment a = assignCloudPoints(points, p3dx);
+  EXPECT_EQ(a.unfit, 0u);
+  EXPECT_NEAR(a.readings[3].range_m, 0.5, 1e-6);
+  EXPECT_TRUE(a.readings[3].echo);
+  EXPECT_NEAR(a.readings[8].range_m, 0.5, 1e-6);
+  EXPECT_FALSE(a.readings[12].echo);  // RosAria's no echo: a point 5 m out
+  EXPECT_GT(points[0].norm(), 0.6);
+}
+
+// A driver re-publishes every sonar's stored reading each cycle: only the banks that fired
+// since the last cloud give new readings, each at the instant of its bank.
+TEST(SonarCloud, FiringTrackerTellsNewReadingsFromRepeats) {
+  const RobotConfig p3dx = loadRobotConfig(kParams + "p3dx_front.yaml");  // 8 banks of one, 40 ms apart
+  CloudFiringTracker tracker(p3dx);
+  std::vector<CloudReading> r(8);
+  for (int i = 0; i < 8; ++i) r[i] = CloudReading{i, p3dx.range.max_m, false};
+  // t = 0: sonars 0 and 1 have echoes, the rest have not fired yet.
+  r[0] = CloudReading{0, 1.0, true};
+  r[1] = CloudReading{1, 1.5, true};
+  auto ages = tracker.newReadings(r, 0.0);
+  EXPECT_TRUE(ages[0] && ages[1]);
+  EXPECT_FALSE(ages[4]);
+  // t = 0.1: sonar 2 changed and sonars 3, 4 fired without an echo; 0 and 1 are repeats.
+  r[2] = CloudReading{2, 2.0, true};
+  ages = tracker.newReadings(r, 0.1);
+  EXPECT_FALSE(ages[0]);
+  EXPECT_FALSE(ages[1]);
+  ASSERT_TRUE(ages[2]);
+  EXPECT_NEAR(*ages[2], 0.0, 1e-9);  // the latest bank that changed fired at the cloud's time
+  EXPECT_FALSE(ages[3]);             // not known to have fired yet (nothing after bank 2 changed)
+  // t = 0.22: nothing changed; three banks (3, 4, 5) fired in 120 ms, seeing nothing.
+  ages = tracker.newReadings(r, 0.22);
+  ASSERT_TRUE(ages[3] && ages[4] && ages[5]);
+  EXPECT_FALSE(ages[6]);
+  EXPECT_FALSE(ages[2]);
+  EXPECT_NEAR(*ages[3], *ages[5] + 0.08, 1e-9);
+  // Sonar 0 fires again and sees the same: at t = 0.34 banks 6, 7 and 0 have fired.
+  ages = tracker.newReadings(r, 0.34);
+  EXPECT_TRUE(ages[0] && ages[6] && ages[7]);
+  EXPECT_FALSE(ages[1]);
+  EXPECT_GT(tracker.repeats(), 0u);
+}
+
+TEST(SonarCloud, ConverterTakesRosAriasUntransformedFrameAsTheBaseAndRefusesBadClouds) {
+  const RobotConfig p3dx = loadRobotConfig(kParams + "p3dx.yaml");
+  SonarFrames frames;
+  frames.driver = SonarDriver::kRosAria;
+  SonarMessageConverter converter(p3dx, frames);
+  tf2::BufferCore tf(ros::Duration(100.0));
+  tf.setTransform(odomTransform(mrpt::poses::CPose2D(2.0, 1.0, 0.5), ros::Time(10.0), "odom", "base_link"), "test");
+  sensor_msgs::PointCloud cloud;
+  cloud.header.stamp = ros::Time(10.0);
+  cloud.header.frame_id = "sonar";
+  for (const auto& m : p3dx.sonars) cloud.points.push_back(pointOnAxis(m, 1.25));
+  const auto out = converter.cloud("/RosAria/sonar", cloud, tf);
+  ASSERT_EQ(out.size(), 1u);
+  ASSERT_TRUE(out[0].pose);
+  EXPECT_NEAR(out[0].pose->x, 2.0, 1e-9);
+  EXPECT_NEAR(out[0].pose->phi, 0.5, 1e-9);
+  ASSERT_EQ(out[0].readings.size(), 16u);
+  for (const auto& r : out[0].readings) EXPECT_NEAR(r.range_m, 1.25, 1e-5);
+  EXPECT_EQ(converter.framesTakenAsBase(), std::vector<std::string>{"sonar"});
+
+  cloud.points[3].y = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(converter.cloud("/RosAria/sonar", cloud, tf), MalformedMessageError);
+  cloud.points[3].y = 0.0f;
+  cloud.points.push_back(cloud.points[0]);  // 17 points for 16 sonars
+  EXPECT_THROW(converter.cloud("/RosAria/sonar", cloud, tf), MalformedMessageError);
+
+  // Another driver's cloud in a frame TF does not know has no pose, and says why.
+  frames.driver = SonarDriver::kRflex;
+  frames.base_frame = "base_link";
+  SonarMessageConverter rflex(p3dx, frames);
+  cloud.points.pop_back();
+  const auto none = rflex.cloud("/sonar_cloud", cloud, tf);
+  ASSERT_FALSE(none.empty());
+  EXPECT_FALSE(none[0].pose);
+  EXPECT_NE(none[0].pose_error.find("sonar"), std::string::npos);
 }
 
 TEST(GridConversion, ProbabilitiesAndUnknown) {

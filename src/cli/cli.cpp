@@ -21,6 +21,7 @@ int run(int argc, const char* const* argv) {
   addEvalCommand(app, action);
   addCompareCommand(app, action);
   addBenchCommand(app, action);
+  addConvertCommand(app, action);
   // A first word that is neither an option nor a command: name it and the valid ones
   // (CLI11 alone would only say that a subcommand is required).
   if (argc > 1 && argv[1][0] != '-') {

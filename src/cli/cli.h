@@ -24,5 +24,6 @@ void addMapCommand(CLI::App& app, Action& action);
 void addEvalCommand(CLI::App& app, Action& action);
 void addCompareCommand(CLI::App& app, Action& action);
 void addBenchCommand(CLI::App& app, Action& action);
+void addConvertCommand(CLI::App& app, Action& action);
 
 }  // namespace sonar_nn::cli

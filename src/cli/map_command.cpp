@@ -11,6 +11,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "bag_input.h"
 #include "cli.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"
@@ -37,6 +38,7 @@ double peakMemoryMiB() {
 
 struct MapOptions {
   std::string rawlog;
+  BagInput bag;
   std::string model = "mlp";
   std::string nn_model;
   std::string robot;
@@ -67,7 +69,84 @@ struct FirstPass {
   PoseExtent extent;
   size_t observations = 0;
   std::string damage;  ///< why the log ended early (empty: read to the end)
+  nlohmann::json recording;  ///< for bags: what was read, how
 };
+
+std::string inputName(const MapOptions& o) {
+  if (!o.rawlog.empty()) return o.rawlog;
+  std::string s;
+  for (const auto& f : o.bag.files) s += (s.empty() ? "" : " ") + f;
+  return s;
+}
+
+// Reads a bag's sonar messages as odometry + range observations; those without a pose, and
+// readings of frames that name no sonar, reach the map without one so it counts them.
+void streamBagInto(const MapOptions& o, const RobotConfig& robot, bool describe, const std::function<void(const mrpt::obs::CObservation::Ptr&)>& with_pose,
+                   const std::function<void(const mrpt::obs::CObservationRange::Ptr&, size_t)>& without_pose, nlohmann::json* recording) {
+  const nlohmann::json j = streamBag(o.bag, robot,
+                                     [&](const mrpt::obs::CObservationOdometry::Ptr& odo, const mrpt::obs::CObservationRange::Ptr& range, size_t unknown) {
+                                       if (odo) {
+                                         with_pose(odo);
+                                         with_pose(range);
+                                       } else {
+                                         without_pose(range, 0);
+                                       }
+                                       if (unknown) without_pose(nullptr, unknown);
+                                     },
+                                     describe);
+  if (recording) *recording = j;
+}
+
+FirstPass scanBag(const MapOptions& o, const RobotConfig& robot) {
+  FirstPass p;
+  auto count = [&](const mrpt::obs::CObservation::Ptr& obs) {
+    growExtent(p.extent, *obs);
+    ++p.observations;
+  };
+  try {
+    streamBagInto(o, robot, true, count, [&](const mrpt::obs::CObservationRange::Ptr& r, size_t) { p.observations += r ? 1 : 0; },
+                  &p.recording);
+  } catch (const DamagedInputError& e) {
+    if (!o.keep_partial) throw InputError(std::string(e.what()) + " (use --keep-partial to map what was read)");
+    p.damage = e.what();
+    std::cout << "warning: " << p.damage << "; mapping the " << p.observations << " observations read before it (--keep-partial)"
+              << std::endl;
+  }
+  p.extent = withMargin(p.extent, o.margin_m);
+  if (p.extent.poses == 0) throw InputError(inputName(o) + ": no robot pose for any sonar message");
+  return p;
+}
+
+void replayBag(const MapOptions& o, const RobotConfig& robot, const FirstPass& first, SonarGridMap& map) {
+  ObservationReplayer replayer(map);
+  size_t fed = 0;
+  int last_decile = -1;
+  auto progress = [&] {
+    const int decile = static_cast<int>(10.0 * fed / std::max<size_t>(first.observations, 1));
+    if (decile != last_decile) std::cout << "  replay: " << decile * 10 << "%" << std::endl;
+    last_decile = decile;
+  };
+  try {
+    streamBagInto(
+        o, robot, false,
+        [&](const mrpt::obs::CObservation::Ptr& obs) {
+          if (fed++ >= first.observations) return;
+          replayer.feed(*obs);
+          progress();
+        },
+        [&](const mrpt::obs::CObservationRange::Ptr& r, size_t unknown) {
+          if (r) {
+            if (fed++ >= first.observations) return;
+            map.insertObservation(*r, std::nullopt);  // counted as without a pose
+            progress();
+          }
+          for (size_t k = 0; k < unknown; ++k) map.offerReading(-1, 0.0, std::nullopt, 0.0);  // counted as unknown sensor
+        },
+        nullptr);
+  } catch (const DamagedInputError&) {
+    if (first.damage.empty()) throw;
+  }
+}
 
 FirstPass scanRawlog(const MapOptions& o) {
   FirstPass p;
@@ -109,7 +188,8 @@ nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const Fi
                          double seconds) {
   const InsertionStats& s = map.stats();
   nlohmann::json summary;
-  summary["rawlog"] = o.rawlog;
+  if (!o.rawlog.empty()) summary["rawlog"] = o.rawlog;
+  if (!first.recording.is_null()) summary["bag"] = first.recording;
   summary["model"] = map.inserter().name();
   summary["nn_model"] = map.inserter().name() == "mlp" ? givenOrShipped(o.nn_model, kShippedNetworkFile) : "";
   summary["robot"] = robot.name;
@@ -144,8 +224,9 @@ void runMap(const MapOptions& o) {
 
   // Two streaming passes: the odometry's extent sizes the map, then the replay. Neither keeps
   // the observations, so memory follows the mapped area, not the log's length.
-  std::cout << "map: reading " << o.rawlog << std::endl;
-  const FirstPass first = scanRawlog(o);
+  if (o.rawlog.empty() == o.bag.files.empty()) throw InputError("map: give --rawlog or --bag (one of them)");
+  std::cout << "map: reading " << inputName(o) << std::endl;
+  const FirstPass first = o.rawlog.empty() ? scanBag(o, robot) : scanRawlog(o);
   std::shared_ptr<SonarGridMap> map;
   if (!o.config.empty()) {
     map = mapFromIni(o.config);
@@ -156,7 +237,11 @@ void runMap(const MapOptions& o) {
   }
   std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
-  replayRawlog(o, first, *map);
+  if (o.rawlog.empty()) {
+    replayBag(o, robot, first, *map);
+  } else {
+    replayRawlog(o, first, *map);
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nlohmann::json summary = summaryOf(o, robot, first, *map, seconds);
 
@@ -171,8 +256,13 @@ void runMap(const MapOptions& o) {
 
 void addMapCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<MapOptions>();
-  CLI::App* cmd = app.add_subcommand("map", "Replay a rawlog (observation-only or action/sensory-frame) into an occupancy grid.");
-  cmd->add_option("--rawlog", o->rawlog, "Rawlog to replay")->required();
+  CLI::App* cmd = app.add_subcommand(
+      "map",
+      "Map a recording into an occupancy grid: an MRPT rawlog (observation-only or action/sensory-frame), or\n"
+      "ROS bags read directly (sensor_msgs/Range or sonar PointClouds, poses from TF or an odometry topic).");
+  CLI::Option* rawlog = cmd->add_option("--rawlog", o->rawlog, "Rawlog to replay");
+  CLI::Option* bag = addBagOptions(*cmd, o->bag);
+  rawlog->excludes(bag);
   cmd->add_option("--model", o->model, "Sensor model, one of:\n" + sensorModelHelp())->capture_default_str();
   cmd->add_option("--nn-model", o->nn_model, "Learned model file (default: the shipped params/b21_mlp.yaml)");
   cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
@@ -182,7 +272,7 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--resolution", o->resolution_m, "Grid resolution in metres")->capture_default_str();
   cmd->add_option("--margin", o->margin_m, "Map margin around the odometry's extent, metres")->capture_default_str();
   cmd->add_flag("--keep-partial", o->keep_partial,
-                "On a truncated or corrupt rawlog, map what was read (summary.json says partial) instead of failing");
+                "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
   cmd->add_option("--out", o->out, "Output directory: map.png, map.yaml + map.pgm, map.gridmap.gz, summary.json")->required();
   cmd->callback([&action, o] { action = [o] { runMap(*o); }; });
 }

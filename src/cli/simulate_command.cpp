@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "bag_input.h"
 #include "cli.h"
 #include "options.h"
 #include "sonar_nn_mapping/common/error.h"
@@ -31,6 +32,9 @@ struct SimulateOptions {
   bool scan = false;
   std::string pose;
   std::string out;
+  std::string bag;
+  std::string driver = "range";
+  double cloud_rate_hz = 10.0;
 };
 
 std::vector<double> parseNumbers(const std::string& text, size_t count, const std::string& option) {
@@ -110,6 +114,7 @@ void runSimulate(const SimulateOptions& o) {
     robot.firing.ring_rate_hz = o.rate_hz;
   }
   checkOutputDirectory(o.out, "--out");
+  if (!o.bag.empty()) checkOutputFile(o.bag, "--bag");
   if (o.scan) return runScan(o, plant, robot);
 
   const auto noise = parseNumbers(o.odometry_noise, 4, "--odometry-noise");
@@ -148,6 +153,10 @@ void runSimulate(const SimulateOptions& o) {
   writePng(o.out + "/run.png", canvas.image());
   std::cout << "wrote " << o.out << "/run.rawlog (" << run.firings.size() << " firings, " << run.rings
             << " rings), run.simplemap, truth_path.txt, run.png\n";
+  if (!o.bag.empty()) {
+    writeSimulatedBag(o.bag, o.driver, o.cloud_rate_hz, run, robot);
+    std::cout << "wrote " << o.bag << " (" << o.driver << " driver's topics and frames)\n";
+  }
 }
 
 }  // namespace
@@ -173,6 +182,16 @@ void addSimulateCommand(CLI::App& app, Action& action) {
   cmd->add_option("--out", opts->out,
                   "Output directory: run.rawlog, run.simplemap, truth_path.txt, run.png (or scan.csv, scan.png)")
       ->required();
+  CLI::Option* bag = cmd->add_option("--bag", opts->bag, "Also write the run as a ROS 1 bag, as --driver would have recorded it");
+  cmd->add_option("--driver", opts->driver,
+                  "The bag's convention: range (/sonar Range per sonar, /tf, /odom), rflex (/sonar_cloud_body PointCloud,\n"
+                  "frames odom, base, body), rosaria (/RosAria/sonar PointCloud in frame sonar, /RosAria/pose)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"range", "rflex", "rosaria"}))
+      ->needs(bag);
+  cmd->add_option("--cloud-rate", opts->cloud_rate_hz, "Cloud drivers' publishing rate, Hz (rflex and RosAria: 10)")
+      ->capture_default_str()
+      ->needs(bag);
   cmd->callback([&action, opts] { action = [opts] { runSimulate(*opts); }; });
 }
 

@@ -9,6 +9,12 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
   for (int j = 0; j < geometry_.cells; ++j) {
     for (int i = 0; i < geometry_.cells; ++i) {
       if (geometry_.isFootprint(i, j)) continue;
+      // Cells no sonar looks towards stay at 0.5 (the network was taught "unknown" there; not
+      // asking it keeps its small errors from adding up into free space over many rings).
+      if (!sonarsCover(geometry_.cellCentre(i, j), robot)) {
+        uncovered_.push_back(geometry_.index(i, j));
+        continue;
+      }
       cells_.push_back(geometry_.index(i, j));
       features_.push_back(describePoint(geometry_.cellCentre(i, j), robot.sonars, model_.encoding));
     }
@@ -34,6 +40,7 @@ void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {
   out.p_occ.assign(geometry_.count(), kFootprintPOcc);
   const Eigen::MatrixXf& p = activations_.back();
   for (size_t c = 0; c < cells_.size(); ++c) out.p_occ[cells_[c]] = p(0, static_cast<Eigen::Index>(c));
+  for (int k : uncovered_) out.p_occ[k] = 0.5f;
 }
 
 }  // namespace sonar_nn

@@ -25,12 +25,15 @@ Vec2 toWorld(const Pose2& pose, const Vec2& local) {
 }
 
 std::vector<CellLabel> labelWithCaster(const Plant& plant, const RayCaster& caster, const TruthGrid& truth,
-                                       const Pose2& pose, const LocalMapGeometry& geometry, double occupied_within_m) {
+                                       const Pose2& pose, const LocalMapGeometry& geometry, double occupied_within_m,
+                                       const RobotConfig* robot) {
   std::vector<CellLabel> labels(geometry.count(), CellLabel::kUnobservable);
   const Vec2 centre(pose.x, pose.y);
   for (int j = 0; j < geometry.cells; ++j) {
     for (int i = 0; i < geometry.cells; ++i) {
       if (geometry.isFootprint(i, j)) continue;
+      // No sonar looks there (behind a front array): nothing can be learned but "unknown".
+      if (robot && !sonarsCover(geometry.cellCentre(i, j), *robot)) continue;
       const Vec2 q = toWorld(pose, geometry.cellCentre(i, j));
       const double d = distanceToNearestSurface(plant, q);
       const Vec2 towards_robot = (centre - q).normalized();
@@ -80,7 +83,7 @@ double accuracyOf(const Eigen::RowVectorXd& p, const Eigen::RowVectorXd& target)
 
 std::vector<CellLabel> labelLocalMap(const Plant& plant, const TruthGrid& truth, const Pose2& pose,
                                      const LocalMapGeometry& geometry, double occupied_within_m) {
-  return labelWithCaster(plant, RayCaster(plant), truth, pose, geometry, occupied_within_m);
+  return labelWithCaster(plant, RayCaster(plant), truth, pose, geometry, occupied_within_m, nullptr);
 }
 
 std::vector<LabelledView> sampleViews(const Plant& plant, const RobotConfig& robot, const LocalMapGeometry& geometry,
@@ -107,7 +110,7 @@ std::vector<LabelledView> sampleViews(const Plant& plant, const RobotConfig& rob
       const Pose2 s = sonarWorldPose(pose, mount);
       v.ring.range_m.push_back(model.reading(Vec2(s.x, s.y), s.phi, rng));
     }
-    v.labels = labelWithCaster(plant, caster, truth, pose, geometry, 0.07);
+    v.labels = labelWithCaster(plant, caster, truth, pose, geometry, 0.07, &robot);
     views.push_back(std::move(v));
   }
   return views;

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "msg_conversion.h"
+#include "sonar_nn_mapping/bag/sonar_messages.h"
 #include "rawlog_player.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"
@@ -33,7 +34,8 @@ struct MapperParams {
   std::string nn_model;      // empty: the shipped params/b21_mlp.yaml
   std::vector<std::string> range_topics{"sonar"};
   std::vector<std::string> sonar_cloud_topics;
-  std::string base_frame = "base_link";
+  std::string driver;      // range, rflex or rosaria; empty: rflex with cloud topics, else range
+  std::string base_frame;  // empty: the driver's (base_link; rflex: the cloud's own frame)
   std::string odom_frame = "odom";
   double resolution = 0.05;
   double map_size = 40.0;  // square map centred on the odometry origin, metres
@@ -41,10 +43,6 @@ struct MapperParams {
   bool publish_local_map = false;
   int queue_size = 200;
   double tf_timeout = 0.05;
-  // rflex PointCloud input
-  double rflex_ring_radius = 0.26;
-  double rflex_start_angle_deg = 0.0;
-  double rflex_increment_deg = 15.0;
   // replay
   std::string rawlog_file;
   double rate = 0.0;  // replay speed factor; 0 = as fast as possible
@@ -91,9 +89,7 @@ MapperParams readParams(ros::NodeHandle& pnh) {
   param(pnh, "publish_local_map", p.publish_local_map);
   param(pnh, "queue_size", p.queue_size);
   param(pnh, "tf_timeout", p.tf_timeout);
-  param(pnh, "rflex_ring_radius", p.rflex_ring_radius);
-  param(pnh, "rflex_start_angle_deg", p.rflex_start_angle_deg);
-  param(pnh, "rflex_increment_deg", p.rflex_increment_deg);
+  param(pnh, "driver", p.driver);
   param(pnh, "rawlog_file", p.rawlog_file);
   param(pnh, "rate", p.rate);
   param(pnh, "publish_replay", p.publish_replay);
@@ -117,10 +113,12 @@ class MapperNode {
     const double h = p_.map_size / 2;
     map_ = std::make_unique<SonarGridMap>(-h, h, -h, h, static_cast<float>(p_.resolution));
     map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}));
-    ring_.ring_radius_m = p_.rflex_ring_radius;
-    ring_.start_angle_rad = p_.rflex_start_angle_deg * M_PI / 180;
-    ring_.increment_rad = p_.rflex_increment_deg * M_PI / 180;
-    ring_.count = static_cast<int>(robot_.sonars.size());
+    SonarFrames frames;
+    frames.driver = p_.driver.empty() ? (p_.sonar_cloud_topics.empty() ? SonarDriver::kRange : SonarDriver::kRflex)
+                                      : parseSonarDriver(p_.driver, "~driver");
+    frames.odom_frame = p_.odom_frame;
+    frames.base_frame = p_.base_frame;
+    converter_ = std::make_unique<SonarMessageConverter>(robot_, frames);
     logParams();
 
     map_pub_ = nh_.advertise<nav_msgs::OccupancyGrid>("map", 1, true);
@@ -135,7 +133,7 @@ class MapperNode {
         subs_.push_back(nh_.subscribe<sensor_msgs::Range>(t, p_.queue_size, &MapperNode::onRange, this));
       }
       for (const auto& t : p_.sonar_cloud_topics) {
-        subs_.push_back(nh_.subscribe<sensor_msgs::PointCloud>(t, p_.queue_size, &MapperNode::onCloud, this));
+        subs_.push_back(nh_.subscribe(t, p_.queue_size, &MapperNode::onCloud, this));
       }
     }
     publishMap();
@@ -166,48 +164,38 @@ class MapperNode {
     s << "mapper_node parameters:\n  robot_config: " << robot_.source << " (" << robot_.sonars.size() << " sonars)"
       << "\n  model: " << p_.model << "\n  nn_model: " << givenOrShipped(p_.nn_model, kShippedNetworkFile)
       << "\n  range_topics: " << join(p_.range_topics) << "\n  sonar_cloud_topics: " << join(p_.sonar_cloud_topics)
-      << "\n  base_frame: " << p_.base_frame << "\n  odom_frame: " << p_.odom_frame << "\n  resolution: " << p_.resolution
+      << "\n  driver: " << sonarDriverName(converter_->frames().driver)
+      << "\n  base_frame: " << (p_.base_frame.empty() ? converter_->baseFrameFor("") + " (rflex: the cloud's frame)" : p_.base_frame)
+      << "\n  odom_frame: " << p_.odom_frame << "\n  resolution: " << p_.resolution
       << "\n  map_size: " << p_.map_size << "\n  map_update_interval: " << p_.map_update_interval
       << "\n  publish_local_map: " << p_.publish_local_map << "\n  queue_size: " << p_.queue_size
-      << "\n  tf_timeout: " << p_.tf_timeout << "\n  rflex ring: radius " << p_.rflex_ring_radius << ", start "
-      << p_.rflex_start_angle_deg << " deg, increment " << p_.rflex_increment_deg << " deg"
+      << "\n  tf_timeout: " << p_.tf_timeout
       << "\n  rawlog_file: " << (p_.rawlog_file.empty() ? "(none: live mapping)" : p_.rawlog_file) << "\n  rate: " << p_.rate
       << "\n  publish_replay: " << p_.publish_replay << "\n  publish_clock: " << p_.publish_clock;
     ROS_INFO("%s", s.str().c_str());
   }
 
-  // The pose of `frame` (the robot base, or a sonar ring's own frame) in the odometry frame
-  // at a stamp, from TF.
-  std::optional<Pose2> robotPose(const ros::Time& stamp, const std::string& frame = "") {
-    const std::string& base = frame.empty() ? p_.base_frame : frame;
-    try {
-      const auto t = tf_.lookupTransform(p_.odom_frame, base, stamp, ros::Duration(p_.tf_timeout));
-      return Pose2{t.transform.translation.x, t.transform.translation.y, tf2::getYaw(t.transform.rotation)};
-    } catch (const tf2::TransformException& e) {
-      ++dropped_no_tf_;
-      ROS_WARN_THROTTLE(5.0, "mapper_node: no %s -> %s transform at %.3f (%s); dropping readings (%zu so far)",
-                        p_.odom_frame.c_str(), base.c_str(), stamp.toSec(), e.what(), dropped_no_tf_);
-      return std::nullopt;
-    }
+  // Gives TF a moment (~tf_timeout) for the transforms a message at `stamp` needs.
+  void waitForTf(const std::string& frame_id, const ros::Time& stamp) {
+    const std::string base = converter_->frames().driver == SonarDriver::kRange ? converter_->baseFrameFor("")
+                                                                               : converter_->baseFrameFor(frame_id);
+    std::string error;
+    tf_.canTransform(p_.odom_frame, base, stamp, ros::Duration(p_.tf_timeout), &error);
   }
 
-  // Which sonar a frame is: TF's mount pose if TF has the frame, else the frame's number.
-  int sonarIndex(const std::string& frame_id) {
-    const auto it = frame_index_.find(frame_id);
-    if (it != frame_index_.end()) return it->second;
-    int index = -1;
-    try {
-      const auto t = tf_.lookupTransform(p_.base_frame, frame_id, ros::Time(0), ros::Duration(0.0));
-      index = sonarIndexFromMountPose(t.transform.translation.x, t.transform.translation.y, tf2::getYaw(t.transform.rotation), robot_);
-    } catch (const tf2::TransformException&) {
+  // Offers a converted message's readings to the map: the same interpretation as a
+  // rawlog's or a bag's reading (SonarGridMap::offerReading).
+  void offer(const ConvertedSonar& c) {
+    if (!c.pose && !c.readings.empty()) {
+      ++dropped_no_tf_;
+      ROS_WARN_THROTTLE(5.0, "mapper_node: %s; dropping readings (%zu messages so far)", c.pose_error.c_str(), dropped_no_tf_);
     }
-    if (index < 0) index = sonarIndexFromFrameId(frame_id, robot_);
-    if (index < 0) {
-      ROS_WARN_THROTTLE(5.0, "mapper_node: frame '%s' matches no sonar of %s; ignoring it", frame_id.c_str(), robot_.name.c_str());
-      return -1;
+    for (const auto& r : c.readings) {
+      if (r.index < 0) {
+        ROS_WARN_THROTTLE(5.0, "mapper_node: a frame matches no sonar of %s; ignoring it", robot_.name.c_str());
+      }
+      map_->offerReading(r.index, r.range_m, c.pose, c.stamp.toSec());
     }
-    frame_index_[frame_id] = index;
-    return index;
   }
 
   // No message may stop the node: anything a callback throws is logged (throttled) and
@@ -224,25 +212,36 @@ class MapperNode {
 
   void onRange(const sensor_msgs::Range::ConstPtr& msg) {
     guarded("Range", [&] {
-      const int index = sonarIndex(msg->header.frame_id);
-      // The same interpretation as a rawlog's reading; TF is asked only for usable ones.
-      std::optional<Pose2> pose;
-      if (rangeNeedsPose(*msg, index, robot_)) pose = robotPose(msg->header.stamp);
-      offerRange(*msg, index, pose, *map_);
+      waitForTf(msg->header.frame_id, msg->header.stamp);
+      offer(converter_->range(*msg, tf_));
       publishLocalMapIfNew();
     });
   }
 
-  // The rflex ring: its points are in the ring's own frame (the B21's body ring turns with
-  // the upper body), so the ring's pose is that frame's pose in odom.
-  void onCloud(const sensor_msgs::PointCloud::ConstPtr& msg) {
+  // Sonar clouds (rflex, RosAria): points assigned to the config's sonars by mount and axis,
+  // a driver's repeats of a sonar's last reading dropped, as `sonar_nn map --bag` does.
+  void onCloud(const ros::MessageEvent<const sensor_msgs::PointCloud>& event) {
     guarded("PointCloud", [&] {
-      const auto pose = robotPose(msg->header.stamp, msg->header.frame_id);
-      size_t rejected = 0;
-      for (const auto& r : fromRflexCloud(*msg, ring_, robot_.range.max_m, &rejected)) {
-        map_->offerReading(r.index, r.range_m, pose, msg->header.stamp.toSec());  // absent sonars: max range, no echo
+      const auto& msg = *event.getConstMessage();
+      const std::string topic = event.getConnectionHeader().count("topic") ? event.getConnectionHeader().at("topic") : "cloud";
+      const size_t unfit_before = converter_->unfitPoints();
+      const size_t base_before = converter_->framesTakenAsBase().size();
+      if (msg.header.stamp.isZero()) {  // the rflex B21 driver leaves its clouds unstamped
+        sensor_msgs::PointCloud stamped = msg;
+        stamped.header.stamp = ros::Time::now();
+        waitForTf(stamped.header.frame_id, stamped.header.stamp);
+        for (const auto& c : converter_->cloud(topic, stamped, tf_)) offer(c);
+      } else {
+        waitForTf(msg.header.frame_id, msg.header.stamp);
+        for (const auto& c : converter_->cloud(topic, msg, tf_)) offer(c);
       }
-      if (rejected) ROS_WARN_THROTTLE(5.0, "mapper_node: %zu cloud points off every sonar bearing ignored", rejected);
+      if (converter_->unfitPoints() > unfit_before) {
+        ROS_WARN_THROTTLE(5.0, "mapper_node: %zu cloud points on no sonar's axis ignored so far", converter_->unfitPoints());
+      }
+      if (converter_->framesTakenAsBase().size() > base_before) {
+        ROS_WARN("mapper_node: cloud frame '%s' has no transform; its points are taken as in the base frame (RosAria's convention)",
+                 converter_->framesTakenAsBase().back().c_str());
+      }
       publishLocalMapIfNew();
     });
   }
@@ -295,14 +294,13 @@ class MapperNode {
   MapperParams p_;
   RobotConfig robot_;
   std::unique_ptr<SonarGridMap> map_;
-  RflexRing ring_;
+  std::unique_ptr<SonarMessageConverter> converter_;
   tf2_ros::Buffer tf_;
   tf2_ros::TransformListener tf_listener_;
   std::vector<ros::Subscriber> subs_;
   ros::Publisher map_pub_, meta_pub_, local_pub_;
   ros::ServiceServer get_map_srv_, save_map_srv_;
   ros::WallTimer timer_;
-  std::map<std::string, int> frame_index_;
   size_t dropped_no_tf_ = 0;
   size_t callback_errors_ = 0;
   size_t last_local_ring_ = 0;

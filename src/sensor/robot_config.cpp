@@ -120,4 +120,12 @@ Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount) {
                wrapPi(robot.phi + mount.yaw_rad)};
 }
 
+bool sonarsCover(const Vec2& point, const RobotConfig& robot) {
+  const double bearing = std::atan2(point.y(), point.x());
+  for (const auto& m : robot.sonars) {
+    if (std::abs(wrapPi(bearing - m.yaw_rad)) <= robot.beam.main_lobe_half_angle_rad) return true;
+  }
+  return false;
+}
+
 }  // namespace sonar_nn

@@ -13,4 +13,13 @@ class InputError : public std::runtime_error {
   explicit InputError(const std::string& what) : std::runtime_error(what) {}
 };
 
+/// A recording (rawlog, bag) that could be opened but is damaged from record `record` on: the
+/// records before it were read (and visited) normally. The message names the file, the
+/// record and why; a caller keeps the partial result only by choosing to catch this.
+class DamagedInputError : public InputError {
+ public:
+  DamagedInputError(const std::string& what, size_t record) : InputError(what), record(record) {}
+  size_t record;
+};
+
 }  // namespace sonar_nn

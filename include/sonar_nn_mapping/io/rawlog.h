@@ -40,12 +40,10 @@ void writeTruthPath(const std::string& path, const SimulatedRun& run);
 /// truncated or corrupt file throws InputError naming the file and the record index.
 std::vector<mrpt::obs::CObservation::Ptr> readRawlog(const std::string& path);
 
-/// A rawlog that could be opened but is damaged from record `record` on: the records before
-/// it were read (and visited) normally. The message names the file, the record and why.
-class DamagedRawlogError : public InputError {
+/// A rawlog damaged from record `record` on (see DamagedInputError).
+class DamagedRawlogError : public DamagedInputError {
  public:
-  DamagedRawlogError(const std::string& what, size_t record) : InputError(what), record(record) {}
-  size_t record;
+  using DamagedInputError::DamagedInputError;
 };
 
 /// Streams a rawlog: `visit` gets each observation in file order (the action / sensory-frame

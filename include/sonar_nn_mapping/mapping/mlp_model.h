@@ -21,6 +21,7 @@ class MlpInverseModel : public InverseSensorModel {
   SensorNet model_;
   LocalMapGeometry geometry_;
   std::vector<int> cells_;               ///< local-map indices evaluated (not the footprint)
+  std::vector<int> uncovered_;           ///< cells no sonar looks towards: left at 0.5
   std::vector<PointFeatures> features_;  ///< their fixed point features
   // Inference runs in single precision (vectorised tanh); training stays in double.
   std::vector<LayerParams<float>> layers_f_;  ///< the network's weights in single precision

@@ -66,4 +66,10 @@ RobotConfig parseRobotConfig(const std::string& yaml_text, const std::string& so
 /// Pose of a sonar in the world for a robot pose.
 Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount);
 
+/// Whether some sonar looks towards a point of the robot frame: the point's bearing from the
+/// robot centre is within the main lobe's half angle of a sonar's axis. A full ring (the
+/// B21's 24 sonars, 15 degrees apart) covers every bearing; a front array leaves the rear
+/// and the gaps between widely spaced sonars uncovered, and no reading says anything there.
+bool sonarsCover(const Vec2& point, const RobotConfig& robot);
+
 }  // namespace sonar_nn
