@@ -174,6 +174,7 @@ if(CATKIN_ENABLE_TESTING)
     sensor_model_registry
     cli
     commands
+    bag
   )
   catkin_add_gtest(msg_conversion_test test/msg_conversion_test.cpp WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(msg_conversion_test sonar_nn_ros gtest_main)

@@ -100,7 +100,7 @@ TEST(Cli, ShippedFilesComeFromTheCheckoutAndATrainedModelSaysWhereToolsLook) {
                                   "--out", dir + "/new/model.yaml"});
   ASSERT_EQ(c.code, 0) << c.err;
   EXPECT_TRUE(std::filesystem::exists(dir + "/new/model.yaml"));
-  EXPECT_NE(c.out.find("note: the mlp model still reads " + shippedParamsFile(kShippedNetworkFile)), std::string::npos)
+  EXPECT_NE(c.out.find("note: the mlp model for robot b21 still reads " + shippedParamsFile(kShippedNetworkFile)), std::string::npos)
       << c.out;
 }
 

@@ -165,7 +165,7 @@ void addConvertCommand(CLI::App& app, Action& action) {
       "CObservationOdometry and a CObservationRange, sensor poses from the robot config), for RawLogViewer,\n"
       "rawlog-edit and observations2map.");
   addBagOptions(*cmd, o->bag)->required();
-  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   cmd->add_option("--out", o->out, "Rawlog to write (gzip, as MRPT writes them)")->required();
   cmd->callback([&action, o] { action = [o] { runConvert(*o); }; });
 }

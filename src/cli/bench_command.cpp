@@ -259,7 +259,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
       "bench",
       "Benchmark: per-ring insertion time of every model (median, p95, ratio to MRPT stock), replay throughput of a\n"
       "20,000-ring log, and time and peak memory as the plant (10, 30, 100 m) and the log (1k, 10k, 100k rings) grow.");
-  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   cmd->add_option("--repetitions", o->repetitions, "Repetitions of the per-ring measurement")->capture_default_str();
   cmd->add_flag("--quick", o->quick, "Smaller logs and plants (for a fast look)");
   cmd->add_option("--exe", o->exe, "The sonar_nn executable timed as a process (default: this one)");

@@ -191,8 +191,8 @@ void addCompareCommand(CLI::App& app, Action& action) {
                   "Plant file: alone, simulate it (auto trajectory) and compare; with --rawlog, the oracle's geometry "
                   "(default: walls imported from --truth)");
   cmd->add_option("--models", o->models, "Comma-separated subset of the models (default: all):\n" + sensorModelHelp());
-  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
-  cmd->add_option("--nn-model", o->nn_model, "Learned model (default: the shipped params/b21_mlp.yaml)");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
+  cmd->add_option("--nn-model", o->nn_model, "Learned model (default: the shipped params/<robot name>_mlp.yaml, else b21_mlp.yaml)");
   cmd->add_option("--seed", o->seed, "Simulation seed with --plant")->capture_default_str();
   cmd->add_option("--out", o->out, "Output directory")->required();
   cmd->callback([&action, o] { action = [o] { runCompare(*o); }; });
@@ -201,7 +201,7 @@ void addCompareCommand(CLI::App& app, Action& action) {
   CLI::App* tune = app.add_subcommand(
       "tune-mrpt", "Grid-search MRPT's stock sonar insertion options on training plants (seeds < 1000) for the mrpt-tuned model.");
   tune->add_option("--seeds", t->seeds, "Training plant seeds, comma-separated (0-999 only)")->capture_default_str();
-  tune->add_option("--robot", t->robot, "Robot config (default: the shipped params/b21.yaml)");
+  tune->add_option("--robot", t->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   tune->add_option("--out", t->out, "Options file to write (MRPT .ini), e.g. params/mrpt_tuned.ini")->required();
   tune->callback([&action, t] { action = [t] { runTune(*t); }; });
 }

@@ -27,34 +27,6 @@ struct EvalOptions {
   std::string reference_map;
 };
 
-// Mean |P(a) - P(b)| over the cells either map knows (P away from 0.5 by more than the
-// image's one grey level): how far two mapping paths of one recording disagree.
-nlohmann::json compareMaps(const LoadedMap& a, const LoadedMap& b, const std::string& a_name, const std::string& b_name) {
-  const auto& pa = a.occupancy_probability;
-  const auto& pb = b.occupancy_probability;
-  if (pa.width != pb.width || pa.height != pb.height || std::abs(pa.resolution_m - pb.resolution_m) > 1e-9 ||
-      (pa.origin - pb.origin).norm() > 1e-6) {
-    throw InputError("--reference-map: " + b_name + " has another size, resolution or origin than " + a_name +
-                     " (map both with the same --resolution and --margin)");
-  }
-  constexpr double kGreyLevel = 1.0 / 255.0;
-  size_t known = 0;
-  double sum = 0.0, worst = 0.0;
-  for (size_t k = 0; k < pa.cells.size(); ++k) {
-    if (std::abs(pa.cells[k] - 0.5) <= kGreyLevel && std::abs(pb.cells[k] - 0.5) <= kGreyLevel) continue;
-    ++known;
-    const double d = std::abs(pa.cells[k] - pb.cells[k]);
-    sum += d;
-    worst = std::max(worst, d);
-  }
-  nlohmann::json j;
-  j["map"] = b_name;
-  j["cells_known"] = known;
-  j["mean_abs_dp"] = known ? sum / known : 0.0;
-  j["max_abs_dp"] = worst;
-  return j;
-}
-
 void runEval(const EvalOptions& o) {
   const LoadedMap map = loadMapServer(o.map);
   const TruthGrid truth = loadTruth(o.truth);
@@ -71,7 +43,15 @@ void runEval(const EvalOptions& o) {
   j["auc"] = s.auc;
   j["brier"] = s.brier;
   j["cells_scored"] = s.cells_scored;
-  if (!o.reference_map.empty()) j["reference"] = compareMaps(map, loadMapServer(o.reference_map), o.map, o.reference_map);
+  if (!o.reference_map.empty()) {
+    MapAgreement a;
+    try {
+      a = compareMaps(map.occupancy_probability, loadMapServer(o.reference_map).occupancy_probability);
+    } catch (const InputError& e) {
+      throw InputError("--reference-map: " + o.reference_map + " and " + o.map + ": " + e.what());
+    }
+    j["reference"] = {{"map", o.reference_map}, {"cells_known", a.cells_known}, {"mean_abs_dp", a.mean_abs_dp}, {"max_abs_dp", a.max_abs_dp}};
+  }
   std::cout << j.dump(2) << std::endl;
   std::cerr << std::fixed << std::setprecision(3) << "map " << o.map << " (radius " << o.score.radius_m << " m)\n"
             << "  wall recall       " << s.wall_recall << "\n  wall precision    " << s.wall_precision

@@ -191,7 +191,7 @@ nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const Fi
   if (!o.rawlog.empty()) summary["rawlog"] = o.rawlog;
   if (!first.recording.is_null()) summary["bag"] = first.recording;
   summary["model"] = map.inserter().name();
-  summary["nn_model"] = map.inserter().name() == "mlp" ? givenOrShipped(o.nn_model, kShippedNetworkFile) : "";
+  summary["nn_model"] = map.inserter().name() == "mlp" ? (o.nn_model.empty() ? shippedNetworkFor(robot.name) : givenOrShipped(o.nn_model, kShippedNetworkFile)) : "";
   summary["robot"] = robot.name;
   summary["observations"] = first.observations;
   summary["readings_used"] = s.readings_used;
@@ -264,8 +264,8 @@ void addMapCommand(CLI::App& app, Action& action) {
   CLI::Option* bag = addBagOptions(*cmd, o->bag);
   rawlog->excludes(bag);
   cmd->add_option("--model", o->model, "Sensor model, one of:\n" + sensorModelHelp())->capture_default_str();
-  cmd->add_option("--nn-model", o->nn_model, "Learned model file (default: the shipped params/b21_mlp.yaml)");
-  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--nn-model", o->nn_model, "Learned model file (default: the shipped params/<robot name>_mlp.yaml, else b21_mlp.yaml)");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   cmd->add_option("--config", o->config,
                   "MRPT .ini with the map list in section [map] (mlpSonarGrid_count=1 ...); overrides --model and --resolution");
   cmd->add_option("--plant", o->plant, "Plant file: required by --model oracle (ideal ranges ray-cast in its geometry)");

@@ -168,7 +168,7 @@ void addSimulateCommand(CLI::App& app, Action& action) {
       "Simulate a sonar robot in a plant and write an MRPT rawlog with exact ground truth,\n"
       "or (--scan) a rotating single transducer at one pose, as in the seed paper's Figs. 2-4.");
   cmd->add_option("--plant", opts->plant, "Plant file (plant.yaml from 'sonar_nn plant')")->required();
-  cmd->add_option("--robot", opts->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--robot", opts->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   cmd->add_option("--trajectory", opts->trajectory,
                   "'auto' (plan a collision-free path passing every wall) or a waypoint file ('x y [phi]' per line)")
       ->capture_default_str();

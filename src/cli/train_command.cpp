@@ -104,7 +104,7 @@ void runTrain(const TrainCliOptions& c) {
   makeDirectories(parentDirectory(c.out));
   saveSensorNet(c.out, model);
   std::cout << "wrote " << c.out << " (" << fixed(seconds, 1) << " s)\n"
-            << readerNotice(c.out, kShippedNetworkFile, "the mlp model");
+            << readerNotice(c.out, robot.name + "_mlp.yaml", "the mlp model for robot " + robot.name);
 }
 
 }  // namespace
@@ -115,7 +115,7 @@ void addTrainCommand(CLI::App& app, Action& action) {
       "train",
       "Train the learned inverse sensor model (MLP) from simulated random plants (seeds 0-999),\n"
       "report it on held-out test plants (seeds from 1000) next to the classic cone model, and save it.");
-  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml)");
+  cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   cmd->add_option("--out", o->out, "Model file to write (YAML)")->required();
   cmd->add_option("--seed", o->seed, "Seed for initial weights, shuffling and the simulated readings")->capture_default_str();
   cmd->add_option("--epochs", o->epochs, "Maximum epochs (early stopping on validation loss)")->capture_default_str();

@@ -25,7 +25,19 @@ std::string shippedParamsFile(const std::string& name) {
 }
 
 std::string givenOrShipped(const std::string& given, const std::string& name) {
-  return given.empty() ? shippedParamsFile(name) : given;
+  if (given.empty()) return shippedParamsFile(name);
+  std::error_code ec;
+  if (given.find('/') == std::string::npos && !std::filesystem::exists(given, ec)) {
+    const std::string shipped = shippedParamsFile(given);
+    if (std::filesystem::exists(shipped, ec)) return shipped;
+  }
+  return given;
+}
+
+std::string shippedNetworkFor(const std::string& robot_name) {
+  std::error_code ec;
+  const std::string own = shippedParamsFile(robot_name + "_mlp.yaml");
+  return std::filesystem::exists(own, ec) ? own : shippedParamsFile(kShippedNetworkFile);
 }
 
 }  // namespace sonar_nn

@@ -140,4 +140,23 @@ MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std
   return s;
 }
 
+MapAgreement compareMaps(const Raster<double>& a, const Raster<double>& b) {
+  if (a.width != b.width || a.height != b.height || std::abs(a.resolution_m - b.resolution_m) > 1e-9 ||
+      (a.origin - b.origin).norm() > 1e-6) {
+    throw InputError("the maps differ in size, resolution or origin (map both with the same --resolution and --margin)");
+  }
+  constexpr double kGreyLevel = 1.0 / 255.0;
+  MapAgreement m;
+  double sum = 0.0;
+  for (size_t k = 0; k < a.cells.size(); ++k) {
+    if (std::abs(a.cells[k] - 0.5) <= kGreyLevel && std::abs(b.cells[k] - 0.5) <= kGreyLevel) continue;
+    ++m.cells_known;
+    const double d = std::abs(a.cells[k] - b.cells[k]);
+    sum += d;
+    m.max_abs_dp = std::max(m.max_abs_dp, d);
+  }
+  m.mean_abs_dp = m.cells_known ? sum / m.cells_known : 0.0;
+  return m;
+}
+
 }  // namespace sonar_nn

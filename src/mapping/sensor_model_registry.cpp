@@ -42,7 +42,7 @@ SensorNet loadSensorNetCached(const std::string& file) {
 }
 
 std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
-  const std::string file = givenOrShipped(r.nn_model_file, kShippedNetworkFile);
+  const std::string file = r.nn_model_file.empty() ? shippedNetworkFor(r.robot.name) : givenOrShipped(r.nn_model_file, kShippedNetworkFile);
   return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(loadSensorNetCached(file), r.robot, r.geometry, file));
 }
 

@@ -162,7 +162,7 @@ class MapperNode {
   void logParams() const {
     std::ostringstream s;
     s << "mapper_node parameters:\n  robot_config: " << robot_.source << " (" << robot_.sonars.size() << " sonars)"
-      << "\n  model: " << p_.model << "\n  nn_model: " << givenOrShipped(p_.nn_model, kShippedNetworkFile)
+      << "\n  model: " << p_.model << "\n  nn_model: " << (p_.nn_model.empty() ? shippedNetworkFor(robot_.name) : givenOrShipped(p_.nn_model, kShippedNetworkFile))
       << "\n  range_topics: " << join(p_.range_topics) << "\n  sonar_cloud_topics: " << join(p_.sonar_cloud_topics)
       << "\n  driver: " << sonarDriverName(converter_->frames().driver)
       << "\n  base_frame: " << (p_.base_frame.empty() ? converter_->baseFrameFor("") + " (rflex: the cloud's frame)" : p_.base_frame)

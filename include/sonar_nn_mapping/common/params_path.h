@@ -17,7 +17,12 @@ inline constexpr const char* kShippedNetworkFile = "b21_mlp.yaml";
 /// When none exists, the source tree path (whose absence the caller reports).
 std::string shippedParamsFile(const std::string& name);
 
-/// `given` when not empty, else shippedParamsFile(name).
+/// `given` when not empty, else shippedParamsFile(name). A bare file name that is not in the
+/// working directory but is shipped ("p3dx.yaml") is the shipped file.
 std::string givenOrShipped(const std::string& given, const std::string& name);
+
+/// The shipped network trained for a robot: params/<robot name>_mlp.yaml when it exists
+/// (p3dx_mlp.yaml for robot "p3dx"), else the B21's.
+std::string shippedNetworkFor(const std::string& robot_name);
 
 }  // namespace sonar_nn

@@ -40,4 +40,14 @@ MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std
 /// P(occ) of the map at a world point (0.5 outside).
 double sampleOccupancy(const Raster<double>& p_occ, const Vec2& p);
 
+/// How far two maps of one recording disagree: mean and max |P_a - P_b| over the cells either
+/// map knows (P away from 0.5 by more than one grey level of the map image).
+struct MapAgreement {
+  size_t cells_known = 0;
+  double mean_abs_dp = 0.0;
+  double max_abs_dp = 0.0;
+};
+/// InputError when the two differ in size, resolution or origin.
+MapAgreement compareMaps(const Raster<double>& a, const Raster<double>& b);
+
 }  // namespace sonar_nn
