@@ -186,6 +186,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/sim_mapping.test)
   add_rostest(test/ros/replay.test)
   add_rostest(test/ros/robustness.test)
+  add_rostest(test/ros/bag_play.test)
   foreach(name ${SONAR_NN_TESTS})
     catkin_add_gtest(${name}_test test/${name}_test.cpp
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -175,12 +175,14 @@ class MapperNode {
     ROS_INFO("%s", s.str().c_str());
   }
 
-  // Gives TF a moment (~tf_timeout) for the transforms a message at `stamp` needs.
+  // Gives TF a moment (~tf_timeout, wall time) for the transforms a message at `stamp` needs.
   void waitForTf(const std::string& frame_id, const ros::Time& stamp) {
     const std::string base = converter_->frames().driver == SonarDriver::kRange ? converter_->baseFrameFor("")
                                                                                : converter_->baseFrameFor(frame_id);
-    std::string error;
-    tf_.canTransform(p_.odom_frame, base, stamp, ros::Duration(p_.tf_timeout), &error);
+    // A wall-clock bound: on a bag's clock (use_sim_time) time stands still when the bag
+    // ends, and a wait measured in ROS time would never end.
+    const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(p_.tf_timeout);
+    while (!tf_.canTransform(p_.odom_frame, base, stamp) && ros::WallTime::now() < deadline) ros::WallDuration(0.002).sleep();
   }
 
   // Offers a converted message's readings to the map: the same interpretation as a
