@@ -2,14 +2,13 @@
   <!-- A real B21 with ROS's rflex driver: sonar as sensor_msgs/PointCloud on sonar_cloud_body
        (frame body, the ring turning with the upper body) and sonar_cloud_base (frame base);
        odometry as TF odom -> base -> body. Each cloud point is assigned to the robot config's
-       sonar whose mount and axis it lies on (mounts in the cloud's own frame, body, unless
-       base_frame is set). Robots publishing sensor_msgs/Range instead: driver:=range, set
+       sonar whose mount and axis it lies on (mounts in the cloud's own frame, body). Robots publishing sensor_msgs/Range instead: driver:=range, set
        range_topics and leave sonar_cloud_topics empty. Replaying a bag: use_sim_time:=true
        and rosbag play FILE.bag with its clock option. -->
   <arg name="sonar_cloud_topics" default="[sonar_cloud_body]" doc="YAML list of PointCloud topics"/>
   <arg name="range_topics" default="[]" doc="YAML list of Range topics"/>
   <arg name="driver" default="rflex" doc="range, rflex or rosaria: how the sonar is published"/>
-  <arg name="base_frame" default="" doc="frame of the robot config's mounts; empty: the cloud's own frame (rflex), base_link (range)"/>
+  <arg name="base_frame" default="base" doc="the robot's base frame (Range input); rflex clouds use their own frame (body)"/>
   <arg name="odom_frame" default="odom"/>
   <arg name="model" default="mlp"/>
   <arg name="robot_config" default="" doc="robot file; empty: the shipped params/b21.yaml, found as sonar_nn finds it"/>

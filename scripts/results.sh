@@ -8,10 +8,11 @@ usage() {
   cat <<EOF
 Usage: scripts/results.sh [WORK_DIR]
 Regenerates docs/RESULTS.md: every sensor model on the presets and on held-out random plants
-(evaluation seeds 1000-1003, smooth, rough and mixed), plus the benchmark.
+(evaluation seeds 1000-1003, smooth, rough and mixed), the P3-DX front array, the ROS bag paths
+and a one-hour bag, plus the benchmark.
   WORK_DIR  where the runs and maps go (default: out/results)
 It REWRITES the tracked docs/RESULTS.md and docs/img/{compare,scan}_*.png (git shows the
-difference). Takes about 2 minutes on 2 cores after set-up.
+difference). Takes about 4 minutes on 2 cores after set-up.
 EOF
 }
 case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "results.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
@@ -40,6 +41,54 @@ for pic in plant2 plant3; do
   "$SONAR_NN" simulate --scan --plant "$WORK/$pic/plant/plant.yaml" --pose 2.0,1.5,0 --out "$WORK/$pic/scan" > /dev/null
   cp "$WORK/$pic/scan/scan.png" "$ROOT/docs/img/scan_$pic.png"
 done
+
+# The Pioneer 3-DX with its front array only, on the plants the issue names.
+p3dx_plant() {  # name, plant arguments
+  local name="$1"; shift
+  "$SONAR_NN" plant "$@" --out "$WORK/p3dx/$name/plant" > /dev/null
+  "$SONAR_NN" compare --plant "$WORK/p3dx/$name/plant/plant.yaml" --robot "$ROOT/params/p3dx_front.yaml" --seed 1 \
+    --models mlp,mrpt,rsl,cone,oracle --out "$WORK/p3dx/$name/compare" > "$WORK/p3dx/$name/compare.log"
+  echo "results: p3dx_front $name" >&2
+}
+p3dx_plant plant2 --preset plant2
+p3dx_plant corridor2 --preset corridor2
+p3dx_plant random-1000-smooth --random 1000 --surface smooth
+p3dx_plant random-1001-rough --random 1001 --surface rough
+p3dx_plant random-1002-mixed --random 1002 --surface mixed
+
+# ROS bags: the same simulated run as a rawlog and as each driver's bag, mapped both ways.
+BAGS="$WORK/bags"
+mkdir -p "$BAGS"
+for driver in range rflex rosaria; do
+  "$SONAR_NN" simulate --plant "$WORK/plant2/plant/plant.yaml" --out "$BAGS/$driver" --bag "$BAGS/$driver.bag" --driver "$driver" > /dev/null
+  "$SONAR_NN" map --rawlog "$BAGS/$driver/run.rawlog" --out "$BAGS/$driver/map_rawlog" > /dev/null
+  "$SONAR_NN" map --bag "$BAGS/$driver.bag" --out "$BAGS/$driver/map_bag" > /dev/null
+  "$SONAR_NN" convert --bag "$BAGS/$driver.bag" --out "$BAGS/$driver/converted.rawlog" > /dev/null
+  "$SONAR_NN" map --rawlog "$BAGS/$driver/converted.rawlog" --out "$BAGS/$driver/map_converted" > /dev/null
+  for m in map_rawlog map_bag map_converted; do
+    "$SONAR_NN" eval --map "$BAGS/$driver/$m/map.yaml" --truth "$WORK/plant2/plant/truth.yaml" \
+      --trajectory "$BAGS/$driver/truth_path.txt" --reference-map "$BAGS/$driver/map_rawlog/map.yaml" \
+      > "$BAGS/$driver/$m.json" 2> /dev/null
+  done
+  echo "results: bag $driver" >&2
+done
+# A one-hour P3-DX RosAria bag: plant2's automatic path driven back and forth for an hour.
+"$SONAR_NN" simulate --plant "$WORK/plant2/plant/plant.yaml" --robot "$ROOT/params/p3dx_front.yaml" --out "$BAGS/short" > /dev/null
+/usr/bin/python3 - "$BAGS" <<'PY'
+import sys
+d = sys.argv[1]
+rows = [l.split() for l in open(d + "/short/truth_path.txt") if l.strip() and not l.startswith("#")]
+points = [(float(r[1]), float(r[2])) for r in rows][::15]
+laps = int(3600.0 / float(rows[-1][0])) + 1
+out = []
+for lap in range(laps):
+    out += points if lap % 2 == 0 else points[::-1]
+open(d + "/hour_waypoints.txt", "w").write("".join("%.3f %.3f\n" % p for p in out))
+PY
+"$SONAR_NN" simulate --plant "$WORK/plant2/plant/plant.yaml" --robot "$ROOT/params/p3dx_front.yaml" \
+  --trajectory "$BAGS/hour_waypoints.txt" --out "$BAGS/hour" --bag "$BAGS/hour.bag" --driver rosaria > /dev/null
+"$SONAR_NN" map --bag "$BAGS/hour.bag" --robot "$ROOT/params/p3dx_front.yaml" --out "$BAGS/hour/map" > /dev/null
+echo "results: one-hour bag" >&2
 
 echo "results: benchmark" >&2
 "$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" > /dev/null
@@ -146,6 +195,41 @@ for surface in ["smooth", "rough"]:
         print("| %s | %s | %s | %s | %s |" % (surface, names[m], prov("test_%s_%s_accuracy" % (surface, m)),
               prov("test_%s_%s_balanced_accuracy" % (surface, m)), prov("test_%s_%s_auc" % (surface, m))))
 print("\n`scripts/train_seeds.sh` repeats the training with seeds 1-3 and both feature encodings and prints mean and spread.\n")
+
+print("## Pioneer 3-DX, front array only\n")
+print("`params/p3dx_front.yaml` (8 sonars at +-10, +-30, +-50, +-90 degrees) and its shipped network")
+print("`params/p3dx_front_mlp.yaml`; `sonar_nn compare --robot params/p3dx_front.yaml` on the presets the robot")
+print("drives and three evaluation plants. `ff ratio` is the learned model's false-free rate over MRPT stock's.\n")
+print("| plant | model | " + " | ".join(keys) + " |")
+print("|---|---|" + "---|" * len(keys))
+p3 = ["plant2", "corridor2", "random-1000-smooth", "random-1001-rough", "random-1002-mixed"]
+def load_p3(name):
+    return json.load(open(os.path.join(work, "p3dx", name, "compare", "compare.json")))["models"]
+for p in p3:
+    for m in ["mlp", "mrpt", "rsl", "cone", "oracle"]:
+        print("| %s | %s | %s |" % (p, names[m], " | ".join("%.3f" % load_p3(p)[m][k] for k in keys)))
+print("\n| plant | MLP balanced accuracy | MRPT stock | ff ratio |\n|---|---|---|---|")
+for p in p3:
+    a, b = load_p3(p)["mlp"], load_p3(p)["mrpt"]
+    ratio = a["false_free_rate"] / b["false_free_rate"] if b["false_free_rate"] > 0 else float("nan")
+    print("| %s | %.3f | %.3f | %.2f |" % (p, a["balanced_accuracy"], b["balanced_accuracy"], ratio))
+print()
+
+print("## ROS bags\n")
+print("One simulated B21 run in plant2 written both as a rawlog and as each driver's bag (`simulate --bag --driver`),")
+print("mapped with the learned model from the rawlog, from the bag (`map --bag`) and from the bag converted to a")
+print("rawlog (`convert`). `mean |dP|` is over the cells either map knows, against the rawlog's map.\n")
+print("| driver | input | mean abs dP | max abs dP | balanced_accuracy | wall_recall | false_free_rate |")
+print("|---|---|---|---|---|---|---|")
+for driver in ["range", "rflex", "rosaria"]:
+    for m, label in [("map_rawlog", "rawlog"), ("map_bag", "map --bag"), ("map_converted", "convert, map --rawlog")]:
+        j = json.load(open(os.path.join(work, "bags", driver, m + ".json")))
+        print("| %s | %s | %.4f | %.3f | %.4f | %.4f | %.4f |" % (driver, label, j["reference"]["mean_abs_dp"], j["reference"]["max_abs_dp"],
+              j["balanced_accuracy"], j["wall_recall"], j["false_free_rate"]))
+hour = json.load(open(os.path.join(work, "bags", "hour", "map", "summary.json")))
+print("\nA one-hour RosAria bag of a P3-DX (front array) driving plant2 back and forth: %.0f s of recording, %d clouds," % (hour["bag"]["duration_s"], hour["bag"]["sonar_messages"]))
+print("%d rings: `map --bag` took **%.2f s** (%.0f times faster than real time) at %.1f MiB peak memory.\n" % (hour["rings"], hour["wall_clock_s"],
+      hour["bag"]["duration_s"] / hour["wall_clock_s"], hour["peak_memory_mib"]))
 
 print("## Benchmark (`sonar_nn bench`)\n")
 print(open(os.path.join(work, "bench.md")).read().replace("## ", "### "))

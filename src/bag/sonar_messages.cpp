@@ -23,9 +23,10 @@ SonarMessageConverter::SonarMessageConverter(const RobotConfig& robot, const Son
     : robot_(robot), frames_(frames) {}
 
 std::string SonarMessageConverter::baseFrameFor(const std::string& cloud_frame) const {
-  if (!frames_.base_frame.empty()) return frames_.base_frame;
+  // rflex's clouds are in the frame the sonar ring turns with (the B21's body), which is the
+  // frame of the robot config's mounts whatever the base frame is called.
   if (frames_.driver == SonarDriver::kRflex && !cloud_frame.empty()) return cloud_frame;
-  return "base_link";
+  return frames_.base_frame.empty() ? "base_link" : frames_.base_frame;
 }
 
 std::optional<Pose2> SonarMessageConverter::lookupPose(const tf2::BufferCore& tf, const std::string& frame,

@@ -84,7 +84,7 @@ CLI::Option* addBagOptions(CLI::App& cmd, BagInput& in) {
       ->needs(bag);
   cmd.add_option("--odom-frame", in.odom_frame, "Odometry frame in TF")->capture_default_str()->needs(bag);
   cmd.add_option("--base-frame", in.base_frame,
-                 "Frame the robot config's sonar mounts are given in (default: base_link; rflex: the cloud's own frame)")
+                 "Frame the robot config's sonar mounts are given in (default: base_link; rflex clouds: always their own frame)")
       ->needs(bag);
   return bag;
 }
@@ -106,7 +106,7 @@ nlohmann::json streamBag(const BagInput& in, const RobotConfig& robot, const Bag
     line << "bag: driver " << sonarDriverName(c.driver) << " (" << c.driver_reason << "); sonar topics "
               << joined(c.range_topics.empty() ? c.cloud_topics : c.range_topics) << " (" << c.sonar_messages
               << " messages, " << std::fixed << std::setprecision(1) << c.end_s - c.start_s << " s); poses from "
-              << (c.odom_topic.empty() ? "TF " + c.frames.odom_frame + " -> " + (c.frames.base_frame.empty() ? std::string(c.driver == SonarDriver::kRflex ? "the cloud frame" : "base_link") : c.frames.base_frame)
+              << (c.odom_topic.empty() ? "TF " + c.frames.odom_frame + " -> " + (c.driver == SonarDriver::kRflex ? std::string("the cloud's frame") : c.frames.base_frame.empty() ? std::string("base_link") : c.frames.base_frame)
                                        : "odometry topic " + c.odom_topic);
     std::cout << line.str() << std::endl;
   }

@@ -165,7 +165,7 @@ class MapperNode {
       << "\n  model: " << p_.model << "\n  nn_model: " << (p_.nn_model.empty() ? shippedNetworkFor(robot_.name) : givenOrShipped(p_.nn_model, kShippedNetworkFile))
       << "\n  range_topics: " << join(p_.range_topics) << "\n  sonar_cloud_topics: " << join(p_.sonar_cloud_topics)
       << "\n  driver: " << sonarDriverName(converter_->frames().driver)
-      << "\n  base_frame: " << (p_.base_frame.empty() ? converter_->baseFrameFor("") + " (rflex: the cloud's frame)" : p_.base_frame)
+      << "\n  base_frame: " << converter_->baseFrameFor("") << (converter_->frames().driver == SonarDriver::kRflex ? " (rflex clouds: their own frame)" : "")
       << "\n  odom_frame: " << p_.odom_frame << "\n  resolution: " << p_.resolution
       << "\n  map_size: " << p_.map_size << "\n  map_update_interval: " << p_.map_update_interval
       << "\n  publish_local_map: " << p_.publish_local_map << "\n  queue_size: " << p_.queue_size

@@ -22,9 +22,9 @@ namespace sonar_nn {
 struct SonarFrames {
   SonarDriver driver = SonarDriver::kRange;
   std::string odom_frame = "odom";
-  /// The frame the robot config's mounts are given in, whose pose in odom is the robot pose.
-  /// Empty for rflex: the cloud's own frame (the B21's ring turns with the upper body, frame
-  /// "body"); empty otherwise: "base_link".
+  /// The frame the robot config's mounts are given in, whose pose in odom is the robot pose
+  /// (empty: "base_link"). rflex clouds use their own frame instead: the B21's ring turns with
+  /// the upper body (frame "body"), and so do its mounts.
   std::string base_frame;
 };
 
