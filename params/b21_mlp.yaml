@@ -11,6 +11,7 @@ robot:
 layer_sizes: [9, 32, 32, 1]
 hidden_activation: tanh
 output_activation: sigmoid
+output_dead_zone: 0.14999999999999999
 input_scaling:
   mean: [2.3087700719108857, 2.3087668643155319, 2.3071718216927271, 2.3043246150667431, 1.1274880733726531, 0.065289547139771156, -0.19650984065929158, 0.3270889349389895, -0.45830922846015348]
   scale: [1.8160402149336616, 1.815341109199361, 1.8153644547740599, 1.8121901195242236, 0.38362826329974498, 0.039039939088394218, 0.039039939088393483, 0.039039939088378849, 0.039039939088294326]
@@ -114,5 +115,5 @@ provenance:
   test_rough_cone_balanced_accuracy: 0.6739
   test_rough_cone_auc: 0.9431
   test_plants: random seeds 1000-1004, smooth and rough
-  command: sonar_nn train --robot params/b21.yaml --seed 1 --epochs 40 --hidden 32,32 --plants 48 --views 40 --activation tanh --encoding mirrored
+  command: sonar_nn train --robot params/b21.yaml --seed 1 --epochs 40 --hidden 32,32 --plants 48 --views 40 --activation tanh --encoding mirrored --dead-zone 0.15
   total_seconds: 99.3

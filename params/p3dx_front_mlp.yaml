@@ -11,6 +11,7 @@ robot:
 layer_sizes: [9, 32, 32, 1]
 hidden_activation: tanh
 output_activation: sigmoid
+output_dead_zone: 0.14999999999999999
 input_scaling:
   mean: [2.2474407040868365, 2.2307887397015871, 2.2451752189968102, 2.2533517593023644, 1.1274880733726531, 0.45325558904098606, 0.28246265509606183, 0.61781520422906155, 0.54675537039850941]
   scale: [1.5199026431658884, 1.5188257621311405, 1.5249612101958747, 1.5259337674693738, 0.38362826329974498, 0.44660887191242082, 1.0283211477697063, 1.1773335180595368, 1.4826715126581644]
@@ -114,5 +115,5 @@ provenance:
   test_rough_cone_balanced_accuracy: 0.6232
   test_rough_cone_auc: 0.9217
   test_plants: random seeds 1000-1004, smooth and rough
-  command: sonar_nn train --robot params/p3dx_front.yaml --seed 1 --epochs 40 --hidden 32,32 --plants 48 --views 40 --activation tanh --encoding mirrored
+  command: sonar_nn train --robot params/p3dx_front.yaml --seed 1 --epochs 40 --hidden 32,32 --plants 48 --views 40 --activation tanh --encoding mirrored --dead-zone 0.15
   total_seconds: 110.1

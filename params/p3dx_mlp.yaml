@@ -11,6 +11,7 @@ robot:
 layer_sizes: [9, 32, 32, 1]
 hidden_activation: tanh
 output_activation: sigmoid
+output_dead_zone: 0.14999999999999999
 input_scaling:
   mean: [2.2236400870498647, 2.2307573724339633, 2.2247219967038649, 2.2305410316586349, 1.1274880733726531, 0.12111301468502797, -0.10827311557708527, -0.13569971810837642, 0.031353224582505321]
   scale: [1.5369738846959591, 1.540789846516047, 1.5384525517962695, 1.5399611880266628, 0.38362826329974498, 0.084400651149178788, 0.28893268260822852, 0.4928261596223536, 0.70222608863280844]
@@ -114,5 +115,5 @@ provenance:
   test_rough_cone_balanced_accuracy: 0.6233
   test_rough_cone_auc: 0.9216
   test_plants: random seeds 1000-1004, smooth and rough
-  command: sonar_nn train --robot params/p3dx.yaml --seed 1 --epochs 40 --hidden 32,32 --plants 48 --views 40 --activation tanh --encoding mirrored
+  command: sonar_nn train --robot params/p3dx.yaml --seed 1 --epochs 40 --hidden 32,32 --plants 48 --views 40 --activation tanh --encoding mirrored --dead-zone 0.15
   total_seconds: 135.5

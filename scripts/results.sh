@@ -90,6 +90,9 @@ PY
 "$SONAR_NN" map --bag "$BAGS/hour.bag" --robot "$ROOT/params/p3dx_front.yaml" --out "$BAGS/hour/map" > /dev/null
 echo "results: one-hour bag" >&2
 
+echo "results: output dead zone ablation (validation plants)" >&2
+"$ROOT/scripts/ablate_dead_zone.sh" "$WORK/dead_zone" "$WORK/dead_zone.md" > /dev/null
+
 echo "results: benchmark" >&2
 "$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" > /dev/null
 
@@ -195,6 +198,16 @@ for surface in ["smooth", "rough"]:
         print("| %s | %s | %s | %s | %s |" % (surface, names[m], prov("test_%s_%s_accuracy" % (surface, m)),
               prov("test_%s_%s_balanced_accuracy" % (surface, m)), prov("test_%s_%s_auc" % (surface, m))))
 print("\n`scripts/train_seeds.sh` repeats the training with seeds 1-3 and both feature encodings and prints mean and spread.\n")
+
+print("## The output dead zone (validation plants)\n")
+print("The learned model's outputs within the dead zone of 0.5 fuse as 0.5, those beyond move that much towards it")
+print("(`output_dead_zone` in the model file, `--dead-zone` to override; 0 is the seed paper's configuration). Its cause:")
+print("the network answers about 0.45 for cells no reading says anything about (behind walls), and hundreds of rings of")
+print("that add up to free space 30-55 cm behind the walls: every false-free cell of a P3-DX map of validation plant 501")
+print("(rough) without it lay 6-11 cells from the nearest wall, outside the building. Means over validation plants")
+print("(random seeds 500-506), by `scripts/ablate_dead_zone.sh`; the shipped models use 0.15, the largest zone whose")
+print("balanced accuracy, averaged over both robots, is within 0.001 of the best.\n")
+print(open(os.path.join(work, "dead_zone.md")).read())
 
 print("## Pioneer 3-DX, front array only\n")
 print("`params/p3dx_front.yaml` (8 sonars at +-10, +-30, +-50, +-90 degrees) and its shipped network")

@@ -46,6 +46,7 @@ struct MapOptions {
   std::string plant;
   double resolution_m = 0.05;
   double margin_m = 3.0;
+  double dead_zone = -1.0;
   bool keep_partial = false;
   std::string out;
 };
@@ -233,7 +234,7 @@ void runMap(const MapOptions& o) {
   } else {
     const PoseExtent& e = first.extent;
     map = std::make_shared<SonarGridMap>(e.lo.x(), e.hi.x(), e.lo.y(), e.hi.y(), o.resolution_m);
-    map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get()));
+    map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get(), o.dead_zone));
   }
   std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
@@ -264,6 +265,9 @@ void addMapCommand(CLI::App& app, Action& action) {
   CLI::Option* bag = addBagOptions(*cmd, o->bag);
   rawlog->excludes(bag);
   cmd->add_option("--model", o->model, "Sensor model, one of:\n" + sensorModelHelp())->capture_default_str();
+  cmd->add_option("--dead-zone", o->dead_zone,
+                  "Replace the network's output dead zone (0: the seed paper's configuration; default: the model file's)")
+      ->check(CLI::Range(0.0, 0.49));
   cmd->add_option("--nn-model", o->nn_model, "Learned model file (default: the shipped params/<robot name>_mlp.yaml, else b21_mlp.yaml)");
   cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   cmd->add_option("--config", o->config,

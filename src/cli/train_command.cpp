@@ -33,6 +33,7 @@ struct TrainCliOptions {
   int plants = TrainingOptions{}.train_plants;
   int views = TrainingOptions{}.views_per_plant;
   int test_plants = 5;
+  double dead_zone = kDefaultOutputDeadZone;
 };
 
 std::vector<int> parseHidden(const std::string& text) {
@@ -97,10 +98,11 @@ void runTrain(const TrainCliOptions& c) {
   std::ostringstream command;
   command << "sonar_nn train --robot " << (c.robot.empty() ? "params/b21.yaml" : c.robot) << " --seed " << c.seed
           << " --epochs " << c.epochs << " --hidden " << c.hidden << " --plants " << c.plants << " --views " << c.views
-          << " --activation " << c.activation << " --encoding " << c.encoding;
+          << " --activation " << c.activation << " --encoding " << c.encoding << " --dead-zone " << c.dead_zone;
   model.provenance.emplace_back("command", command.str());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   model.provenance.emplace_back("total_seconds", fixed(seconds, 1));
+  model.output_dead_zone = c.dead_zone;
   makeDirectories(parentDirectory(c.out));
   saveSensorNet(c.out, model);
   std::cout << "wrote " << c.out << " (" << fixed(seconds, 1) << " s)\n"
@@ -125,6 +127,10 @@ void addTrainCommand(CLI::App& app, Action& action) {
   cmd->add_option("--plants", o->plants, "Training plants (random seeds 0..N-1); validation uses N/4 from seed 500")
       ->capture_default_str();
   cmd->add_option("--views", o->views, "Robot poses sampled per plant")->capture_default_str();
+  cmd->add_option("--dead-zone", o->dead_zone,
+                  "Output dead zone written into the model (outputs this near 0.5 fuse as 0.5; 0: the seed paper's)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 0.49));
   cmd->add_option("--test-plants", o->test_plants, "Held-out test plants per surface (seeds from 1000); 0 skips")
       ->capture_default_str();
   cmd->callback([&action, o] { action = [o] { runTrain(*o); }; });

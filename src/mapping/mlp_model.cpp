@@ -1,5 +1,7 @@
 #include "sonar_nn_mapping/mapping/mlp_model.h"
 
+#include <cmath>
+
 namespace sonar_nn {
 
 MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, const LocalMapGeometry& geometry,
@@ -39,7 +41,12 @@ void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {
   out.geometry = geometry_;
   out.p_occ.assign(geometry_.count(), kFootprintPOcc);
   const Eigen::MatrixXf& p = activations_.back();
-  for (size_t c = 0; c < cells_.size(); ++c) out.p_occ[cells_[c]] = p(0, static_cast<Eigen::Index>(c));
+  const float dz = static_cast<float>(model_.output_dead_zone);
+  for (size_t c = 0; c < cells_.size(); ++c) {
+    const float v = p(0, static_cast<Eigen::Index>(c));
+    const float d = std::abs(v - 0.5f);
+    out.p_occ[cells_[c]] = d <= dz ? 0.5f : (v > 0.5f ? v - dz : v + dz);
+  }
   for (int k : uncovered_) out.p_occ[k] = 0.5f;
 }
 

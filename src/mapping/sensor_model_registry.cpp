@@ -43,7 +43,9 @@ SensorNet loadSensorNetCached(const std::string& file) {
 
 std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
   const std::string file = r.nn_model_file.empty() ? shippedNetworkFor(r.robot.name) : givenOrShipped(r.nn_model_file, kShippedNetworkFile);
-  return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(loadSensorNetCached(file), r.robot, r.geometry, file));
+  SensorNet net = loadSensorNetCached(file);
+  if (r.mlp_dead_zone >= 0.0) net.output_dead_zone = r.mlp_dead_zone;
+  return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(std::move(net), r.robot, r.geometry, file));
 }
 
 std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {
@@ -140,12 +142,13 @@ std::string sensorModelHelp(const std::string& indent) {
 
 std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
                                            const std::string& nn_model_file, const LocalMapGeometry& geometry,
-                                           const Plant* plant) {
+                                           const Plant* plant, double mlp_dead_zone) {
   const SensorModelEntry& e = findSensorModel(model);
+  if (!(mlp_dead_zone < 0.5)) throw InputError("the output dead zone must be in [0, 0.5)");
   if (e.needs_plant && !plant) {
     throw InputError("sensor model '" + model + "' needs the true plant (--plant FILE): it ray-casts the true geometry");
   }
-  return e.make(SensorModelRequest{robot, nn_model_file, geometry, plant});
+  return e.make(SensorModelRequest{robot, nn_model_file, geometry, plant, mlp_dead_zone});
 }
 
 }  // namespace sonar_nn

@@ -66,6 +66,7 @@ void saveSensorNet(const std::string& path, const SensorNet& model) {
   root["layer_sizes"] = sizes;
   root["hidden_activation"] = activationName(model.net.hiddenActivation());
   root["output_activation"] = "sigmoid";
+  root["output_dead_zone"] = model.output_dead_zone;
   root["input_scaling"]["mean"] = flowList(model.input_mean);
   root["input_scaling"]["scale"] = flowList(model.input_scale);
   for (const auto& layer : model.net.layers()) {
@@ -87,7 +88,7 @@ SensorNet loadSensorNet(const std::string& path) {
   const YamlFields f(path);
   const YAML::Node root = f.loadRoot(readTextFile(path));
   f.checkKeys(root, "", {"format", "format_version", "encoding", "inputs", "robot", "layer_sizes", "hidden_activation",
-                         "output_activation", "input_scaling", "layers", "provenance"});
+                         "output_activation", "output_dead_zone", "input_scaling", "layers", "provenance"});
   if (f.text(f.required(root, "format", ""), "format") != kFormat) f.fail(root["format"], "format", std::string("expected ") + kFormat);
   if (f.integer(f.required(root, "format_version", ""), "format_version") != kFormatVersion) {
     f.fail(root["format_version"], "format_version", "unsupported version");
@@ -122,6 +123,8 @@ SensorNet loadSensorNet(const std::string& path) {
   } catch (const InputError& e) {
     f.fail(root["hidden_activation"], "hidden_activation", e.what());
   }
+  m.output_dead_zone = f.numberOr(root, "output_dead_zone", "output_dead_zone", 0.0);
+  if (!(m.output_dead_zone >= 0.0 && m.output_dead_zone < 0.5)) f.fail(root["output_dead_zone"], "output_dead_zone", "must be in [0, 0.5)");
   const YAML::Node scaling = f.required(root, "input_scaling", "");
   m.input_mean = readVector(f, f.required(scaling, "mean", "input_scaling"), "input_scaling.mean", sizes.front());
   m.input_scale = readVector(f, f.required(scaling, "scale", "input_scaling"), "input_scaling.scale", sizes.front());

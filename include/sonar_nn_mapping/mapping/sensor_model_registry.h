@@ -21,6 +21,7 @@ struct SensorModelRequest {
   std::string nn_model_file;  ///< empty: the shipped network
   LocalMapGeometry geometry;
   const Plant* plant = nullptr;  ///< the true geometry, when the caller has it
+  double mlp_dead_zone = -1.0;   ///< >= 0: overrides the network file's output dead zone
 };
 
 /// One sensor model: its name, a one-line description, what it needs and its factory.
@@ -58,9 +59,10 @@ void checkLiveSensorModel(const std::string& name, const std::string& where);
 std::string sensorModelHelp(const std::string& indent = "  ");
 
 /// Builds the inserter for a model name (see sensorModels()). Throws InputError for an
-/// unknown name or a missing requirement (a plant for the oracle).
+/// unknown name or a missing requirement (a plant for the oracle). `mlp_dead_zone` >= 0
+/// replaces the network file's output dead zone (0: the seed paper's configuration).
 std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
                                            const std::string& nn_model_file, const LocalMapGeometry& geometry,
-                                           const Plant* plant = nullptr);
+                                           const Plant* plant = nullptr, double mlp_dead_zone = -1.0);
 
 }  // namespace sonar_nn

@@ -12,6 +12,10 @@
 
 namespace sonar_nn {
 
+/// The dead zone `sonar_nn train` writes into new models (chosen on validation plants, seeds
+/// 500-506, for the B21 and the P3-DX front array: see docs/RESULTS.md).
+inline constexpr double kDefaultOutputDeadZone = 0.15;
+
 struct SensorNet {
   Mlp net;
   FeatureEncoding encoding = FeatureEncoding::kMirrored;
@@ -19,6 +23,12 @@ struct SensorNet {
   Eigen::VectorXd input_scale;
   std::string robot_name;
   std::vector<double> sensor_yaw_rad;  ///< the sonar axes it was trained for
+  /// Outputs within this distance of 0.5 are taken as 0.5, and those beyond are moved this
+  /// much towards it, before they reach the grid: a network taught "unknown" (0.5) for cells
+  /// no reading says anything about still answers 0.45 or 0.55 there, and hundreds of rings
+  /// of such near-0.5 evidence would add up to free (or occupied) space behind walls. 0: the
+  /// seed paper's configuration (every output fused as it is).
+  double output_dead_zone = 0.0;
   /// Provenance: seed, sample counts, validation and test figures, date, command.
   std::vector<std::pair<std::string, std::string>> provenance;
 
