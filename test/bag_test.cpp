@@ -207,7 +207,12 @@ TEST(FrontArray, TheLocalMapBehindTheRobotStaysUnknown) {
   ASSERT_NE(net_file.find("p3dx_front_mlp.yaml"), std::string::npos);
   const MlpInverseModel model(loadSensorNet(net_file), front, LocalMapGeometry{}, net_file);
   SonarRing ring;
-  ring.range_m.assign(front.sonars.size(), front.range.max_m);  // open space: nothing within range
+  // A rough wall 1.2 m ahead (x = 1.2 + mount x), seen by every sonar that faces it.
+  ring.range_m.assign(front.sonars.size(), front.range.max_m);
+  for (size_t i = 0; i < front.sonars.size(); ++i) {
+    const double c = std::cos(front.sonars[i].yaw_rad);
+    if (c > 0.3) ring.range_m[i] = (1.2 + 0.17 - front.sonars[i].x_m) / c;
+  }
   LocalMap out;
   model.fillLocalMap(ring, out);
   const LocalMapGeometry& g = out.geometry;
@@ -221,7 +226,7 @@ TEST(FrontArray, TheLocalMapBehindTheRobotStaysUnknown) {
       if (bearing > 110.0 * M_PI / 180) {
         EXPECT_DOUBLE_EQ(out.p_occ[g.index(i, j)], 0.5);
         ++behind;
-      } else if (bearing < 5.0 * M_PI / 180 && c.norm() > 0.5) {
+      } else if (bearing < 5.0 * M_PI / 180 && c.norm() > 0.5 && c.norm() < 1.0) {
         ++ahead;
         ahead_sum += out.p_occ[g.index(i, j)];
         ahead_free += out.p_occ[g.index(i, j)] < 0.5;
@@ -231,9 +236,9 @@ TEST(FrontArray, TheLocalMapBehindTheRobotStaysUnknown) {
   std::printf("[ figures  ] front array: %d cells behind the robot left at 0.5; straight ahead %d of %d cells below 0.5, mean P %.3f\n",
               behind, ahead_free, ahead, ahead_sum / ahead);
   EXPECT_GT(behind, 50);
-  // Ahead, a no-echo reading does say "free" (if cautiously: a specular wall also reads so).
-  EXPECT_GT(ahead_free, ahead / 2);
-  EXPECT_LT(ahead_sum / ahead, 0.47);
+  // Ahead, short of the echo, the map says free.
+  EXPECT_EQ(ahead_free, ahead);
+  EXPECT_LT(ahead_sum / ahead, 0.35);
 }
 
 }  // namespace

@@ -76,10 +76,18 @@ TEST(ShippedModel, SinglePrecisionInferenceMatchesTheDoubleNetwork) {
     Eigen::MatrixXd scaled = (inputs.leftCols(n).colwise() - net.input_mean).array().colwise() / net.input_scale.array();
     Eigen::RowVectorXd p(n);
     net.net.forward(scaled, p);
-    for (Eigen::Index c = 0; c < n; ++c) worst = std::max(worst, std::abs(p(c) - local.p_occ[index[c]]));
+    // The model's output dead zone, applied to the double network's output.
+    const double dz = net.output_dead_zone;
+    for (Eigen::Index c = 0; c < n; ++c) {
+      const double d = std::abs(p(c) - 0.5);
+      const double expected = d <= dz ? 0.5 : (p(c) > 0.5 ? p(c) - dz : p(c) + dz);
+      worst = std::max(worst, std::abs(expected - local.p_occ[index[c]]));
+      if (d <= dz - 1e-3) EXPECT_EQ(local.p_occ[index[c]], 0.5);
+    }
     cells += static_cast<size_t>(n);
   }
-  std::printf("[ figures  ] float vs double network over %zu cells: max |dP| %.2e\n", cells, worst);
+  std::printf("[ figures  ] float vs double network (dead zone %.2f) over %zu cells: max |dP| %.2e\n", net.output_dead_zone, cells, worst);
+  EXPECT_GT(net.output_dead_zone, 0.0);
   EXPECT_LT(worst, 1e-4);
 }
 

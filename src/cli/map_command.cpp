@@ -250,7 +250,7 @@ void runMap(const MapOptions& o) {
   writeMapFiles(o.out, *map);
   writeFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
   std::cout << "map: " << describeStats(map->stats()) << "\nmap: " << std::fixed << std::setprecision(2) << seconds
-            << " s; wrote " << o.out << "/map.png, map.yaml, map.pgm, map.gridmap.gz, summary.json\n";
+            << " s, peak memory " << std::setprecision(1) << summary["peak_memory_mib"].get<double>() << " MiB; wrote " << o.out << "/map.png, map.yaml, map.pgm, map.gridmap.gz, summary.json\n";
 }
 
 }  // namespace
