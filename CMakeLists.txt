@@ -100,7 +100,7 @@ set(SONAR_NN_LIBRARIES sonar_nn_common sonar_nn_world sonar_nn_sensor sonar_nn_s
     sonar_nn_eval sonar_nn_io)
 if(SONAR_NN_WITH_ROS)
   sonar_nn_area(sonar_nn_bag
-    SOURCES src/bag/sonar_messages.cpp src/bag/bag_reader.cpp src/bag/bag_writer.cpp
+    SOURCES src/bag/sonar_messages.cpp src/bag/message_builders.cpp src/bag/bag_reader.cpp src/bag/bag_writer.cpp
     DEPS sonar_nn_io ${catkin_LIBRARIES})
   target_include_directories(sonar_nn_bag PUBLIC ${catkin_INCLUDE_DIRS})
   list(APPEND SONAR_NN_LIBRARIES sonar_nn_bag)

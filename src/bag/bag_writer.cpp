@@ -1,5 +1,7 @@
 #include "sonar_nn_mapping/bag/bag_writer.h"
 
+#include "sonar_nn_mapping/bag/message_builders.h"
+
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>
 #include <sensor_msgs/PointCloud.h>
@@ -16,30 +18,6 @@
 namespace sonar_nn {
 namespace {
 
-geometry_msgs::TransformStamped transform(const std::string& parent, const std::string& child, const Pose2& p,
-                                          const ros::Time& stamp) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = stamp;
-  t.header.frame_id = parent;
-  t.child_frame_id = child;
-  t.transform.translation.x = p.x;
-  t.transform.translation.y = p.y;
-  t.transform.rotation.z = std::sin(p.phi / 2);
-  t.transform.rotation.w = std::cos(p.phi / 2);
-  return t;
-}
-
-nav_msgs::Odometry odometry(const std::string& parent, const std::string& child, const Pose2& p, const ros::Time& stamp) {
-  const auto t = transform(parent, child, p, stamp);
-  nav_msgs::Odometry o;
-  o.header = t.header;
-  o.child_frame_id = child;
-  o.pose.pose.position.x = p.x;
-  o.pose.pose.position.y = p.y;
-  o.pose.pose.orientation = t.transform.rotation;
-  return o;
-}
-
 void writeTf(rosbag::Bag& bag, const std::string& topic, const std::vector<geometry_msgs::TransformStamped>& ts) {
   tf2_msgs::TFMessage m;
   m.transforms = ts;
@@ -53,24 +31,14 @@ void writeRangeBag(rosbag::Bag& bag, const SimulatedRun& run, const RobotConfig&
     if (first) {
       std::vector<geometry_msgs::TransformStamped> mounts;
       for (const auto& m : robot.sonars) {
-        mounts.push_back(transform("base_link", "sonar_" + std::to_string(m.id), Pose2{m.x_m, m.y_m, m.yaw_rad}, stamp));
+        mounts.push_back(planarTransform("base_link", "sonar_" + std::to_string(m.id), Pose2{m.x_m, m.y_m, m.yaw_rad}, stamp));
       }
       writeTf(bag, "/tf_static", mounts);
       first = false;
     }
-    writeTf(bag, "/tf", {transform("odom", "base_link", f.odometry, stamp)});
-    bag.write("/odom", stamp, odometry("odom", "base_link", f.odometry, stamp));
-    for (const auto& r : f.readings) {
-      sensor_msgs::Range msg;
-      msg.header.stamp = stamp;
-      msg.header.frame_id = "sonar_" + std::to_string(r.sensor_id);
-      msg.radiation_type = sensor_msgs::Range::ULTRASOUND;
-      msg.field_of_view = static_cast<float>(2.0 * robot.beam.main_lobe_half_angle_rad);
-      msg.min_range = static_cast<float>(robot.range.min_m);
-      msg.max_range = static_cast<float>(robot.range.max_m);
-      msg.range = r.range_m >= robot.range.max_m ? std::numeric_limits<float>::infinity() : static_cast<float>(r.range_m);
-      bag.write("/sonar", stamp, msg);
-    }
+    writeTf(bag, "/tf", {planarTransform("odom", "base_link", f.odometry, stamp)});
+    bag.write("/odom", stamp, planarOdometry("odom", "base_link", f.odometry, stamp));
+    for (const auto& r : f.readings) bag.write("/sonar", stamp, simulatedRange(r, robot, stamp));
   }
 }
 
@@ -100,12 +68,12 @@ void writeCloudBag(rosbag::Bag& bag, const SimulatedRun& run, const RobotConfig&
       cloud.points.push_back(p);
     }
     if (rosaria) {
-      writeTf(bag, "/tf", {transform("odom", base, f.odometry, stamp)});
-      bag.write("/RosAria/pose", stamp, odometry("odom", base, f.odometry, stamp));
+      writeTf(bag, "/tf", {planarTransform("odom", base, f.odometry, stamp)});
+      bag.write("/RosAria/pose", stamp, planarOdometry("odom", base, f.odometry, stamp));
       bag.write("/RosAria/sonar", stamp, cloud);
     } else {
-      writeTf(bag, "/tf", {transform("odom", base, f.odometry, stamp), transform(base, "body", Pose2{0, 0, 0}, stamp)});
-      bag.write("/odom", stamp, odometry("odom", base, f.odometry, stamp));
+      writeTf(bag, "/tf", {planarTransform("odom", base, f.odometry, stamp), planarTransform(base, "body", Pose2{0, 0, 0}, stamp)});
+      bag.write("/odom", stamp, planarOdometry("odom", base, f.odometry, stamp));
       bag.write("/sonar_cloud_body", stamp, cloud);
     }
   }

@@ -1,5 +1,7 @@
 #include "msg_conversion.h"
 
+#include "sonar_nn_mapping/bag/message_builders.h"
+
 #include <cmath>
 #include <limits>
 
@@ -20,15 +22,7 @@ sensor_msgs::Range rangeMessage(const mrpt::obs::CObservationRange& obs, const m
 
 geometry_msgs::TransformStamped odomTransform(const mrpt::poses::CPose2D& pose, const ros::Time& stamp,
                                               const std::string& odom_frame, const std::string& base_frame) {
-  geometry_msgs::TransformStamped t;
-  t.header.stamp = stamp;
-  t.header.frame_id = odom_frame;
-  t.child_frame_id = base_frame;
-  t.transform.translation.x = pose.x();
-  t.transform.translation.y = pose.y();
-  t.transform.rotation.z = std::sin(pose.phi() / 2);
-  t.transform.rotation.w = std::cos(pose.phi() / 2);
-  return t;
+  return planarTransform(odom_frame, base_frame, Pose2{pose.x(), pose.y(), pose.phi()}, stamp);
 }
 
 void toOccupancyGrid(const mrpt::maps::COccupancyGridMap2D& grid, const std::string& frame_id,

@@ -11,6 +11,7 @@
 #include <limits>
 #include <sstream>
 
+#include "sonar_nn_mapping/bag/message_builders.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/io/rawlog.h"
@@ -33,13 +34,6 @@ struct SimParams {
   std::string range_topic = "sonar";
   std::string truth_path_file;   // if set, the true path is written here at start
 };
-
-geometry_msgs::Quaternion yawQuaternion(double yaw) {
-  geometry_msgs::Quaternion q;
-  q.z = std::sin(yaw / 2);
-  q.w = std::cos(yaw / 2);
-  return q;
-}
 
 class SimNode {
  public:
@@ -96,45 +90,16 @@ class SimNode {
   void publishSonarFrames() {
     std::vector<geometry_msgs::TransformStamped> frames;
     for (const auto& m : robot_.sonars) {
-      geometry_msgs::TransformStamped t;
-      t.header.stamp = ros::Time::now();
-      t.header.frame_id = p_.base_frame;
-      t.child_frame_id = "sonar_" + std::to_string(m.id);
-      t.transform.translation.x = m.x_m;
-      t.transform.translation.y = m.y_m;
-      t.transform.rotation = yawQuaternion(m.yaw_rad);
-      frames.push_back(t);
+      frames.push_back(planarTransform(p_.base_frame, "sonar_" + std::to_string(m.id), Pose2{m.x_m, m.y_m, m.yaw_rad}, ros::Time::now()));
     }
     static_broadcaster_.sendTransform(frames);
   }
 
   void publishFiring(const Firing& f, const ros::Time& stamp) {
-    geometry_msgs::TransformStamped t;
-    t.header.stamp = stamp;
-    t.header.frame_id = p_.odom_frame;
-    t.child_frame_id = p_.base_frame;
-    t.transform.translation.x = f.odometry.x;
-    t.transform.translation.y = f.odometry.y;
-    t.transform.rotation = yawQuaternion(f.odometry.phi);
-    broadcaster_.sendTransform(t);
-    nav_msgs::Odometry odo;
-    odo.header = t.header;
-    odo.child_frame_id = p_.base_frame;
-    odo.pose.pose.position.x = f.odometry.x;
-    odo.pose.pose.position.y = f.odometry.y;
-    odo.pose.pose.orientation = t.transform.rotation;
-    odom_pub_.publish(odo);
+    broadcaster_.sendTransform(planarTransform(p_.odom_frame, p_.base_frame, f.odometry, stamp));
+    odom_pub_.publish(planarOdometry(p_.odom_frame, p_.base_frame, f.odometry, stamp));
     for (const auto& r : f.readings) {
-      sensor_msgs::Range msg;
-      msg.header.stamp = stamp;
-      msg.header.frame_id = "sonar_" + std::to_string(r.sensor_id);
-      msg.radiation_type = sensor_msgs::Range::ULTRASOUND;
-      msg.field_of_view = static_cast<float>(2 * robot_.beam.main_lobe_half_angle_rad);
-      msg.min_range = static_cast<float>(robot_.range.min_m);
-      msg.max_range = static_cast<float>(robot_.range.max_m);
-      // REP 117: no echo within range is +Inf.
-      msg.range = r.range_m >= robot_.range.max_m ? std::numeric_limits<float>::infinity() : static_cast<float>(r.range_m);
-      range_pub_.publish(msg);
+      range_pub_.publish(simulatedRange(r, robot_, stamp));
     }
   }
 
