@@ -179,8 +179,7 @@ for surface in ["smooth", "rough", "mixed"]:
     print("- %s: %s" % (surface, "; ".join(losses) if losses else "none"))
 print()
 print("Walls come out thick in every sonar map (wall precision well below the oracle's), and the MLP's thickest of")
-print("all: it buys wall recall with smears. On rough walls the simple analytic models, which are right there,")
-print("keep less false free space than the MLP.\n")
+print("all: it buys wall recall with smears, and its free space stops short of the walls (free recall).\n")
 
 print("## The sonar model\n")
 print("A rotating transducer at (2.0, 1.5) in plant2 (smooth) and plant3 (rough), 1 degree steps (`sonar_nn simulate --scan`):")
