@@ -13,6 +13,7 @@
 #include <mrpt/serialization/CArchive.h>
 
 #include <cmath>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -141,6 +142,47 @@ TEST(Commands, ActionAndSensoryFrameRawlogsMapLikeObservationOnlyOnes) {
   const MapScore sa = scoreOf(r, r.dir + "/m_obs"), sb = scoreOf(r, r.dir + "/m_frames");
   EXPECT_NEAR(sa.balanced_accuracy, sb.balanced_accuracy, 0.005);
   EXPECT_NEAR(sa.wall_recall, sb.wall_recall, 0.005);
+}
+
+}  // namespace
+}  // namespace sonar_nn
+
+namespace sonar_nn {
+namespace {
+
+nlohmann::json evalJson(const std::vector<std::string>& args) {
+  testing::internal::CaptureStdout();
+  const int code = cli::run(args);
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(code, 0) << out;
+  return nlohmann::json::parse(out);
+}
+
+// `map` writes the poses it inserted each ring at; `eval --estimated-trajectory` measures
+// them against the true path: nothing with exact odometry, centimetres with a noisy one.
+TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
+  const std::string dir = test::scratchDir("trajectory");
+  ASSERT_EQ(cli::run({"plant", "--preset", "plant2", "--out", dir + "/plant"}), 0);
+  double rms[2] = {0, 0};
+  for (int noisy = 0; noisy < 2; ++noisy) {
+    const std::string run = dir + "/run" + std::to_string(noisy);
+    ASSERT_EQ(cli::run({"simulate", "--plant", dir + "/plant/plant.yaml", "--out", run, "--odometry-noise",
+                        noisy ? "0.03,0.03,0.03,0.03" : "0,0,0,0"}),
+              0);
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/map"}), 0);
+    const auto poses = loadTimedTrajectory(run + "/map/trajectory.txt");
+    std::ifstream summary(run + "/map/summary.json");
+    EXPECT_EQ(poses.size(), nlohmann::json::parse(summary)["rings"].get<size_t>());  // one line per ring
+    const auto j = evalJson({"eval", "--map", run + "/map/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
+                             run + "/truth_path.txt", "--estimated-trajectory", run + "/map/trajectory.txt"});
+    rms[noisy] = j["rms_position_error_m"].get<double>();
+    std::printf("[ figures  ] odometry noise %s: rms position error %.4f m, max %.4f m, rms heading %.3f deg over %zu rings\n",
+                noisy ? "0.03" : "0", rms[noisy], j["max_position_error_m"].get<double>(), j["rms_heading_error_deg"].get<double>(),
+                j["trajectory_poses"].get<size_t>());
+    EXPECT_EQ(j["trajectory_poses"].get<size_t>(), poses.size());
+  }
+  EXPECT_LT(rms[0], 1e-4);  // exact odometry: the rings sit on the true path
+  EXPECT_GT(rms[1], 0.02);  // 3% odometry noise drifts by centimetres over the run
 }
 
 }  // namespace

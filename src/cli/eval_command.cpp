@@ -25,6 +25,7 @@ struct EvalOptions {
   std::string picture;
   std::string title;
   std::string reference_map;
+  std::string estimated_trajectory;
 };
 
 void runEval(const EvalOptions& o) {
@@ -43,6 +44,16 @@ void runEval(const EvalOptions& o) {
   j["auc"] = s.auc;
   j["brier"] = s.brier;
   j["cells_scored"] = s.cells_scored;
+  if (!o.estimated_trajectory.empty()) {
+    const TrajectoryError t = trajectoryError(loadTimedTrajectory(o.estimated_trajectory), loadTimedTrajectory(o.trajectory));
+    if (t.poses == 0) {
+      throw InputError("--estimated-trajectory: " + o.estimated_trajectory + ": no pose within the time span of " + o.trajectory);
+    }
+    j["trajectory_poses"] = t.poses;
+    j["rms_position_error_m"] = t.rms_position_m;
+    j["max_position_error_m"] = t.max_position_m;
+    j["rms_heading_error_deg"] = t.rms_heading_deg;
+  }
   if (!o.reference_map.empty()) {
     MapAgreement a;
     try {
@@ -101,6 +112,9 @@ void addEvalCommand(CLI::App& app, Action& action) {
   cmd->add_option("--wall-tolerance", o->score.wall_tolerance_m, "Wall match tolerance in metres (default: one truth cell)");
   cmd->add_option("--picture", o->picture, "Also write a PNG of the map on the truth's frame (missed walls in red)");
   cmd->add_option("--title", o->title, "Title for --picture");
+  cmd->add_option("--estimated-trajectory", o->estimated_trajectory,
+                  "The poses a map was made with ('t x y phi', e.g. DIR/trajectory.txt from 'sonar_nn map'): adds\n"
+                  "rms_position_error_m, max_position_error_m and rms_heading_error_deg against --trajectory");
   cmd->add_option("--reference-map", o->reference_map,
                   "Another map of the same recording (same size and resolution): adds 'reference' with the mean and\n"
                   "max |P - P_ref| over the cells either map knows");

@@ -4,12 +4,14 @@
 #include <mrpt/maps/TMetricMapInitializer.h>
 
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "bag_input.h"
 #include "cli.h"
@@ -71,6 +73,42 @@ struct FirstPass {
   size_t observations = 0;
   std::string damage;  ///< why the log ended early (empty: read to the end)
   nlohmann::json recording;  ///< for bags: what was read, how
+  std::optional<double> start_s;  ///< the first observation's time (trajectory.txt counts from it)
+
+  void see(const mrpt::obs::CObservation& obs) {
+    growExtent(extent, obs);
+    ++observations;
+    if (!start_s) start_s = mrpt::Clock::toDouble(obs.timestamp);
+  }
+};
+
+// trajectory.txt: `t x y phi` per ring, the pose each ring was inserted at, t from the
+// recording's first observation. Streamed to a temporary file while mapping (memory does not
+// grow with the log) and copied beside the map at the end.
+class TrajectoryWriter {
+ public:
+  explicit TrajectoryWriter(double start_s) : start_s_(start_s), file_(std::tmpfile()) {
+    if (!file_) throw std::runtime_error("cannot open a temporary file for trajectory.txt");
+    std::fprintf(file_, "# t x y phi: the pose each ring was inserted at (odometry frame; s from the first observation at %.6f)\n", start_s);
+  }
+  ~TrajectoryWriter() { std::fclose(file_); }
+  void add(const SonarRing& ring) {
+    std::fprintf(file_, "%.6f %.6f %.6f %.6f\n", ring.time_s - start_s_, ring.pose.x, ring.pose.y, ring.pose.phi);
+  }
+  void writeTo(const std::string& path) {
+    replaceFileAtomically(path, [&](const std::string& tmp) {
+      std::fflush(file_);
+      std::rewind(file_);
+      std::ofstream out(tmp, std::ios::binary);
+      char buffer[1 << 16];
+      for (size_t n; (n = std::fread(buffer, 1, sizeof buffer, file_)) > 0;) out.write(buffer, static_cast<std::streamsize>(n));
+      if (!out) throw std::runtime_error(path + ": cannot be written");
+    });
+  }
+
+ private:
+  double start_s_;
+  std::FILE* file_;
 };
 
 std::string inputName(const MapOptions& o) {
@@ -100,10 +138,7 @@ void streamBagInto(const MapOptions& o, const RobotConfig& robot, bool describe,
 
 FirstPass scanBag(const MapOptions& o, const RobotConfig& robot) {
   FirstPass p;
-  auto count = [&](const mrpt::obs::CObservation::Ptr& obs) {
-    growExtent(p.extent, *obs);
-    ++p.observations;
-  };
+  auto count = [&](const mrpt::obs::CObservation::Ptr& obs) { p.see(*obs); };
   try {
     streamBagInto(o, robot, true, count, [&](const mrpt::obs::CObservationRange::Ptr& r, size_t) { p.observations += r ? 1 : 0; },
                   &p.recording);
@@ -152,10 +187,7 @@ void replayBag(const MapOptions& o, const RobotConfig& robot, const FirstPass& f
 FirstPass scanRawlog(const MapOptions& o) {
   FirstPass p;
   try {
-    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
-      growExtent(p.extent, *obs);
-      ++p.observations;
-    });
+    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) { p.see(*obs); });
   } catch (const DamagedRawlogError& e) {
     if (!o.keep_partial) throw InputError(std::string(e.what()) + " (use --keep-partial to map what was read)");
     p.damage = e.what();
@@ -236,6 +268,8 @@ void runMap(const MapOptions& o) {
     map = std::make_shared<SonarGridMap>(e.lo.x(), e.hi.x(), e.lo.y(), e.hi.y(), o.resolution_m);
     map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get(), o.dead_zone));
   }
+  TrajectoryWriter trajectory(first.start_s.value_or(0.0));
+  map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
   std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
   if (o.rawlog.empty()) {
@@ -248,9 +282,11 @@ void runMap(const MapOptions& o) {
 
   makeDirectories(o.out);
   writeMapFiles(o.out, *map);
+  trajectory.writeTo(o.out + "/trajectory.txt");
   writeFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
   std::cout << "map: " << describeStats(map->stats()) << "\nmap: " << std::fixed << std::setprecision(2) << seconds
-            << " s, peak memory " << std::setprecision(1) << summary["peak_memory_mib"].get<double>() << " MiB; wrote " << o.out << "/map.png, map.yaml, map.pgm, map.gridmap.gz, summary.json\n";
+            << " s, peak memory " << std::setprecision(1) << summary["peak_memory_mib"].get<double>() << " MiB; wrote " << o.out
+            << "/map.png, map.yaml, map.pgm, map.gridmap.gz, trajectory.txt, summary.json\n";
 }
 
 }  // namespace
@@ -277,7 +313,9 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--margin", o->margin_m, "Map margin around the odometry's extent, metres")->capture_default_str();
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
-  cmd->add_option("--out", o->out, "Output directory: map.png, map.yaml + map.pgm, map.gridmap.gz, summary.json")->required();
+  cmd->add_option("--out", o->out,
+                  "Output directory: map.png, map.yaml + map.pgm, map.gridmap.gz, trajectory.txt (the pose of each ring), summary.json")
+      ->required();
   cmd->callback([&action, o] { action = [o] { runMap(*o); }; });
 }
 

@@ -159,4 +159,47 @@ MapAgreement compareMaps(const Raster<double>& a, const Raster<double>& b) {
   return m;
 }
 
+std::vector<TimedPose> loadTimedTrajectory(const std::string& path) {
+  std::istringstream in(readTextFile(path));
+  std::vector<TimedPose> poses;
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    const std::vector<double> v = parseNumberLine(line, path + ":" + std::to_string(n));
+    if (v.empty()) continue;
+    if (v.size() != 4) throw InputError(path + ":" + std::to_string(n) + ": expected 't x y phi'");
+    if (!poses.empty() && v[0] < poses.back().t) throw InputError(path + ":" + std::to_string(n) + ": time goes backwards");
+    poses.push_back(TimedPose{v[0], Pose2{v[1], v[2], v[3]}});
+  }
+  if (poses.empty()) throw InputError(path + ": no trajectory poses");
+  return poses;
+}
+
+TrajectoryError trajectoryError(const std::vector<TimedPose>& estimated, const std::vector<TimedPose>& truth) {
+  TrajectoryError e;
+  double sum_d2 = 0.0, sum_h2 = 0.0;
+  size_t k = 0;
+  for (const TimedPose& est : estimated) {
+    if (truth.empty() || est.t < truth.front().t || est.t > truth.back().t) continue;
+    while (k + 1 < truth.size() && truth[k + 1].t < est.t) ++k;
+    const TimedPose& a = truth[k];
+    const TimedPose& b = truth[std::min(k + 1, truth.size() - 1)];
+    const double f = b.t > a.t ? (est.t - a.t) / (b.t - a.t) : 0.0;
+    const Vec2 p(a.pose.x + f * (b.pose.x - a.pose.x), a.pose.y + f * (b.pose.y - a.pose.y));
+    const double phi = a.pose.phi + f * wrapPi(b.pose.phi - a.pose.phi);
+    const double d = (Vec2(est.pose.x, est.pose.y) - p).norm();
+    const double h = wrapPi(est.pose.phi - phi) * 180.0 / M_PI;
+    sum_d2 += d * d;
+    sum_h2 += h * h;
+    e.max_position_m = std::max(e.max_position_m, d);
+    ++e.poses;
+  }
+  if (e.poses) {
+    e.rms_position_m = std::sqrt(sum_d2 / e.poses);
+    e.rms_heading_deg = std::sqrt(sum_h2 / e.poses);
+  }
+  return e;
+}
+
 }  // namespace sonar_nn

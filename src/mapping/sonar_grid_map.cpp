@@ -224,6 +224,7 @@ void SonarGridMap::insertRing(const SonarRing& ring) {
   requireConfigured();
   inserter_->insert(ring, *this);
   ++stats_.rings;
+  if (ring_observer_) ring_observer_(ring);
 }
 
 void SonarGridMap::offerReading(int sonar_index, double raw_range_m, const std::optional<Pose2>& robot_pose, double time_s) {

@@ -40,6 +40,23 @@ MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std
 /// P(occ) of the map at a world point (0.5 outside).
 double sampleOccupancy(const Raster<double>& p_occ, const Vec2& p);
 
+/// A timed trajectory: `t x y phi` per line ('#' comments), t in seconds.
+struct TimedPose {
+  double t = 0.0;
+  Pose2 pose;
+};
+std::vector<TimedPose> loadTimedTrajectory(const std::string& path);
+
+/// How far an estimated trajectory is from the true one: each estimated pose against the true
+/// pose at its time (linear between the true path's poses; estimated poses outside the true
+/// path's time span are not counted).
+struct TrajectoryError {
+  size_t poses = 0;
+  double rms_position_m = 0.0, max_position_m = 0.0;
+  double rms_heading_deg = 0.0;
+};
+TrajectoryError trajectoryError(const std::vector<TimedPose>& estimated, const std::vector<TimedPose>& truth);
+
 /// How far two maps of one recording disagree: mean and max |P_a - P_b| over the cells either
 /// map knows (P away from 0.5 by more than one grey level of the map image).
 struct MapAgreement {

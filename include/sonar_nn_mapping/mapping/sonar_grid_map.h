@@ -6,6 +6,7 @@
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/obs/CObservationRange.h>
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -125,6 +126,9 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   void addReading(int sonar_index, double range_m, const Pose2& robot_pose, double time_s);
   /// Inserts a complete ring directly.
   void insertRing(const SonarRing& ring);
+  /// Called with every ring as it is inserted (its pose is the one the map used), e.g. to
+  /// write the trajectory; empty: none.
+  void setRingObserver(std::function<void(const SonarRing&)> observer) { ring_observer_ = std::move(observer); }
 
   /// Bayes-fuses P(occupied) into a cell through the exact log-odds layer.
   void fuseOccupancy(int ix, int iy, double p_occ);
@@ -153,6 +157,7 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   void ensureLayer();
   void requireConfigured() const;
   RobotConfig robot_;
+  std::function<void(const SonarRing&)> ring_observer_;
   bool configured_from_options_ = false;  ///< so a copy through serialization can rebuild it
   std::shared_ptr<RingInserter> inserter_;
   std::optional<RingAssembler> assembler_;
