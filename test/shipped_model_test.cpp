@@ -82,7 +82,9 @@ TEST(ShippedModel, SinglePrecisionInferenceMatchesTheDoubleNetwork) {
       const double d = std::abs(p(c) - 0.5);
       const double expected = d <= dz ? 0.5 : (p(c) > 0.5 ? p(c) - dz : p(c) + dz);
       worst = std::max(worst, std::abs(expected - local.p_occ[index[c]]));
-      if (d <= dz - 1e-3) EXPECT_EQ(local.p_occ[index[c]], 0.5);
+      if (d <= dz - 1e-3) {
+        EXPECT_EQ(local.p_occ[index[c]], 0.5);
+      }
     }
     cells += static_cast<size_t>(n);
   }
