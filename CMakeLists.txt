@@ -28,7 +28,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter)
 # The areas of the core, lowest first. Each is one library linked only to the areas below
 # it, and the layer check below fails the build when a file includes a header of an area
 # above its own.
-set(SONAR_NN_AREAS common world sensor sim nn mapping eval io bag cli ros)
+set(SONAR_NN_AREAS common world sensor sim nn mapping eval io ros cli)
 
 if(SONAR_NN_WITH_ROS)
   find_package(catkin REQUIRED COMPONENTS
@@ -100,7 +100,7 @@ set(SONAR_NN_LIBRARIES sonar_nn_common sonar_nn_world sonar_nn_sensor sonar_nn_s
     sonar_nn_eval sonar_nn_io)
 if(SONAR_NN_WITH_ROS)
   sonar_nn_area(sonar_nn_bag
-    SOURCES src/bag/sonar_messages.cpp src/bag/message_builders.cpp src/bag/bag_reader.cpp src/bag/bag_writer.cpp
+    SOURCES src/ros/bag/sonar_messages.cpp src/ros/bag/message_builders.cpp src/ros/bag/bag_reader.cpp src/ros/bag/bag_writer.cpp
     DEPS sonar_nn_io ${catkin_LIBRARIES})
   target_include_directories(sonar_nn_bag PUBLIC ${catkin_INCLUDE_DIRS})
   list(APPEND SONAR_NN_LIBRARIES sonar_nn_bag)

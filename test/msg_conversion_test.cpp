@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "msg_conversion.h"
-#include "sonar_nn_mapping/bag/sonar_messages.h"
+#include "sonar_nn_mapping/ros/sonar_messages.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 #include "sonar_nn_mapping/sensor/reading.h"

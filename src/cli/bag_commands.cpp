@@ -14,8 +14,8 @@
 #include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 #ifdef SONAR_NN_HAVE_BAG
-#include "sonar_nn_mapping/bag/bag_reader.h"
-#include "sonar_nn_mapping/bag/bag_writer.h"
+#include "sonar_nn_mapping/ros/bag_reader.h"
+#include "sonar_nn_mapping/ros/bag_writer.h"
 #endif
 
 namespace sonar_nn::cli {

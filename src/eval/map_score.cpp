@@ -11,18 +11,8 @@
 namespace sonar_nn {
 
 std::vector<Vec2> loadTrajectoryPoints(const std::string& path) {
-  std::istringstream in(readTextFile(path));
   std::vector<Vec2> points;
-  std::string line;
-  int n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    const std::vector<double> v = parseNumberLine(line, path + ":" + std::to_string(n));
-    if (v.empty()) continue;
-    if (v.size() != 4) throw InputError(path + ":" + std::to_string(n) + ": expected 't x y phi'");
-    points.emplace_back(v[1], v[2]);
-  }
-  if (points.empty()) throw InputError(path + ": no trajectory points");
+  for (const TimedPose& p : loadTimedTrajectory(path)) points.emplace_back(p.pose.x, p.pose.y);
   return points;
 }
 

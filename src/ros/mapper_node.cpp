@@ -14,7 +14,7 @@
 #include <sstream>
 
 #include "msg_conversion.h"
-#include "sonar_nn_mapping/bag/sonar_messages.h"
+#include "sonar_nn_mapping/ros/sonar_messages.h"
 #include "rawlog_player.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"

@@ -1,6 +1,6 @@
 #include "msg_conversion.h"
 
-#include "sonar_nn_mapping/bag/message_builders.h"
+#include "sonar_nn_mapping/ros/message_builders.h"
 
 #include <cmath>
 #include <limits>

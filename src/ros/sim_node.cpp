@@ -11,7 +11,7 @@
 #include <limits>
 #include <sstream>
 
-#include "sonar_nn_mapping/bag/message_builders.h"
+#include "sonar_nn_mapping/ros/message_builders.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/io/rawlog.h"

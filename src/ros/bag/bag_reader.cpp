@@ -1,4 +1,4 @@
-#include "sonar_nn_mapping/bag/bag_reader.h"
+#include "sonar_nn_mapping/ros/bag_reader.h"
 
 #include <mrpt/system/datetime.h>
 #include <nav_msgs/Odometry.h>

@@ -1,4 +1,4 @@
-#include "sonar_nn_mapping/bag/message_builders.h"
+#include "sonar_nn_mapping/ros/message_builders.h"
 
 #include <cmath>
 #include <limits>

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "sonar_nn_mapping/bag/sonar_messages.h"
+#include "sonar_nn_mapping/ros/sonar_messages.h"
 
 namespace sonar_nn {
 

@@ -1,6 +1,6 @@
-#include "sonar_nn_mapping/bag/bag_writer.h"
+#include "sonar_nn_mapping/ros/bag_writer.h"
 
-#include "sonar_nn_mapping/bag/message_builders.h"
+#include "sonar_nn_mapping/ros/message_builders.h"
 
 #include <nav_msgs/Odometry.h>
 #include <rosbag/bag.h>

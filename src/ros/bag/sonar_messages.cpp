@@ -1,4 +1,4 @@
-#include "sonar_nn_mapping/bag/sonar_messages.h"
+#include "sonar_nn_mapping/ros/sonar_messages.h"
 
 #include <tf2/exceptions.h>
 #include <tf2/utils.h>
