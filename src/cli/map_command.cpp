@@ -66,8 +66,8 @@ std::shared_ptr<SonarGridMap> mapFromIni(const std::string& path) {
   throw InputError(path + ": section [map] defines no mlpSonarGrid map (mlpSonarGrid_count=1)");
 }
 
-// The first streaming pass: the odometry's extent (to size the map) and how many
-// observations can be read; a damaged log ends the pass early only with --keep-partial.
+// What the first pass found: the odometry's extent (to size the map), how many
+// observations can be read, and where the recording starts.
 struct FirstPass {
   PoseExtent extent;
   size_t observations = 0;
@@ -118,30 +118,45 @@ std::string inputName(const MapOptions& o) {
   return s;
 }
 
-// Reads a bag's sonar messages as odometry + range observations; those without a pose, and
-// readings of frames that name no sonar, reach the map without one so it counts them.
-void streamBagInto(const MapOptions& o, const RobotConfig& robot, bool describe, const std::function<void(const mrpt::obs::CObservation::Ptr&)>& with_pose,
-                   const std::function<void(const mrpt::obs::CObservationRange::Ptr&, size_t)>& without_pose, nlohmann::json* recording) {
-  const nlohmann::json j = streamBag(o.bag, robot,
-                                     [&](const mrpt::obs::CObservationOdometry::Ptr& odo, const mrpt::obs::CObservationRange::Ptr& range, size_t unknown) {
-                                       if (odo) {
-                                         with_pose(odo);
-                                         with_pose(range);
-                                       } else {
-                                         without_pose(range, 0);
-                                       }
-                                       if (unknown) without_pose(nullptr, unknown);
-                                     },
-                                     describe);
+// What one pass over a recording gives: its observations in order (odometry observations
+// set the pose of the ranges after them), ranges that have no pose (bags: TF had none at the
+// message's stamp) and readings of frames that name no sonar of the robot config.
+struct RecordingVisitor {
+  std::function<void(const mrpt::obs::CObservation::Ptr&)> observation;
+  std::function<void(const mrpt::obs::CObservationRange::Ptr&)> without_pose;
+  std::function<void(size_t)> unknown_sensor_readings;
+};
+
+// One streaming pass over the rawlog or the bags. Damage is DamagedInputError, after visiting
+// what came before; `recording` gets the bag's part of the summary.
+void forEachInRecording(const MapOptions& o, const RobotConfig& robot, bool describe, const RecordingVisitor& v,
+                        nlohmann::json* recording) {
+  if (!o.rawlog.empty()) return forEachRawlogObservation(o.rawlog, v.observation);
+  const nlohmann::json j = streamBag(
+      o.bag, robot,
+      [&](const mrpt::obs::CObservationOdometry::Ptr& odo, const mrpt::obs::CObservationRange::Ptr& range, size_t unknown) {
+        if (odo) {
+          v.observation(odo);
+          v.observation(range);
+        } else {
+          v.without_pose(range);
+        }
+        if (unknown) v.unknown_sensor_readings(unknown);
+      },
+      describe);
   if (recording) *recording = j;
 }
 
-FirstPass scanBag(const MapOptions& o, const RobotConfig& robot) {
+// The first pass: the odometry's extent (to size the map) and how many observations can be
+// read; a damaged recording ends the pass early only with --keep-partial.
+FirstPass scanRecording(const MapOptions& o, const RobotConfig& robot) {
   FirstPass p;
-  auto count = [&](const mrpt::obs::CObservation::Ptr& obs) { p.see(*obs); };
+  RecordingVisitor v;
+  v.observation = [&](const mrpt::obs::CObservation::Ptr& obs) { p.see(*obs); };
+  v.without_pose = [&](const mrpt::obs::CObservationRange::Ptr&) { ++p.observations; };
+  v.unknown_sensor_readings = [](size_t) {};
   try {
-    streamBagInto(o, robot, true, count, [&](const mrpt::obs::CObservationRange::Ptr& r, size_t) { p.observations += r ? 1 : 0; },
-                  &p.recording);
+    forEachInRecording(o, robot, true, v, &p.recording);
   } catch (const DamagedInputError& e) {
     if (!o.keep_partial) throw InputError(std::string(e.what()) + " (use --keep-partial to map what was read)");
     p.damage = e.what();
@@ -149,11 +164,16 @@ FirstPass scanBag(const MapOptions& o, const RobotConfig& robot) {
               << std::endl;
   }
   p.extent = withMargin(p.extent, o.margin_m);
-  if (p.extent.poses == 0) throw InputError(inputName(o) + ": no robot pose for any sonar message");
+  if (p.extent.poses == 0) {
+    throw InputError(inputName(o) + (o.rawlog.empty() ? ": no robot pose for any sonar message"
+                                                      : ": no odometry in the rawlog: no pose for any reading"));
+  }
   return p;
 }
 
-void replayBag(const MapOptions& o, const RobotConfig& robot, const FirstPass& first, SonarGridMap& map) {
+// The second pass: the replay itself, stopping where the first pass stopped (partial
+// recordings), with progress in tenths.
+void replayRecording(const MapOptions& o, const RobotConfig& robot, const FirstPass& first, SonarGridMap& map) {
   ObservationReplayer replayer(map);
   size_t fed = 0;
   int last_decile = -1;
@@ -162,57 +182,23 @@ void replayBag(const MapOptions& o, const RobotConfig& robot, const FirstPass& f
     if (decile != last_decile) std::cout << "  replay: " << decile * 10 << "%" << std::endl;
     last_decile = decile;
   };
+  RecordingVisitor v;
+  v.observation = [&](const mrpt::obs::CObservation::Ptr& obs) {
+    if (fed++ >= first.observations) return;
+    replayer.feed(*obs);
+    progress();
+  };
+  v.without_pose = [&](const mrpt::obs::CObservationRange::Ptr& r) {
+    if (fed++ >= first.observations) return;
+    map.insertObservation(*r, std::nullopt);  // counted as without a pose
+    progress();
+  };
+  v.unknown_sensor_readings = [&](size_t n) {
+    for (size_t k = 0; k < n; ++k) map.offerReading(-1, 0.0, std::nullopt, 0.0);  // counted as unknown sensor
+  };
   try {
-    streamBagInto(
-        o, robot, false,
-        [&](const mrpt::obs::CObservation::Ptr& obs) {
-          if (fed++ >= first.observations) return;
-          replayer.feed(*obs);
-          progress();
-        },
-        [&](const mrpt::obs::CObservationRange::Ptr& r, size_t unknown) {
-          if (r) {
-            if (fed++ >= first.observations) return;
-            map.insertObservation(*r, std::nullopt);  // counted as without a pose
-            progress();
-          }
-          for (size_t k = 0; k < unknown; ++k) map.offerReading(-1, 0.0, std::nullopt, 0.0);  // counted as unknown sensor
-        },
-        nullptr);
+    forEachInRecording(o, robot, false, v, nullptr);
   } catch (const DamagedInputError&) {
-    if (first.damage.empty()) throw;
-  }
-}
-
-FirstPass scanRawlog(const MapOptions& o) {
-  FirstPass p;
-  try {
-    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) { p.see(*obs); });
-  } catch (const DamagedRawlogError& e) {
-    if (!o.keep_partial) throw InputError(std::string(e.what()) + " (use --keep-partial to map what was read)");
-    p.damage = e.what();
-    std::cout << "warning: " << p.damage << "; mapping the " << p.observations
-              << " observations read before it (--keep-partial)" << std::endl;
-  }
-  p.extent = withMargin(p.extent, o.margin_m);
-  if (p.extent.poses == 0) throw InputError(o.rawlog + ": no odometry in the rawlog: no pose for any reading");
-  return p;
-}
-
-// The second pass: the replay itself, with progress in tenths.
-void replayRawlog(const MapOptions& o, const FirstPass& first, SonarGridMap& map) {
-  ObservationReplayer replayer(map);
-  size_t fed = 0;
-  int last_decile = -1;
-  try {
-    forEachRawlogObservation(o.rawlog, [&](const mrpt::obs::CObservation::Ptr& obs) {
-      if (fed++ >= first.observations) return;  // stop where the first pass stopped (partial logs)
-      replayer.feed(*obs);
-      const int decile = static_cast<int>(10.0 * fed / first.observations);
-      if (decile != last_decile) std::cout << "  replay: " << decile * 10 << "%" << std::endl;
-      last_decile = decile;
-    });
-  } catch (const DamagedRawlogError&) {
     if (first.damage.empty()) throw;  // the file changed between the passes
   }
 }
@@ -259,7 +245,7 @@ void runMap(const MapOptions& o) {
   // the observations, so memory follows the mapped area, not the log's length.
   if (o.rawlog.empty() == o.bag.files.empty()) throw InputError("map: give --rawlog or --bag (one of them)");
   std::cout << "map: reading " << inputName(o) << std::endl;
-  const FirstPass first = o.rawlog.empty() ? scanBag(o, robot) : scanRawlog(o);
+  const FirstPass first = scanRecording(o, robot);
   std::shared_ptr<SonarGridMap> map;
   if (!o.config.empty()) {
     map = mapFromIni(o.config);
@@ -272,11 +258,7 @@ void runMap(const MapOptions& o) {
   map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
   std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
-  if (o.rawlog.empty()) {
-    replayBag(o, robot, first, *map);
-  } else {
-    replayRawlog(o, first, *map);
-  }
+  replayRecording(o, robot, first, *map);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nlohmann::json summary = summaryOf(o, robot, first, *map, seconds);
 

@@ -4,13 +4,10 @@ mapper_node gives the map `sonar_nn map --bag` makes offline (scores within 0.02
 import os
 import subprocess
 import sys
-import time
 import unittest
 
 import rospy
 import rostest
-from map_msgs.srv import SaveMap
-from std_msgs.msg import String
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import helpers  # noqa: E402
@@ -38,11 +35,7 @@ class BagPlay(unittest.TestCase):
             name = "bag_mapper_" + driver
             node = subprocess.Popen([helpers.executable("mapper_node"), "__name:=" + name] + params)
             try:
-                rospy.wait_for_service("/%s/save_map" % name, 30)
-                time.sleep(1.0)  # the node's subscriptions and TF listener connect
-                subprocess.run(["rosbag", "play", "--clock", "-q", "-r", str(RATE), bag], check=True, timeout=120)
-                time.sleep(2.0)  # the last messages in the queues
-                rospy.ServiceProxy("/%s/save_map" % name, SaveMap)(String(data=sim + "/played"))
+                helpers.play_bag_and_save(bag, name, sim + "/played", RATE)
                 played = helpers.score(sim + "/played", work + "/plant", sim + "/truth_path.txt")
             finally:
                 node.terminate()

@@ -45,3 +45,15 @@ def wait_for(predicate, timeout_s, what):
 
 def scratch(name):
     return tempfile.mkdtemp(prefix="sonar_nn_rostest_%s_" % name)
+
+
+def play_bag_and_save(bag, node, out_dir, rate=5.0):
+    """Plays `bag` on its clock into a running mapper node named `node` and saves its map to
+    `out_dir`: the node's save_map must be up; the last messages get two seconds to arrive."""
+    from map_msgs.srv import SaveMap
+    from std_msgs.msg import String
+    rospy.wait_for_service("/%s/save_map" % node, 60)
+    time.sleep(1.0)  # the node's subscriptions and TF listener connect
+    subprocess.run(["rosbag", "play", "--clock", "-q", "-r", str(rate), bag], check=True, timeout=120)
+    time.sleep(2.0)
+    rospy.ServiceProxy("/%s/save_map" % node, SaveMap)(String(data=out_dir))

@@ -2,15 +2,11 @@
 """rostest: p3dx_mapping.launch, fed by `rosbag play --clock` of a simulated RosAria bag (P3-DX
 front array), maps as `sonar_nn map --bag` does offline."""
 import os
-import subprocess
 import sys
-import time
 import unittest
 
 import rospy
 import rostest
-from map_msgs.srv import SaveMap
-from std_msgs.msg import String
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import helpers  # noqa: E402
@@ -25,11 +21,7 @@ class P3dxLaunch(unittest.TestCase):
                          "--bag", work + "/run.bag", "--driver", "rosaria")
         helpers.sonar_nn("map", "--bag", work + "/run.bag", "--robot", "p3dx_front.yaml", "--out", work + "/offline")
         offline = helpers.score(work + "/offline", work + "/plant", work + "/run/truth_path.txt")
-        rospy.wait_for_service("/mapper_node/save_map", 60)
-        time.sleep(1.0)  # the node's subscriptions connect
-        subprocess.run(["rosbag", "play", "--clock", "-q", "-r", "5", work + "/run.bag"], check=True, timeout=120)
-        time.sleep(2.0)
-        rospy.ServiceProxy("/mapper_node/save_map", SaveMap)(String(data=work + "/launched"))
+        helpers.play_bag_and_save(work + "/run.bag", "mapper_node", work + "/launched")
         launched = helpers.score(work + "/launched", work + "/plant", work + "/run/truth_path.txt")
         print("[ figures  ] p3dx_mapping.launch: balanced accuracy %.4f (offline %.4f), wall recall %.3f (%.3f), false-free %.3f (%.3f)"
               % (launched["balanced_accuracy"], offline["balanced_accuracy"], launched["wall_recall"], offline["wall_recall"],
