@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <random>
 
 #include "cli.h"
 #include "sonar_nn_mapping/eval/map_score.h"
@@ -20,6 +21,8 @@
 #include "sonar_nn_mapping/io/map_server.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
+#include "sonar_nn_mapping/mapping/mlp_model.h"
+#include "sonar_nn_mapping/nn/sensor_net.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/resample.h"
 #include "sonar_nn_mapping/mapping/ring_assembler.h"
@@ -167,6 +170,121 @@ class SceneModel : public InverseSensorModel {
  private:
   LocalMapGeometry g_;
 };
+
+// A fixed local map with unknown (0.5) patches, so that the fast path's skipping of blocks
+// that say nothing is exercised too.
+class PatchModel : public InverseSensorModel {
+ public:
+  std::string name() const override { return "patch"; }
+  const LocalMapGeometry& geometry() const override { return g_; }
+  void fillLocalMap(const SonarRing&, LocalMap& out) const override {
+    out = LocalMap(g_);
+    for (int j = 0; j < g_.cells; ++j)
+      for (int i = 0; i < g_.cells; ++i) {
+        const bool unknown = (i / 5 + j / 7) % 3 == 0;
+        out.p_occ[g_.index(i, j)] = unknown ? 0.5 : 0.05 + 0.9 * std::abs(std::sin(0.7 * i + 1.3 * j));
+      }
+  }
+
+ private:
+  LocalMapGeometry g_;
+};
+
+// The insertion's fast path (single precision, rows stepped, blocks of 0.5 skipped) against
+// the definition: Eq. 4 in double at every global cell centre under the local map, then
+// log-odds Bayes with the clamp.
+TEST(Mapping, FastInsertionMatchesEq4AndBayesComputedCellByCell) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  PatchModel model;
+  LocalMap local;
+  model.fillLocalMap(SonarRing{}, local);
+  SonarGridMap grid(-3, 3, -3, 3, 0.05f);
+  grid.configure(robot, std::make_shared<LocalMapInserter>(std::make_shared<PatchModel>()));
+  std::vector<double> expected(grid.getSizeX() * grid.getSizeY(), 0.0);
+  const std::vector<Pose2> poses{{0.0, 0.0, 0.0}, {0.31, -0.17, 0.6}, {-0.4, 0.25, -2.2}, {0.02, 0.5, M_PI / 2}};
+  for (const Pose2& pose : poses) {
+    SonarRing ring;
+    ring.range_m.assign(24, 1.0);
+    ring.pose = pose;
+    grid.insertRing(ring);
+    const double c = std::cos(pose.phi), s = std::sin(pose.phi);
+    for (unsigned iy = 0; iy < grid.getSizeY(); ++iy)
+      for (unsigned ix = 0; ix < grid.getSizeX(); ++ix) {
+        const double dx = grid.idx2x(ix) - pose.x, dy = grid.idx2y(iy) - pose.y;
+        double p = 0.5;
+        if (!resampleEq4(local, Vec2(c * dx + s * dy, -s * dx + c * dy), p) || p == 0.5) continue;
+        double& l = expected[iy * grid.getSizeX() + ix];
+        l = std::clamp(l + logOdds(p), -grid.sonarOptions.max_log_odds, grid.sonarOptions.max_log_odds);
+      }
+  }
+  double worst = 0.0;
+  int updated = 0, cells_differing = 0;
+  for (unsigned iy = 0; iy < grid.getSizeY(); ++iy)
+    for (unsigned ix = 0; ix < grid.getSizeX(); ++ix) {
+      const double want = expected[iy * grid.getSizeX() + ix], got = grid.occupancyLogOdds(ix, iy);
+      updated += want != 0.0;
+      worst = std::max(worst, std::abs(got - want));
+      // MRPT's 8-bit cell holds the same probability (within one of its 1/16 log-odds steps).
+      const double cell_p = 1.0 - grid.getCell(ix, iy), want_p = fromLogOdds(want);
+      cells_differing += std::abs(cell_p - want_p) > 0.02;
+    }
+  std::printf("[ figures  ] fast insertion vs cell-by-cell Eq. 4: %d cells updated, max |d log-odds| %.2e, %d MRPT cells off\n",
+              updated, worst, cells_differing);
+  EXPECT_GT(updated, 3000);
+  EXPECT_LT(worst, 2e-4);
+  EXPECT_EQ(cells_differing, 0);
+}
+
+// The learned model's inference (first layer split into a per-cell part and a per-ring part,
+// single precision, the kernel chosen for the CPU) against the network evaluated in double on
+// the full feature vector, for random rings.
+TEST(Mapping, LearnedLocalMapMatchesTheNetworkInDouble) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const SensorNet net = loadSensorNet(kParams + "b21_mlp.yaml");
+  std::vector<std::string> kernels{"", "baseline"};
+  std::mt19937_64 rng(4);
+  std::uniform_real_distribution<double> range(0.15, robot.range.max_m);
+  std::vector<SonarRing> rings(5);
+  for (auto& ring : rings)
+    for (size_t i = 0; i < robot.sonars.size(); ++i) ring.range_m.push_back(range(rng));
+  std::vector<LocalMap> first_kernel;
+  for (const std::string& kernel : kernels) {
+    if (kernel.empty()) unsetenv("SONAR_NN_MLP_KERNEL");
+    else setenv("SONAR_NN_MLP_KERNEL", kernel.c_str(), 1);
+    const MlpInverseModel model(net, robot);
+    unsetenv("SONAR_NN_MLP_KERNEL");
+    SCOPED_TRACE(model.kernelName());
+    double worst = 0.0, worst_kernels = 0.0;
+    for (size_t r = 0; r < rings.size(); ++r) {
+      LocalMap local;
+      model.fillLocalMap(rings[r], local);
+      const LocalMapGeometry& g = local.geometry;
+      for (int j = 0; j < g.cells; ++j)
+        for (int i = 0; i < g.cells; ++i) {
+          if (g.isFootprint(i, j) || !sonarsCover(g.cellCentre(i, j), robot)) continue;
+          Eigen::VectorXd x(kFeatureCount);
+          writeFeatures(describePoint(g.cellCentre(i, j), robot.sonars, net.encoding), rings[r].range_m, x);
+          Eigen::RowVectorXd out(1);
+          net.net.forward(((x - net.input_mean).cwiseQuotient(net.input_scale)), out);
+          const double v = out(0), dz = net.output_dead_zone;
+          const double want = std::abs(v - 0.5) <= dz ? 0.5 : (v > 0.5 ? v - dz : v + dz);
+          const double got = local.p_occ[g.index(i, j)];
+          // A value at the dead zone's edge may fall on either side in single precision.
+          if (std::abs(std::abs(v - 0.5) - dz) > 1e-4) worst = std::max(worst, std::abs(got - want));
+        }
+      if (first_kernel.size() < rings.size()) {
+        first_kernel.push_back(local);
+      } else {
+        for (size_t k = 0; k < local.p_occ.size(); ++k)
+          worst_kernels = std::max(worst_kernels, std::abs(local.p_occ[k] - first_kernel[r].p_occ[k]));
+      }
+    }
+    std::printf("[ figures  ] kernel %s: max |dP| against the network in double %.2e, against the first kernel %.2e\n",
+                model.kernelName().c_str(), worst, worst_kernels);
+    EXPECT_LT(worst, 1e-4);
+    EXPECT_LT(worst_kernels, 1e-4);
+  }
+}
 
 TEST(Mapping, HeadingDoesNotChangeTheGlobalMap) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");

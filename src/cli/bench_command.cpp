@@ -40,8 +40,11 @@ using Clock = std::chrono::steady_clock;
 struct BenchOptions {
   std::string robot, out, work = "/tmp/sonar_nn_bench";
   std::string exe;  ///< the sonar_nn timed as a process; empty: this executable
+  std::string json;                   ///< also write the figures as JSON here
+  std::vector<std::string> nn_models;  ///< extra learned models timed beside the shipped one
   int repetitions = 5;
   bool quick = false;
+  bool insertion_only = false;
 };
 
 double percentile(std::vector<double> v, double q) {
@@ -170,8 +173,13 @@ void runBench(const BenchOptions& o) {
      << "| model | median (ms) | p95 (ms) | median / MRPT stock |\n|---|---|---|---|\n";
   std::map<std::string, double> medians;
   std::vector<std::pair<std::string, std::vector<double>>> all;
-  for (const auto& model : comparedModels()) {
-    auto inserter = makeInserter(model, robot, "", LocalMapGeometry{}, &plant);
+  // Every compared model, then each extra network as "mlp:<file stem>".
+  std::vector<std::pair<std::string, std::shared_ptr<RingInserter>>> timed;
+  for (const auto& model : comparedModels()) timed.emplace_back(model, makeInserter(model, robot, "", LocalMapGeometry{}, &plant));
+  for (const auto& file : o.nn_models) {
+    timed.emplace_back("mlp:" + std::filesystem::path(file).stem().string(), makeInserter("mlp", robot, file, LocalMapGeometry{}));
+  }
+  for (const auto& [model, inserter] : timed) {
     std::vector<double> ms;
     for (int rep = 0; rep < o.repetitions; ++rep) {
       SonarGridMap map(-3, 10, -3, 8, 0.05f);
@@ -185,35 +193,66 @@ void runBench(const BenchOptions& o) {
     medians[model] = percentile(ms, 0.5);
     all.emplace_back(model, ms);
   }
+  nlohmann::json js;
+  js["robot"] = robot.name;
+  js["insertion_rings"] = rings.size();
+  js["repetitions"] = o.repetitions;
   for (const auto& [model, ms] : all) {
     md << "| " << model << " | " << fmt(percentile(ms, 0.5), 4) << " | " << fmt(percentile(ms, 0.95), 4) << " | "
        << fmt(percentile(ms, 0.5) / medians["mrpt"], 2) << " |\n";
+    js["insertion_ms"][model] = percentile(ms, 0.5);
+    js["insertion_p95_ms"][model] = percentile(ms, 0.95);
+    js["insertion_ratio"][model] = percentile(ms, 0.5) / medians["mrpt"];
+  }
+  auto finish = [&] {
+    std::cout << "\n" << md.str();
+    if (!o.out.empty()) {
+      writeFileAtomically(o.out, md.str());
+      std::cout << "wrote " << o.out << "\n";
+    }
+    if (!o.json.empty()) {
+      writeFileAtomically(o.json, js.dump(2) + "\n");
+      std::cout << "wrote " << o.json << "\n";
+    }
+  };
+  if (o.insertion_only) {
+    finish();
+    return;
   }
 
-  // 2. Replay throughput of a long log.
-  const size_t long_rings = o.quick ? 4000 : 20000;
-  const SimulatedRun long_run = repeated(run, long_rings);
-  const std::string long_log = o.work + "/long.rawlog";
-  writeRunRawlog(long_log, long_run, robot);
-  std::cout << "bench: replay throughput, " << long_run.rings << " rings" << std::endl;
-  std::vector<double> throughput;
+  // 2. A one-hour B21 log (4 Hz, 14,400 rings): streaming replay in this process, and the
+  // command line's `map` on it as a user runs it.
+  const size_t hour_rings = 14400;
+  const SimulatedRun hour_run = repeated(run, hour_rings);
+  const std::string hour_log = o.work + "/hour.rawlog";
+  writeRunRawlog(hour_log, hour_run, robot);
+  std::cout << "bench: a one-hour log, " << hour_run.rings << " rings" << std::endl;
+  std::vector<double> replay_s;
   for (int rep = 0; rep < std::max(1, o.repetitions / 2); ++rep) {
     SonarGridMap map(-3, 10, -3, 8, 0.05f);
     map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
     ObservationReplayer replayer(map);
     const auto t0 = Clock::now();
-    forEachRawlogObservation(long_log, [&](const mrpt::obs::CObservation::Ptr& obs) { replayer.feed(*obs); });
-    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
-    throughput.push_back(map.stats().rings / s);
+    forEachRawlogObservation(hour_log, [&](const mrpt::obs::CObservation::Ptr& obs) { replayer.feed(*obs); });
+    replay_s.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    if (map.stats().rings != hour_rings) throw std::runtime_error("bench: the one-hour log replayed " + std::to_string(map.stats().rings) + " rings");
   }
-  const double rings_per_s = percentile(throughput, 0.5);
-  md << "\n## Replay throughput\n\nStreaming replay (read, ring assembly, MLP, Eq. 4, Bayes) of a " << long_run.rings
-     << "-ring rawlog: **" << fmt(rings_per_s, 0) << " rings/s** (median of " << throughput.size()
-     << " runs). A one-hour B21 log (4 Hz, 14,400 rings) therefore replays in " << fmt(14400.0 / rings_per_s, 2)
-     << " s.\n";
+  const std::string exe = mapperExecutable(o.exe);
+  const ChildResult hour_cli = runChild({exe, "map", "--rawlog", hour_log, "--model", "mlp", "--out", o.work + "/hour_map"},
+                                        o.work + "/hour_map/summary.json");
+  const double hour_s = percentile(replay_s, 0.5);
+  md << "\n## A one-hour log\n\nA one-hour B21 log (4 Hz, " << hour_run.rings << " rings of plant2, " << hour_run.firings.size()
+     << " bank firings): streaming replay in one process (read, ring assembly, MLP, Eq. 4, Bayes) **" << fmt(hour_s, 2)
+     << " s** (" << fmt(hour_rings / hour_s, 0) << " rings/s, median of " << replay_s.size()
+     << " runs); `sonar_nn map --model mlp` on it, the whole process (start-up, both passes, writing the map): "
+     << fmt(hour_cli.seconds, 2) << " s, peak memory " << fmt(hour_cli.peak_mib, 1) << " MiB.\n";
+  js["hour_log_rings"] = hour_run.rings;
+  js["hour_log_s"] = hour_s;
+  js["hour_log_rings_per_s"] = hour_rings / hour_s;
+  js["hour_log_cli_s"] = hour_cli.seconds;
+  js["hour_log_cli_peak_mib"] = hour_cli.peak_mib;
 
   // 3. Time and peak memory as the plant grows and as the log grows (the real CLI, one process each).
-  const std::string exe = mapperExecutable(o.exe);
   md << "\n## Scale: the plant grows\n\n`sonar_nn map --model mlp` on 2,000 rings driven round a square room with pillars; "
      << "the map covers the room plus 3 m.\n\n| plant | map cells | time (s) | peak memory (MiB) |\n|---|---|---|---|\n";
   for (double side : o.quick ? std::vector<double>{10, 30} : std::vector<double>{10, 30, 100}) {
@@ -233,6 +272,7 @@ void runBench(const BenchOptions& o) {
     const double cells = std::pow((side + 6) / 0.05, 2);
     md << "| " << side << " m x " << side << " m | " << fmt(cells / 1e6, 2) << " M | " << fmt(c.seconds, 2) << " | "
        << fmt(c.peak_mib, 1) << " |\n";
+    js["plant_scale"].push_back({{"side_m", side}, {"cells", cells}, {"seconds", c.seconds}, {"peak_mib", c.peak_mib}});
   }
   md << "\n## Scale: the log grows\n\n`sonar_nn map --model mlp` on plant2 logs of growing length (the run repeated).\n\n"
      << "| rings | time (s) | peak memory (MiB) |\n|---|---|---|\n";
@@ -243,12 +283,9 @@ void runBench(const BenchOptions& o) {
     const ChildResult c = runChild({exe, "map", "--rawlog", log, "--model", "mlp", "--out", o.work + "/log_map"},
                                    o.work + "/log_map/summary.json");
     md << "| " << n << " | " << fmt(c.seconds, 2) << " | " << fmt(c.peak_mib, 1) << " |\n";
+    js["log_scale"].push_back({{"rings", n}, {"seconds", c.seconds}, {"peak_mib", c.peak_mib}});
   }
-  std::cout << "\n" << md.str();
-  if (!o.out.empty()) {
-    writeFileAtomically(o.out, md.str());
-    std::cout << "wrote " << o.out << "\n";
-  }
+  finish();
 }
 
 }  // namespace
@@ -257,14 +294,22 @@ void addBenchCommand(CLI::App& app, Action& action) {
   auto o = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand(
       "bench",
-      "Benchmark: per-ring insertion time of every model (median, p95, ratio to MRPT stock), replay throughput of a\n"
-      "20,000-ring log, and time and peak memory as the plant (10, 30, 100 m) and the log (1k, 10k, 100k rings) grow.");
+      "Benchmark: per-ring insertion time of every model (median, p95, ratio to MRPT stock), the mapping time of a\n"
+      "one-hour B21 log (14,400 rings), and time and peak memory as the plant (10, 30, 100 m) and the log (1k, 10k,\n"
+      "100k rings) grow.");
   cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   cmd->add_option("--repetitions", o->repetitions, "Repetitions of the per-ring measurement")->capture_default_str();
   cmd->add_flag("--quick", o->quick, "Smaller logs and plants (for a fast look)");
   cmd->add_option("--exe", o->exe, "The sonar_nn executable timed as a process (default: this one)");
   cmd->add_option("--work", o->work, "Scratch directory for the generated logs")->capture_default_str();
   cmd->add_option("--out", o->out, "Also write the figures as Markdown to this file");
+  cmd->add_option("--json", o->json,
+                  "Also write the figures as JSON to this file: insertion_ms and insertion_ratio (model -> median per-ring\n"
+                  "time, and its ratio to mrpt), hour_log_s (the one-hour log's streaming replay), hour_log_cli_s, and the\n"
+                  "scale rows");
+  cmd->add_option("--nn-model", o->nn_models,
+                  "Also time this learned model (a network file) on the same rings, as 'mlp:<file stem>'; repeatable");
+  cmd->add_flag("--insertion-only", o->insertion_only, "Only the per-ring insertion times (no logs, no processes)");
   cmd->callback([&action, o] { action = [o] { runBench(*o); }; });
 }
 

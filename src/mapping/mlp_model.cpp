@@ -1,5 +1,6 @@
 #include "sonar_nn_mapping/mapping/mlp_model.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sonar_nn {
@@ -8,6 +9,7 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
                                  const std::string& model_source)
     : model_(std::move(model)), geometry_(geometry) {
   model_.checkCompatible(robot, model_source);
+  std::vector<PointFeatures> features;
   for (int j = 0; j < geometry_.cells; ++j) {
     for (int i = 0; i < geometry_.cells; ++i) {
       if (geometry_.isFootprint(i, j)) continue;
@@ -18,34 +20,75 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
         continue;
       }
       cells_.push_back(geometry_.index(i, j));
-      features_.push_back(describePoint(geometry_.cellCentre(i, j), robot.sonars, model_.encoding));
+      features.push_back(describePoint(geometry_.cellCentre(i, j), robot.sonars, model_.encoding));
+      sensors_.push_back(features.back().sensors);
     }
   }
   const auto n = static_cast<Eigen::Index>(cells_.size());
-  inputs_.resize(kFeatureCount, n);
-  for (const auto& l : model_.net.layers()) {
-    layers_f_.push_back(LayerParams<float>{l.weights.cast<float>(), l.bias.cast<float>()});
-    activations_.emplace_back(l.weights.rows(), n);
+  const auto& layers = model_.net.layers();
+  const Mlp::Layer& first = layers.front();
+  const Eigen::VectorXd inv_scale = model_.input_scale.cwiseInverse();
+  // The fixed part in double, then stored in single precision.
+  fixed_part_.resize(first.weights.rows(), n);
+  Eigen::VectorXd raw(kFeatureCount);
+  for (Eigen::Index c = 0; c < n; ++c) {
+    writeFeatures(features[c], std::vector<double>(robot.sonars.size(), 0.0), raw);
+    const Eigen::VectorXd scaled = (raw - model_.input_mean).cwiseProduct(inv_scale);
+    fixed_part_.col(c) = (first.bias + first.weights.rightCols(kFeatureCount - 4) * scaled.tail(kFeatureCount - 4)).cast<float>();
   }
-  mean_f_ = model_.input_mean.cast<float>();
-  inv_scale_f_ = model_.input_scale.cwiseInverse().cast<float>();
+  range_weights_ = first.weights.leftCols(4).cast<float>();
+  range_mean_ = model_.input_mean.head(4).cast<float>().array();
+  range_inv_scale_ = inv_scale.head(4).cast<float>().array();
+  for (size_t l = 1; l < layers.size(); ++l) {
+    layers_f_.push_back(LayerParams<float>{layers[l].weights.cast<float>(), layers[l].bias.cast<float>()});
+  }
+  Eigen::Index widest = first.weights.rows();
+  for (const auto& l : layers_f_) {
+    kernel_layers_.push_back(mlp_kernel::Layer{l.weights.data(), l.bias.data(), static_cast<int>(l.weights.rows()),
+                                               static_cast<int>(l.weights.cols())});
+    widest = std::max(widest, l.weights.rows());
+  }
+  forward_ = mlp_kernel::bestForward(&kernel_name_);
+  range_part_.resize(first.weights.rows(), 4 * static_cast<Eigen::Index>(robot.sonars.size()));
+  hidden_.resize(first.weights.rows(), n);
+  scratch_a_.resize(widest, n);
+  scratch_b_.resize(widest, n);
+  logits_.resize(n);
+  // sigmoid(z) within the dead zone of 0.5 <=> |z| <= logit(0.5 + dead zone).
+  const double dz = model_.output_dead_zone;
+  output_bound_ = static_cast<float>(std::log((0.5 + dz) / (0.5 - dz)));
 }
 
 void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {
-  for (size_t c = 0; c < cells_.size(); ++c) {
-    auto col = inputs_.col(static_cast<Eigen::Index>(c));
-    writeFeatures(features_[c], ring.range_m, col);
+  const Eigen::Index sonars = static_cast<Eigen::Index>(ring.range_m.size());
+  // The four range inputs' contribution, for every (slot, sonar).
+  for (int k = 0; k < 4; ++k) {
+    for (Eigen::Index s = 0; s < sonars; ++s) {
+      const float scaled = (static_cast<float>(ring.range_m[s]) - range_mean_[k]) * range_inv_scale_[k];
+      range_part_.col(k * sonars + s) = range_weights_.col(k) * scaled;
+    }
   }
-  inputs_ = (inputs_.colwise() - mean_f_).array().colwise() * inv_scale_f_.array();
-  forwardLayers(layers_f_, model_.net.hiddenActivation(), inputs_, activations_);
+  hidden_ = fixed_part_;
+  for (size_t c = 0; c < cells_.size(); ++c) {
+    const std::array<int, 4>& sn = sensors_[c];
+    hidden_.col(static_cast<Eigen::Index>(c)) += range_part_.col(sn[0]) + range_part_.col(sonars + sn[1]) +
+                                                 range_part_.col(2 * sonars + sn[2]) + range_part_.col(3 * sonars + sn[3]);
+  }
+  const mlp_kernel::Net net{kernel_layers_.data(), static_cast<int>(kernel_layers_.size()),
+                            static_cast<int>(model_.net.hiddenActivation())};
+  forward_(net, hidden_.data(), static_cast<int>(hidden_.rows()), static_cast<int>(hidden_.cols()), scratch_a_.data(),
+           scratch_b_.data(), logits_.data());
   out.geometry = geometry_;
   out.p_occ.assign(geometry_.count(), kFootprintPOcc);
-  const Eigen::MatrixXf& p = activations_.back();
   const float dz = static_cast<float>(model_.output_dead_zone);
   for (size_t c = 0; c < cells_.size(); ++c) {
-    const float v = p(0, static_cast<Eigen::Index>(c));
-    const float d = std::abs(v - 0.5f);
-    out.p_occ[cells_[c]] = d <= dz ? 0.5f : (v > 0.5f ? v - dz : v + dz);
+    const float zc = logits_[static_cast<Eigen::Index>(c)];
+    if (std::abs(zc) <= output_bound_) {
+      out.p_occ[cells_[c]] = 0.5f;
+      continue;
+    }
+    const float v = 1.0f / (1.0f + std::exp(-zc));
+    out.p_occ[cells_[c]] = v > 0.5f ? v - dz : v + dz;
   }
   for (int k : uncovered_) out.p_occ[k] = 0.5f;
 }

@@ -6,6 +6,7 @@
 #include <mrpt/rtti/CObject.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ostream>
 #include <sstream>
@@ -27,17 +28,40 @@ namespace sonar_nn {
 
 // ---- inserters -------------------------------------------------------------------------
 
+namespace {
+constexpr float kMinP = 1e-6f;  // probabilities are clamped to [kMinP, 1 - kMinP] for their log-odds, as logOdds() does
+}  // namespace
+
 void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   model_->fillLocalMap(ring, local_);
   const LocalMapGeometry& g = local_.geometry;
+  const int n = g.cells;
+  // The local map in single precision, and which 2 x 2 blocks of cells say anything: Eq. 4
+  // over a block whose four values are 0.5 gives 0.5, which leaves a cell unchanged.
+  value_.resize(local_.p_occ.size());
+  for (size_t k = 0; k < value_.size(); ++k) value_[k] = static_cast<float>(local_.p_occ[k]);
+  informative_.assign(static_cast<size_t>(n) * n, 0);
+  for (int j = 0; j + 1 < n; ++j) {
+    for (int i = 0; i + 1 < n; ++i) {
+      const int k = g.index(i, j);
+      informative_[k] = value_[k] != 0.5f || value_[k + 1] != 0.5f || value_[k + n] != 0.5f || value_[k + n + 1] != 0.5f;
+    }
+  }
   const double half = g.halfWidth();
   const double reach = half * std::sqrt(2.0);
   const double c = std::cos(ring.pose.phi), s = std::sin(ring.pose.phi);
   const int ix0 = std::max(0, grid.x2idx(ring.pose.x - reach)), ix1 = std::min<int>(grid.getSizeX() - 1, grid.x2idx(ring.pose.x + reach));
   const int iy0 = std::max(0, grid.y2idx(ring.pose.y - reach)), iy1 = std::min<int>(grid.getSizeY() - 1, grid.y2idx(ring.pose.y + reach));
-  // Eq. 4 for every global cell centre under the local map. The local coordinates of cell
-  // centres are affine in (ix, iy): step them instead of transforming each cell.
+  // Eq. 4 for every global cell centre under the local map. The local map's fractional cell
+  // index of a global cell centre is affine in (ix, iy): step it along each row.
   const double res = grid.getResolution();
+  const double to_index = 1.0 / g.cell_m, centre = n / 2.0 - 0.5;
+  const double step_fx = c * res * to_index, step_fy = -s * res * to_index;
+  const float last = static_cast<float>(n - 1);
+  float* layer = grid.exactLayer();
+  const float max_l = static_cast<float>(grid.sonarOptions.max_log_odds);
+  const int width = static_cast<int>(grid.getSizeX());
+  fused_.clear();
   for (int iy = iy0; iy <= iy1; ++iy) {
     const double dy = grid.idx2y(iy) - ring.pose.y;
     // The columns of this row inside the rotated square: |c dx + s dy| <= half and
@@ -56,15 +80,29 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
     clip(-s, c * dy);
     if (hi < lo) continue;
     const int jx0 = std::max(ix0, grid.x2idx(ring.pose.x + lo) - 1), jx1 = std::min(ix1, grid.x2idx(ring.pose.x + hi) + 1);
-    double dx = grid.idx2x(jx0) - ring.pose.x;
-    for (int ix = jx0; ix <= jx1; ++ix, dx += res) {
-      const Vec2 local(c * dx + s * dy, -s * dx + c * dy);
-      if (std::abs(local.x()) > half || std::abs(local.y()) > half) continue;
-      double p = 0.5;
-      if (resampleEq4(local_, local, p) && p != 0.5) grid.fuseOccupancy(ix, iy, p);
+    const double dx0 = grid.idx2x(jx0) - ring.pose.x;
+    double fx = (c * dx0 + s * dy) * to_index + centre, fy = (-s * dx0 + c * dy) * to_index + centre;
+    float* row = layer + static_cast<size_t>(iy) * width;
+    for (int ix = jx0; ix <= jx1; ++ix, fx += step_fx, fy += step_fy) {
+      // The four nearest local centres must all exist: 0 <= floor(f) and floor(f) + 1 < n.
+      if (!(fx >= 0.0 && fy >= 0.0 && fx < last && fy < last)) continue;
+      const int i0 = static_cast<int>(fx), j0 = static_cast<int>(fy);
+      const int k0 = j0 * n + i0;
+      if (!informative_[k0]) continue;
+      const float* b = &value_[k0];
+      const float u = static_cast<float>(fx - i0), v = static_cast<float>(fy - j0), u1 = 1.0f - u, v1 = 1.0f - v;
+      // Inverse distances in cells (the cell size cancels); a coincident centre's weight is
+      // so large that the cell takes its value.
+      const float w0 = 1.0f / std::sqrt(std::max(u * u + v * v, 1e-14f)), w1 = 1.0f / std::sqrt(std::max(u1 * u1 + v * v, 1e-14f));
+      const float w2 = 1.0f / std::sqrt(std::max(u * u + v1 * v1, 1e-14f)), w3 = 1.0f / std::sqrt(std::max(u1 * u1 + v1 * v1, 1e-14f));
+      const float p = (w0 * b[0] + w1 * b[1] + w2 * b[n] + w3 * b[n + 1]) / (w0 + w1 + w2 + w3);
+      if (p == 0.5f) continue;
+      float& l = row[ix];
+      l = std::clamp(l + static_cast<float>(fastLogOdds(p)), -max_l, max_l);
+      fused_.push_back(static_cast<int>(row - layer) + ix);
     }
   }
-  grid.flushToCells();
+  grid.writeCells(fused_);
 }
 
 void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
@@ -202,13 +240,50 @@ void SonarGridMap::fuseOccupancy(int ix, int iy, double p_occ) {
   }
 }
 
+namespace {
+
+// MRPT's cell value for an occupancy log-odds: what setCell(1 - P(occ)) stores (8-bit
+// log-odds of P(free), through MRPT's own table), tabulated at 1/256 steps so that
+// writing a cell costs no exp(). At a step's edge it may differ from the exact value by
+// one of MRPT's 8-bit steps (1/16 in log-odds).
+class CellValueTable {
+ public:
+  static constexpr float kRange = 20.0f;  // beyond it P(free) rounds to 0 or 1 in float
+  static constexpr int kPerUnit = 256;
+  CellValueTable() : table_(static_cast<size_t>(2 * kRange * kPerUnit) + 1) {
+    for (size_t i = 0; i < table_.size(); ++i) {
+      const double l = static_cast<double>(i) / kPerUnit - kRange;
+      table_[i] = mrpt::maps::COccupancyGridMap2D::p2l(static_cast<float>(1.0 - fromLogOdds(l)));
+    }
+  }
+  mrpt::maps::COccupancyGridMap2D::cellType operator()(float l) const {
+    const float x = (std::clamp(l, -kRange, kRange) + kRange) * kPerUnit + 0.5f;
+    return table_[static_cast<size_t>(x)];
+  }
+
+ private:
+  std::vector<mrpt::maps::COccupancyGridMap2D::cellType> table_;
+};
+
+const CellValueTable& cellValueTable() {
+  static const CellValueTable table;  // built on first use, after MRPT's own table
+  return table;
+}
+
+}  // namespace
+
 void SonarGridMap::flushToCells() {
-  const int w = static_cast<int>(getSizeX());
+  const CellValueTable& value = cellValueTable();
   for (int k : touched_) {
-    setCell_nocheck(k % w, k / w, static_cast<float>(1.0 - fromLogOdds(log_odds_[k])));
+    m_map[k] = value(log_odds_[k]);
     is_touched_[k] = 0;
   }
   touched_.clear();
+}
+
+void SonarGridMap::writeCells(const std::vector<int>& cells) {
+  const CellValueTable& value = cellValueTable();
+  for (int k : cells) m_map[k] = value(log_odds_[k]);
 }
 
 double SonarGridMap::occupancyLogOdds(int ix, int iy) const {

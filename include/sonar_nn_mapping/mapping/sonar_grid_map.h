@@ -2,6 +2,8 @@
 // insertion assembles rings and fuses a sensor model's local map into the grid.
 #pragma once
 
+#include <Eigen/Core>
+
 #include <mrpt/config/CLoadableOptions.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/obs/CObservationRange.h>
@@ -44,6 +46,12 @@ class LocalMapInserter : public RingInserter {
  private:
   std::shared_ptr<const InverseSensorModel> model_;
   LocalMap local_;
+  std::vector<float> value_;       ///< local_ in single precision
+  std::vector<char> informative_;  ///< per 2 x 2 block (by its first cell): a value is not 0.5
+  std::vector<int> fused_;         ///< global cells changed by the ring
+  // One row of global cells for the vectorised Eq. 4: fractional local indices, the four
+  // values around, which cells take part, their evidence.
+  Eigen::ArrayXf fx_, fy_, a0_, a1_, a2_, a3_, w0_, w1_, w2_, w3_, mask_, evidence_, ramp_;
 };
 
 /// MRPT's stock sonar insertion (COccupancyGridMap2D::insertObservation with a
@@ -134,6 +142,15 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   void fuseOccupancy(int ix, int iy, double p_occ);
   /// Writes the exact layer's touched cells into MRPT's cells.
   void flushToCells();
+  /// For inserters' hot loops: the exact occupancy log-odds layer, one float per cell in
+  /// MRPT's row-major order (valid until the grid is resized). A cell changed through it
+  /// reaches MRPT's cells with writeCells().
+  float* exactLayer() {
+    if (log_odds_.size() != static_cast<size_t>(getSizeX()) * getSizeY()) ensureLayer();
+    return log_odds_.data();
+  }
+  /// Writes these cells (row-major indices) of the exact layer into MRPT's cells.
+  void writeCells(const std::vector<int>& cells);
   /// The exact log-odds of occupancy of a cell (0 = unknown).
   double occupancyLogOdds(int ix, int iy) const;
   /// MRPT's own CObservationRange insertion into this grid.
