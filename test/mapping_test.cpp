@@ -27,6 +27,9 @@
 #include "sonar_nn_mapping/mapping/resample.h"
 #include "sonar_nn_mapping/mapping/ring_assembler.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
+#include "sonar_nn_mapping/sim/simulator.h"
+#include "sonar_nn_mapping/sim/trajectory.h"
 #include "sonar_nn_mapping/world/plant_io.h"
 #include "sonar_nn_mapping/world/presets.h"
 #include "test_util.h"
@@ -284,6 +287,38 @@ TEST(Mapping, LearnedLocalMapMatchesTheNetworkInDouble) {
     EXPECT_LT(worst, 1e-4);
     EXPECT_LT(worst_kernels, 1e-4);
   }
+}
+
+// Offline replay's pipeline (local maps and Eq. 4 on worker threads, evidence applied in ring
+// order) makes the same map as inserting ring by ring.
+TEST(Mapping, PipelinedInsertionMakesTheSameMap) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  SimulationOptions sim;
+  sim.seed = 3;
+  const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+  std::vector<std::unique_ptr<SonarGridMap>> maps;
+  for (bool pipelined : {false, true}) {
+    auto map = std::make_unique<SonarGridMap>(-3, 10, -3, 8, 0.05f);
+    map->configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
+    map->setPipelined(pipelined);
+    for (const auto& f : run.firings)
+      for (const auto& r : f.readings) map->addReading(r.sonar_index, r.range_m, f.odometry, f.t);
+    map->finishInsertions();
+    maps.push_back(std::move(map));
+  }
+  int differing = 0, known = 0;
+  for (unsigned iy = 0; iy < maps[0]->getSizeY(); ++iy)
+    for (unsigned ix = 0; ix < maps[0]->getSizeX(); ++ix) {
+      differing += maps[0]->occupancyLogOdds(ix, iy) != maps[1]->occupancyLogOdds(ix, iy);
+      differing += maps[0]->getCell(ix, iy) != maps[1]->getCell(ix, iy);
+      known += maps[0]->occupancyLogOdds(ix, iy) != 0.0;
+    }
+  std::printf("[ figures  ] pipelined vs ring by ring: %llu rings, %d cells known, %d differing\n",
+              static_cast<unsigned long long>(maps[1]->stats().rings), known, differing);
+  EXPECT_EQ(maps[0]->stats().rings, maps[1]->stats().rings);
+  EXPECT_GT(known, 10000);
+  EXPECT_EQ(differing, 0);
 }
 
 TEST(Mapping, HeadingDoesNotChangeTheGlobalMap) {

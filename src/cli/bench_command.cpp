@@ -227,28 +227,35 @@ void runBench(const BenchOptions& o) {
   const std::string hour_log = o.work + "/hour.rawlog";
   writeRunRawlog(hour_log, hour_run, robot);
   std::cout << "bench: a one-hour log, " << hour_run.rings << " rings" << std::endl;
-  std::vector<double> replay_s;
+  // Single-threaded, as the live node maps, and pipelined over two cores, as `map` replays.
+  std::vector<double> replay_s, single_s;
   for (int rep = 0; rep < std::max(1, o.repetitions / 2); ++rep) {
-    SonarGridMap map(-3, 10, -3, 8, 0.05f);
-    map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
-    ObservationReplayer replayer(map);
-    const auto t0 = Clock::now();
-    forEachRawlogObservation(hour_log, [&](const mrpt::obs::CObservation::Ptr& obs) { replayer.feed(*obs); });
-    replay_s.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-    if (map.stats().rings != hour_rings) throw std::runtime_error("bench: the one-hour log replayed " + std::to_string(map.stats().rings) + " rings");
+    for (bool pipelined : {false, true}) {
+      SonarGridMap map(-3, 10, -3, 8, 0.05f);
+      map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
+      map.setPipelined(pipelined);
+      ObservationReplayer replayer(map);
+      const auto t0 = Clock::now();
+      forEachRawlogObservation(hour_log, [&](const mrpt::obs::CObservation::Ptr& obs) { replayer.feed(*obs); });
+      map.finishInsertions();
+      (pipelined ? replay_s : single_s).push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+      if (map.stats().rings != hour_rings) throw std::runtime_error("bench: the one-hour log replayed " + std::to_string(map.stats().rings) + " rings");
+    }
   }
   const std::string exe = mapperExecutable(o.exe);
   const ChildResult hour_cli = runChild({exe, "map", "--rawlog", hour_log, "--model", "mlp", "--out", o.work + "/hour_map"},
                                         o.work + "/hour_map/summary.json");
-  const double hour_s = percentile(replay_s, 0.5);
+  const double hour_s = percentile(replay_s, 0.5), hour_single_s = percentile(single_s, 0.5);
   md << "\n## A one-hour log\n\nA one-hour B21 log (4 Hz, " << hour_run.rings << " rings of plant2, " << hour_run.firings.size()
-     << " bank firings): streaming replay in one process (read, ring assembly, MLP, Eq. 4, Bayes) **" << fmt(hour_s, 2)
-     << " s** (" << fmt(hour_rings / hour_s, 0) << " rings/s, median of " << replay_s.size()
-     << " runs); `sonar_nn map --model mlp` on it, the whole process (start-up, both passes, writing the map): "
-     << fmt(hour_cli.seconds, 2) << " s, peak memory " << fmt(hour_cli.peak_mib, 1) << " MiB.\n";
+     << " bank firings), streaming replay in one process (read, ring assembly, MLP, Eq. 4, Bayes), median of "
+     << replay_s.size() << " runs: **" << fmt(hour_s, 2) << " s** pipelined on two cores as `map` replays ("
+     << fmt(hour_rings / hour_s, 0) << " rings/s), " << fmt(hour_single_s, 2)
+     << " s on one thread as the live node maps. `sonar_nn map --model mlp` on it, the whole process (start-up, both "
+     << "passes, writing the map): " << fmt(hour_cli.seconds, 2) << " s, peak memory " << fmt(hour_cli.peak_mib, 1) << " MiB.\n";
   js["hour_log_rings"] = hour_run.rings;
   js["hour_log_s"] = hour_s;
   js["hour_log_rings_per_s"] = hour_rings / hour_s;
+  js["hour_log_single_thread_s"] = hour_single_s;
   js["hour_log_cli_s"] = hour_cli.seconds;
   js["hour_log_cli_peak_mib"] = hour_cli.peak_mib;
 

@@ -258,7 +258,9 @@ void runMap(const MapOptions& o) {
   map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
   std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
+  map->setPipelined(true);  // local maps filled on a second core, fused here in order
   replayRecording(o, robot, first, *map);
+  map->finishInsertions();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nlohmann::json summary = summaryOf(o, robot, first, *map, seconds);
 

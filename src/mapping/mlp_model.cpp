@@ -7,7 +7,7 @@ namespace sonar_nn {
 
 MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, const LocalMapGeometry& geometry,
                                  const std::string& model_source)
-    : model_(std::move(model)), geometry_(geometry) {
+    : model_(std::move(model)), robot_(robot), source_(model_source), geometry_(geometry) {
   model_.checkCompatible(robot, model_source);
   std::vector<PointFeatures> features;
   for (int j = 0; j < geometry_.cells; ++j) {
@@ -57,6 +57,10 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
   // sigmoid(z) within the dead zone of 0.5 <=> |z| <= logit(0.5 + dead zone).
   const double dz = model_.output_dead_zone;
   output_bound_ = static_cast<float>(std::log((0.5 + dz) / (0.5 - dz)));
+}
+
+std::shared_ptr<const InverseSensorModel> MlpInverseModel::forAnotherThread() const {
+  return std::make_shared<MlpInverseModel>(model_, robot_, geometry_, source_);
 }
 
 void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {

@@ -7,7 +7,13 @@
 #include <mrpt/serialization/CArchive.h>
 
 #include <algorithm>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <cmath>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
 #include <ostream>
 #include <sstream>
 
@@ -32,36 +38,86 @@ namespace {
 constexpr float kMinP = 1e-6f;  // probabilities are clamped to [kMinP, 1 - kMinP] for their log-odds, as logOdds() does
 }  // namespace
 
-void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
-  model_->fillLocalMap(ring, local_);
-  const LocalMapGeometry& g = local_.geometry;
+namespace {
+
+// Where the grid's cells are (MRPT's own index formulas), so that Eq. 4 can run without the grid.
+struct GridFrame {
+  float x_min, y_min, resolution;
+  int size_x, size_y;
+  explicit GridFrame(const SonarGridMap& g)
+      : x_min(g.getXMin()), y_min(g.getYMin()), resolution(g.getResolution()),
+        size_x(static_cast<int>(g.getSizeX())), size_y(static_cast<int>(g.getSizeY())) {}
+  int x2idx(double x) const { return static_cast<int>((x - x_min) / resolution); }
+  int y2idx(double y) const { return static_cast<int>((y - y_min) / resolution); }
+  float idx2x(int i) const { return x_min + (i + 0.5f) * resolution; }
+  float idx2y(int i) const { return y_min + (i + 0.5f) * resolution; }
+};
+
+// Eq. 4 over one 2 x 2 block of local cells: `b` points at the block's first cell in a map
+// `n` cells wide, (u, v) in [0, 1) is the point's offset from that cell's centre, in cells
+// (the cell size cancels in the weights). A coincident centre's weight is so large that the
+// point takes its value.
+#if defined(__SSE2__)
+inline float horizontalSum(__m128 x) {
+  x = _mm_add_ps(x, _mm_movehl_ps(x, x));
+  return _mm_cvtss_f32(_mm_add_ss(x, _mm_shuffle_ps(x, x, 1)));
+}
+inline float eq4Block(const float* b, int n, float u, float v) {
+  // The four corners in one register: (0, 0), (1, 0), (0, 1), (1, 1).
+  const __m128 ex = _mm_set_ps(u - 1.0f, u, u - 1.0f, u), ey = _mm_set_ps(v - 1.0f, v - 1.0f, v, v);
+  const __m128 d2 = _mm_max_ps(_mm_add_ps(_mm_mul_ps(ex, ex), _mm_mul_ps(ey, ey)), _mm_set1_ps(1e-14f));
+  // 1 / distance: the hardware estimate and one Newton step (relative error about 1e-7).
+  __m128 w = _mm_rsqrt_ps(d2);
+  w = _mm_mul_ps(w, _mm_sub_ps(_mm_set1_ps(1.5f), _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), d2), _mm_mul_ps(w, w))));
+  const __m128 values = _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(b)),
+                                     reinterpret_cast<const __m64*>(b + n));
+  return horizontalSum(_mm_mul_ps(w, values)) / horizontalSum(w);
+}
+#else
+inline float eq4Block(const float* b, int n, float u, float v) {
+  const float u1 = 1.0f - u, v1 = 1.0f - v;
+  const float w0 = 1.0f / std::sqrt(std::max(u * u + v * v, 1e-14f)), w1 = 1.0f / std::sqrt(std::max(u1 * u1 + v * v, 1e-14f));
+  const float w2 = 1.0f / std::sqrt(std::max(u * u + v1 * v1, 1e-14f)), w3 = 1.0f / std::sqrt(std::max(u1 * u1 + v1 * v1, 1e-14f));
+  return (w0 * b[0] + w1 * b[1] + w2 * b[n] + w3 * b[n + 1]) / (w0 + w1 + w2 + w3);
+}
+#endif
+
+// Eq. 4 of a ring's local map at every global cell centre under it, and the log-odds each
+// cell receives: it reads only the grid's frame, so it can run on any thread.
+void computeRingEvidence(const SonarRing& ring, const LocalMap& local, const GridFrame& grid, RingEvidence& out) {
+  const LocalMapGeometry& g = local.geometry;
   const int n = g.cells;
   // The local map in single precision, and which 2 x 2 blocks of cells say anything: Eq. 4
   // over a block whose four values are 0.5 gives 0.5, which leaves a cell unchanged.
-  value_.resize(local_.p_occ.size());
-  for (size_t k = 0; k < value_.size(); ++k) value_[k] = static_cast<float>(local_.p_occ[k]);
-  informative_.assign(static_cast<size_t>(n) * n, 0);
+  std::vector<float>& value = out.value;
+  value.resize(local.p_occ.size());
+  for (size_t k = 0; k < value.size(); ++k) value[k] = static_cast<float>(local.p_occ[k]);
+  std::vector<char>& informative = out.informative;
+  informative.assign(static_cast<size_t>(n) * n, 0);
   for (int j = 0; j + 1 < n; ++j) {
     for (int i = 0; i + 1 < n; ++i) {
       const int k = g.index(i, j);
-      informative_[k] = value_[k] != 0.5f || value_[k + 1] != 0.5f || value_[k + n] != 0.5f || value_[k + n + 1] != 0.5f;
+      informative[k] = value[k] != 0.5f || value[k + 1] != 0.5f || value[k + n] != 0.5f || value[k + n + 1] != 0.5f;
     }
   }
   const double half = g.halfWidth();
   const double reach = half * std::sqrt(2.0);
   const double c = std::cos(ring.pose.phi), s = std::sin(ring.pose.phi);
-  const int ix0 = std::max(0, grid.x2idx(ring.pose.x - reach)), ix1 = std::min<int>(grid.getSizeX() - 1, grid.x2idx(ring.pose.x + reach));
-  const int iy0 = std::max(0, grid.y2idx(ring.pose.y - reach)), iy1 = std::min<int>(grid.getSizeY() - 1, grid.y2idx(ring.pose.y + reach));
-  // Eq. 4 for every global cell centre under the local map. The local map's fractional cell
-  // index of a global cell centre is affine in (ix, iy): step it along each row.
-  const double res = grid.getResolution();
+  const int ix0 = std::max(0, grid.x2idx(ring.pose.x - reach)), ix1 = std::min(grid.size_x - 1, grid.x2idx(ring.pose.x + reach));
+  const int iy0 = std::max(0, grid.y2idx(ring.pose.y - reach)), iy1 = std::min(grid.size_y - 1, grid.y2idx(ring.pose.y + reach));
+  // The local map's fractional cell index of a global cell centre is affine in (ix, iy):
+  // step it along each row.
+  const double res = grid.resolution;
   const double to_index = 1.0 / g.cell_m, centre = n / 2.0 - 0.5;
   const double step_fx = c * res * to_index, step_fy = -s * res * to_index;
   const float last = static_cast<float>(n - 1);
-  float* layer = grid.exactLayer();
-  const float max_l = static_cast<float>(grid.sonarOptions.max_log_odds);
-  const int width = static_cast<int>(grid.getSizeX());
-  fused_.clear();
+  // At most every cell of the bounding box: sized once, written by index.
+  const size_t most = static_cast<size_t>(std::max(0, iy1 - iy0 + 1)) * std::max(0, ix1 - ix0 + 1);
+  if (out.cells.size() < most) {
+    out.cells.resize(most);
+    out.log_odds.resize(most);
+  }
+  size_t m = 0;
   for (int iy = iy0; iy <= iy1; ++iy) {
     const double dy = grid.idx2y(iy) - ring.pose.y;
     // The columns of this row inside the rotated square: |c dx + s dy| <= half and
@@ -82,27 +138,149 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
     const int jx0 = std::max(ix0, grid.x2idx(ring.pose.x + lo) - 1), jx1 = std::min(ix1, grid.x2idx(ring.pose.x + hi) + 1);
     const double dx0 = grid.idx2x(jx0) - ring.pose.x;
     double fx = (c * dx0 + s * dy) * to_index + centre, fy = (-s * dx0 + c * dy) * to_index + centre;
-    float* row = layer + static_cast<size_t>(iy) * width;
+    const int row = iy * grid.size_x;
     for (int ix = jx0; ix <= jx1; ++ix, fx += step_fx, fy += step_fy) {
       // The four nearest local centres must all exist: 0 <= floor(f) and floor(f) + 1 < n.
       if (!(fx >= 0.0 && fy >= 0.0 && fx < last && fy < last)) continue;
       const int i0 = static_cast<int>(fx), j0 = static_cast<int>(fy);
       const int k0 = j0 * n + i0;
-      if (!informative_[k0]) continue;
-      const float* b = &value_[k0];
-      const float u = static_cast<float>(fx - i0), v = static_cast<float>(fy - j0), u1 = 1.0f - u, v1 = 1.0f - v;
-      // Inverse distances in cells (the cell size cancels); a coincident centre's weight is
-      // so large that the cell takes its value.
-      const float w0 = 1.0f / std::sqrt(std::max(u * u + v * v, 1e-14f)), w1 = 1.0f / std::sqrt(std::max(u1 * u1 + v * v, 1e-14f));
-      const float w2 = 1.0f / std::sqrt(std::max(u * u + v1 * v1, 1e-14f)), w3 = 1.0f / std::sqrt(std::max(u1 * u1 + v1 * v1, 1e-14f));
-      const float p = (w0 * b[0] + w1 * b[1] + w2 * b[n] + w3 * b[n + 1]) / (w0 + w1 + w2 + w3);
+      if (!informative[k0]) continue;
+      const float p = eq4Block(&value[k0], n, static_cast<float>(fx - i0), static_cast<float>(fy - j0));
       if (p == 0.5f) continue;
-      float& l = row[ix];
-      l = std::clamp(l + static_cast<float>(fastLogOdds(p)), -max_l, max_l);
-      fused_.push_back(static_cast<int>(row - layer) + ix);
+      out.cells[m] = row + ix;
+      out.log_odds[m] = static_cast<float>(fastLogOdds(p));
+      ++m;
     }
   }
-  grid.writeCells(fused_);
+  out.count = m;
+}
+
+}  // namespace
+
+// A ring of slots between the caller and the workers: the caller puts rings in at `tail`,
+// workers take them in order at `next_fill` and compute their evidence (local map and Eq. 4;
+// slots may finish out of order), the caller applies them strictly in order at `head`. A
+// slot between head and tail belongs to the workers until it is marked done.
+struct LocalMapInserter::Pipeline {
+  static constexpr size_t kDepth = 16;
+  struct Slot {
+    SonarRing ring;
+    LocalMap local;
+    RingEvidence evidence;
+    bool done = false;
+  };
+  Pipeline(std::shared_ptr<const InverseSensorModel> model, const GridFrame& frame, int workers) : frame(frame), slots(kDepth) {
+    for (auto& s : slots) s.local = LocalMap(model->geometry());
+    // Each worker its own model: a model's buffers are not shared between threads.
+    for (int w = 0; w < workers; ++w) {
+      std::shared_ptr<const InverseSensorModel> own = w == 0 ? nullptr : model->forAnotherThread();
+      models.push_back(own ? own : model);
+    }
+    for (int w = 0; w < workers; ++w) threads.emplace_back([this, w] { run(*models[w]); });
+  }
+  ~Pipeline() {
+    {
+      std::lock_guard<std::mutex> lock(mutex);
+      stop = true;
+    }
+    work.notify_all();
+    for (auto& t : threads) t.join();
+  }
+  void run(const InverseSensorModel& model) {
+    std::unique_lock<std::mutex> lock(mutex);
+    for (;;) {
+      work.wait(lock, [&] { return stop || next_fill != tail_count; });
+      if (stop) return;
+      Slot& slot = slots[next_fill++ % kDepth];
+      lock.unlock();
+      model.fillLocalMap(slot.ring, slot.local);
+      computeRingEvidence(slot.ring, slot.local, frame, slot.evidence);
+      lock.lock();
+      slot.done = true;
+      done.notify_all();
+    }
+  }
+  GridFrame frame;
+  std::vector<std::shared_ptr<const InverseSensorModel>> models;
+  std::vector<Slot> slots;
+  size_t head_count = 0, tail_count = 0, next_fill = 0;  // rings applied, given, taken by a worker
+  bool stop = false;
+  std::mutex mutex;
+  std::condition_variable work, done;
+  std::vector<std::thread> threads;
+};
+
+LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model)
+    : model_(std::move(model)), local_(model_->geometry()) {}
+
+LocalMapInserter::~LocalMapInserter() = default;
+
+void LocalMapInserter::setPipelined(bool on) {
+  if (!on && pipeline_) {
+    if (pipeline_->head_count != pipeline_->tail_count) throw std::logic_error("LocalMapInserter: finish() before turning the pipeline off");
+    pipeline_.reset();
+  }
+  pipelined_ = on;
+}
+
+void LocalMapInserter::applyOldest(SonarGridMap& grid, bool wait) {
+  Pipeline& p = *pipeline_;
+  Pipeline::Slot& slot = p.slots[p.head_count % Pipeline::kDepth];
+  {
+    std::unique_lock<std::mutex> lock(p.mutex);
+    if (wait) p.done.wait(lock, [&] { return slot.done; });
+  }
+  applyEvidence(slot.evidence, grid);
+  std::swap(local_, slot.local);  // keep the last applied local map; the slot reuses the old one
+  std::lock_guard<std::mutex> lock(p.mutex);
+  slot.done = false;
+  ++p.head_count;
+}
+
+void LocalMapInserter::finish(SonarGridMap& grid) {
+  if (!pipeline_) return;
+  while (pipeline_->head_count != pipeline_->tail_count) applyOldest(grid, true);
+}
+
+void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
+  if (!pipelined_) {
+    model_->fillLocalMap(ring, local_);
+    computeRingEvidence(ring, local_, GridFrame(grid), evidence_);
+    applyEvidence(evidence_, grid);
+    return;
+  }
+  if (!pipeline_) {
+    const int workers = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
+    pipeline_ = std::make_unique<Pipeline>(model_, GridFrame(grid), workers);
+  }
+  Pipeline& p = *pipeline_;
+  // Apply what the workers have finished, in order; when every slot is taken, wait for the oldest.
+  for (;;) {
+    bool ready = false;
+    {
+      std::lock_guard<std::mutex> lock(p.mutex);
+      ready = p.head_count != p.tail_count && p.slots[p.head_count % Pipeline::kDepth].done;
+    }
+    const bool full = p.tail_count - p.head_count == Pipeline::kDepth;
+    if (!ready && !full) break;
+    applyOldest(grid, !ready);
+  }
+  {
+    std::lock_guard<std::mutex> lock(p.mutex);
+    p.slots[p.tail_count % Pipeline::kDepth].ring = ring;
+    ++p.tail_count;
+  }
+  p.work.notify_one();
+}
+
+void LocalMapInserter::applyEvidence(const RingEvidence& e, SonarGridMap& grid) {
+  float* layer = grid.exactLayer();
+  const float max_l = static_cast<float>(grid.sonarOptions.max_log_odds);
+  for (size_t k = 0; k < e.count; ++k) {
+    float& l = layer[e.cells[k]];
+    l = std::clamp(l + e.log_odds[k], -max_l, max_l);
+  }
+  grid.writeCells(e.cells.data(), e.count);
 }
 
 void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
@@ -281,9 +459,9 @@ void SonarGridMap::flushToCells() {
   touched_.clear();
 }
 
-void SonarGridMap::writeCells(const std::vector<int>& cells) {
+void SonarGridMap::writeCells(const int* cells, size_t count) {
   const CellValueTable& value = cellValueTable();
-  for (int k : cells) m_map[k] = value(log_odds_[k]);
+  for (size_t i = 0; i < count; ++i) m_map[cells[i]] = value(log_odds_[cells[i]]);
 }
 
 double SonarGridMap::occupancyLogOdds(int ix, int iy) const {
@@ -293,6 +471,15 @@ double SonarGridMap::occupancyLogOdds(int ix, int iy) const {
 
 void SonarGridMap::insertStock(const mrpt::obs::CObservationRange& obs, const mrpt::poses::CPose3D& robot_pose) {
   COccupancyGridMap2D::internal_insertObservation(obs, robot_pose);
+}
+
+void SonarGridMap::setPipelined(bool on) {
+  requireConfigured();
+  inserter_->setPipelined(on);
+}
+
+void SonarGridMap::finishInsertions() {
+  if (inserter_) inserter_->finish(*this);
 }
 
 void SonarGridMap::insertRing(const SonarRing& ring) {

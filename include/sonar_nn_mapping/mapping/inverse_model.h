@@ -28,6 +28,9 @@ class InverseSensorModel {
   virtual const LocalMapGeometry& geometry() const = 0;
   /// Fills `out` (sized to geometry()) from the ring's readings (one per sonar index).
   virtual void fillLocalMap(const SonarRing& ring, LocalMap& out) const = 0;
+  /// For filling local maps on another thread at the same time: a model with buffers of its
+  /// own, or nullptr (the default) when fillLocalMap keeps no state and this one can be shared.
+  virtual std::shared_ptr<const InverseSensorModel> forAnotherThread() const { return nullptr; }
 };
 
 }  // namespace sonar_nn

@@ -21,11 +21,15 @@ class MlpInverseModel : public InverseSensorModel {
   /// One batched forward pass over all non-footprint cells (no allocation per call).
   void fillLocalMap(const SonarRing& ring, LocalMap& out) const override;
   const SensorNet& model() const { return model_; }
+  /// The same model with buffers of its own.
+  std::shared_ptr<const InverseSensorModel> forAnotherThread() const override;
   /// The forward kernel in use: "avx2-fma" or "baseline".
   const std::string& kernelName() const { return kernel_name_; }
 
  private:
   SensorNet model_;
+  RobotConfig robot_;
+  std::string source_;
   LocalMapGeometry geometry_;
   std::vector<int> cells_;                  ///< local-map indices evaluated (not the footprint)
   std::vector<int> uncovered_;              ///< cells no sonar looks towards: left at 0.5

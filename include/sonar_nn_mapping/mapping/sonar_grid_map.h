@@ -2,8 +2,6 @@
 // insertion assembles rings and fuses a sensor model's local map into the grid.
 #pragma once
 
-#include <Eigen/Core>
-
 #include <mrpt/config/CLoadableOptions.h>
 #include <mrpt/maps/COccupancyGridMap2D.h>
 #include <mrpt/obs/CObservationRange.h>
@@ -29,6 +27,21 @@ class RingInserter {
   virtual void insert(const SonarRing& ring, SonarGridMap& grid) = 0;
   /// An independent inserter with the same model and settings (for copying a map).
   virtual std::shared_ptr<RingInserter> clone() const = 0;
+  /// Offline replay: an inserter may then work on a ring after insert() returns; finish()
+  /// completes everything given so far. Off by default (every ring is in the grid when
+  /// insert() returns).
+  virtual void setPipelined(bool) {}
+  virtual void finish(SonarGridMap&) {}
+};
+
+/// What one ring's local map gives the grid: the global cells under it (row-major indices)
+/// and the log-odds each receives by Eq. 4 (cells where it gives 0.5 are left out).
+struct RingEvidence {
+  size_t count = 0;               ///< cells[0, count) and log_odds[0, count) are the ring's
+  std::vector<int> cells;
+  std::vector<float> log_odds;
+  std::vector<float> value;       ///< scratch: the local map in single precision
+  std::vector<char> informative;  ///< scratch: per 2 x 2 block (by its first cell), a value is not 0.5
 };
 
 /// Fuses an inverse model's local map into the grid: Eq. 4 per global cell under the local
@@ -36,22 +49,30 @@ class RingInserter {
 /// MRPT's 8-bit cells after every ring.
 class LocalMapInserter : public RingInserter {
  public:
-  explicit LocalMapInserter(std::shared_ptr<const InverseSensorModel> model) : model_(std::move(model)), local_(model_->geometry()) {}
+  explicit LocalMapInserter(std::shared_ptr<const InverseSensorModel> model);
+  ~LocalMapInserter() override;
   std::string name() const override { return model_->name(); }
   void insert(const SonarRing& ring, SonarGridMap& grid) override;
-  /// Shares the (immutable) model; the local map is its own.
+  /// Shares the (immutable) model; the local map is its own (not pipelined).
   std::shared_ptr<RingInserter> clone() const override { return std::make_shared<LocalMapInserter>(model_); }
+  /// Pipelined: worker threads (one per core, at most 4) compute the next rings' local maps
+  /// and Eq. 4 while the caller's thread applies the earlier ones' evidence strictly in ring
+  /// order, so the map is the same; the grid lags by up to 16 rings until finish(). The
+  /// grid must not be resized meanwhile.
+  void setPipelined(bool on) override;
+  void finish(SonarGridMap& grid) override;
+  /// The last local map fused (not pipelined: of the last ring given).
   const LocalMap& lastLocalMap() const { return local_; }
 
  private:
+  struct Pipeline;
+  void applyOldest(SonarGridMap& grid, bool wait);
+  static void applyEvidence(const RingEvidence& evidence, SonarGridMap& grid);
   std::shared_ptr<const InverseSensorModel> model_;
+  bool pipelined_ = false;
+  std::unique_ptr<Pipeline> pipeline_;  ///< started by the first ring once pipelined
   LocalMap local_;
-  std::vector<float> value_;       ///< local_ in single precision
-  std::vector<char> informative_;  ///< per 2 x 2 block (by its first cell): a value is not 0.5
-  std::vector<int> fused_;         ///< global cells changed by the ring
-  // One row of global cells for the vectorised Eq. 4: fractional local indices, the four
-  // values around, which cells take part, their evidence.
-  Eigen::ArrayXf fx_, fy_, a0_, a1_, a2_, a3_, w0_, w1_, w2_, w3_, mask_, evidence_, ramp_;
+  RingEvidence evidence_;
 };
 
 /// MRPT's stock sonar insertion (COccupancyGridMap2D::insertObservation with a
@@ -134,6 +155,12 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   void addReading(int sonar_index, double range_m, const Pose2& robot_pose, double time_s);
   /// Inserts a complete ring directly.
   void insertRing(const SonarRing& ring);
+  /// Offline replay on two cores: the inserter may work on a ring after insertRing() returns
+  /// (the learned model's local maps are filled on a worker thread, fused here in order:
+  /// the same map). The grid is complete only after finishInsertions(); call it before
+  /// reading, copying or saving the map.
+  void setPipelined(bool on);
+  void finishInsertions();
   /// Called with every ring as it is inserted (its pose is the one the map used), e.g. to
   /// write the trajectory; empty: none.
   void setRingObserver(std::function<void(const SonarRing&)> observer) { ring_observer_ = std::move(observer); }
@@ -150,7 +177,7 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
     return log_odds_.data();
   }
   /// Writes these cells (row-major indices) of the exact layer into MRPT's cells.
-  void writeCells(const std::vector<int>& cells);
+  void writeCells(const int* cells, size_t count);
   /// The exact log-odds of occupancy of a cell (0 = unknown).
   double occupancyLogOdds(int ix, int iy) const;
   /// MRPT's own CObservationRange insertion into this grid.
