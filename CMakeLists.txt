@@ -81,27 +81,32 @@ sonar_nn_area(sonar_nn_nn
   DEPS sonar_nn_sensor)
 # The mapping area is the MRPT map plugin: loading it registers sonar_nn::SonarGridMap
 # ('mlpSonarGrid'); loadable on its own (LD_PRELOAD, --plugins), it finds its areas beside it.
-# The learned model's forward kernel for AVX2 + FMA (x86-64 only), chosen at run time when
-# the CPU has them: a library of its own with hidden symbols, so that nothing built for these
-# instructions leaks into code that runs on every x86-64 processor.
-set(SONAR_NN_AVX2_KERNEL OFF)
+# The learned model's forward kernel for AVX2 + FMA and for AVX-512 (x86-64 only), chosen at
+# run time when the CPU has them: each a library of its own with hidden symbols, so that
+# nothing built for these instructions leaks into code that runs on every x86-64 processor.
+set(SONAR_NN_SIMD_KERNELS OFF)
+set(SONAR_NN_SIMD_KERNEL_LIBRARIES)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set(SONAR_NN_AVX2_KERNEL ON)
-  add_library(sonar_nn_mlp_avx2 SHARED src/mapping/mlp_kernel_avx2.cpp)
-  target_include_directories(sonar_nn_mlp_avx2 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-  target_link_libraries(sonar_nn_mlp_avx2 PRIVATE Eigen3::Eigen)
+  set(SONAR_NN_SIMD_KERNELS ON)
+  foreach(isa avx2 avx512)
+    add_library(sonar_nn_mlp_${isa} SHARED src/mapping/mlp_kernel_${isa}.cpp)
+    target_include_directories(sonar_nn_mlp_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(sonar_nn_mlp_${isa} PRIVATE Eigen3::Eigen)
+    set_target_properties(sonar_nn_mlp_${isa} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+                                                         INSTALL_RPATH "$ORIGIN")
+    list(APPEND SONAR_NN_SIMD_KERNEL_LIBRARIES sonar_nn_mlp_${isa})
+  endforeach()
   target_compile_options(sonar_nn_mlp_avx2 PRIVATE -mavx2 -mfma)
-  set_target_properties(sonar_nn_mlp_avx2 PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
-                                                     INSTALL_RPATH "$ORIGIN")
+  target_compile_options(sonar_nn_mlp_avx512 PRIVATE -mavx512f -mavx2 -mfma)
 endif()
 sonar_nn_area(sonar_nn_mrpt_plugin
   SOURCES src/mapping/mlp_kernel.cpp src/mapping/mlp_model.cpp src/mapping/cone_model.cpp src/mapping/oracle_model.cpp src/mapping/rsl_model.cpp
           src/mapping/resample.cpp src/mapping/ring_assembler.cpp src/mapping/sonar_grid_map.cpp
           src/mapping/sensor_model_registry.cpp src/mapping/map_raster.cpp src/mapping/replay.cpp
   DEPS sonar_nn_nn mrpt::obs mrpt::maps)
-if(SONAR_NN_AVX2_KERNEL)
-  target_link_libraries(sonar_nn_mrpt_plugin PRIVATE sonar_nn_mlp_avx2)
-  target_compile_definitions(sonar_nn_mrpt_plugin PRIVATE SONAR_NN_HAVE_AVX2_KERNEL=1)
+if(SONAR_NN_SIMD_KERNELS)
+  target_link_libraries(sonar_nn_mrpt_plugin PRIVATE ${SONAR_NN_SIMD_KERNEL_LIBRARIES})
+  target_compile_definitions(sonar_nn_mrpt_plugin PRIVATE SONAR_NN_HAVE_SIMD_KERNELS=1)
 endif()
 sonar_nn_area(sonar_nn_eval
   SOURCES src/eval/map_score.cpp src/eval/map_picture.cpp src/eval/local_map_quality.cpp src/eval/model_comparison.cpp
@@ -115,9 +120,7 @@ sonar_nn_area(sonar_nn_io
 # command line says that --bag needs it.
 set(SONAR_NN_LIBRARIES sonar_nn_common sonar_nn_world sonar_nn_sensor sonar_nn_sim sonar_nn_nn sonar_nn_mrpt_plugin
     sonar_nn_eval sonar_nn_io)
-if(SONAR_NN_AVX2_KERNEL)
-  list(APPEND SONAR_NN_LIBRARIES sonar_nn_mlp_avx2)
-endif()
+list(APPEND SONAR_NN_LIBRARIES ${SONAR_NN_SIMD_KERNEL_LIBRARIES})
 if(SONAR_NN_WITH_ROS)
   sonar_nn_area(sonar_nn_bag
     SOURCES src/ros/bag/sonar_messages.cpp src/ros/bag/message_builders.cpp src/ros/bag/bag_reader.cpp src/ros/bag/bag_writer.cpp

@@ -244,7 +244,7 @@ TEST(Mapping, FastInsertionMatchesEq4AndBayesComputedCellByCell) {
 TEST(Mapping, LearnedLocalMapMatchesTheNetworkInDouble) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   const SensorNet net = loadSensorNet(kParams + "b21_mlp.yaml");
-  std::vector<std::string> kernels{"", "baseline"};
+  std::vector<std::string> kernels{"", "avx2-fma", "baseline"};  // the best for this CPU, then capped
   std::mt19937_64 rng(4);
   std::uniform_real_distribution<double> range(0.15, robot.range.max_m);
   std::vector<SonarRing> rings(5);

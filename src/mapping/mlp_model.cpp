@@ -72,16 +72,11 @@ void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {
       range_part_.col(k * sonars + s) = range_weights_.col(k) * scaled;
     }
   }
-  hidden_ = fixed_part_;
-  for (size_t c = 0; c < cells_.size(); ++c) {
-    const std::array<int, 4>& sn = sensors_[c];
-    hidden_.col(static_cast<Eigen::Index>(c)) += range_part_.col(sn[0]) + range_part_.col(sonars + sn[1]) +
-                                                 range_part_.col(2 * sonars + sn[2]) + range_part_.col(3 * sonars + sn[3]);
-  }
+  const mlp_kernel::FirstLayer first{fixed_part_.data(), range_part_.data(), sensors_.empty() ? nullptr : sensors_.front().data(),
+                                     static_cast<int>(sonars), static_cast<int>(fixed_part_.rows())};
   const mlp_kernel::Net net{kernel_layers_.data(), static_cast<int>(kernel_layers_.size()),
                             static_cast<int>(model_.net.hiddenActivation())};
-  forward_(net, hidden_.data(), static_cast<int>(hidden_.rows()), static_cast<int>(hidden_.cols()), scratch_a_.data(),
-           scratch_b_.data(), logits_.data());
+  forward_(first, net, static_cast<int>(cells_.size()), hidden_.data(), scratch_a_.data(), scratch_b_.data(), logits_.data());
   out.geometry = geometry_;
   out.p_occ.assign(geometry_.count(), kFootprintPOcc);
   const float dz = static_cast<float>(model_.output_dead_zone);
