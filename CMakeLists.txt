@@ -89,18 +89,19 @@ set(SONAR_NN_SIMD_KERNEL_LIBRARIES)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set(SONAR_NN_SIMD_KERNELS ON)
   foreach(isa avx2 avx512)
-    add_library(sonar_nn_mlp_${isa} SHARED src/mapping/mlp_kernel_${isa}.cpp)
-    target_include_directories(sonar_nn_mlp_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-    target_link_libraries(sonar_nn_mlp_${isa} PRIVATE Eigen3::Eigen)
-    set_target_properties(sonar_nn_mlp_${isa} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+    add_library(sonar_nn_kernels_${isa} SHARED src/mapping/kernels_${isa}.cpp)
+    target_include_directories(sonar_nn_kernels_${isa} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+    target_link_libraries(sonar_nn_kernels_${isa} PRIVATE Eigen3::Eigen)
+    set_target_properties(sonar_nn_kernels_${isa} PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
                                                          INSTALL_RPATH "$ORIGIN")
-    list(APPEND SONAR_NN_SIMD_KERNEL_LIBRARIES sonar_nn_mlp_${isa})
+    list(APPEND SONAR_NN_SIMD_KERNEL_LIBRARIES sonar_nn_kernels_${isa})
   endforeach()
-  target_compile_options(sonar_nn_mlp_avx2 PRIVATE -mavx2 -mfma)
-  target_compile_options(sonar_nn_mlp_avx512 PRIVATE -mavx512f -mavx2 -mfma)
+  # -fno-math-errno: std::sqrt needs no errno here, and setting it would keep Eq. 4 scalar.
+  target_compile_options(sonar_nn_kernels_avx2 PRIVATE -mavx2 -mfma -fno-math-errno)
+  target_compile_options(sonar_nn_kernels_avx512 PRIVATE -mavx512f -mavx2 -mfma -fno-math-errno)
 endif()
 sonar_nn_area(sonar_nn_mrpt_plugin
-  SOURCES src/mapping/mlp_kernel.cpp src/mapping/mlp_model.cpp src/mapping/cone_model.cpp src/mapping/oracle_model.cpp src/mapping/rsl_model.cpp
+  SOURCES src/mapping/kernels.cpp src/mapping/mlp_model.cpp src/mapping/cone_model.cpp src/mapping/oracle_model.cpp src/mapping/rsl_model.cpp
           src/mapping/resample.cpp src/mapping/ring_assembler.cpp src/mapping/sonar_grid_map.cpp
           src/mapping/sensor_model_registry.cpp src/mapping/map_raster.cpp src/mapping/replay.cpp
   DEPS sonar_nn_nn mrpt::obs mrpt::maps)

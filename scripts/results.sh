@@ -93,8 +93,11 @@ echo "results: one-hour bag" >&2
 echo "results: output dead zone ablation (validation plants)" >&2
 "$ROOT/scripts/ablate_dead_zone.sh" "$WORK/dead_zone" "$WORK/dead_zone.md" > /dev/null
 
+echo "results: network size ablation (validation plants)" >&2
+"$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
+
 echo "results: benchmark" >&2
-"$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" > /dev/null
+"$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" --json "$WORK/bench.json" > /dev/null
 
 /usr/bin/python3 - "$WORK" "$ROOT" > "$ROOT/docs/RESULTS.md" <<'PY'
 import json, os, statistics, sys, re
@@ -207,6 +210,12 @@ print("(rough) without it lay 6-11 cells from the nearest wall, outside the buil
 print("(random seeds 500-506), by `scripts/ablate_dead_zone.sh`; the shipped models use 0.15, the largest zone whose")
 print("balanced accuracy, averaged over both robots, is within 0.001 of the best.\n")
 print(open(os.path.join(work, "dead_zone.md")).read())
+
+print("## Network size (validation plants)\n")
+print("The B21 network trained with other hidden layers, all else as the shipped model (`scripts/ablate_network_size.sh`):")
+print("means over validation plants (random seeds 500-506), and the per-ring insertion time of each in one bench run.")
+print("The shipped 32,32 tanh network is kept: the smaller ones are faster but lose wall precision.\n")
+print(open(os.path.join(work, "network_size.md")).read())
 
 print("## Pioneer 3-DX, front array only\n")
 print("`params/p3dx_front.yaml` (8 sonars at +-10, +-30, +-50, +-90 degrees) and its shipped network")

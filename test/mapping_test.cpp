@@ -252,10 +252,10 @@ TEST(Mapping, LearnedLocalMapMatchesTheNetworkInDouble) {
     for (size_t i = 0; i < robot.sonars.size(); ++i) ring.range_m.push_back(range(rng));
   std::vector<LocalMap> first_kernel;
   for (const std::string& kernel : kernels) {
-    if (kernel.empty()) unsetenv("SONAR_NN_MLP_KERNEL");
-    else setenv("SONAR_NN_MLP_KERNEL", kernel.c_str(), 1);
+    if (kernel.empty()) unsetenv("SONAR_NN_KERNELS");
+    else setenv("SONAR_NN_KERNELS", kernel.c_str(), 1);
     const MlpInverseModel model(net, robot);
-    unsetenv("SONAR_NN_MLP_KERNEL");
+    unsetenv("SONAR_NN_KERNELS");
     SCOPED_TRACE(model.kernelName());
     double worst = 0.0, worst_kernels = 0.0;
     for (size_t r = 0; r < rings.size(); ++r) {

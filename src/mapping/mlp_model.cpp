@@ -44,16 +44,16 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
   }
   Eigen::Index widest = first.weights.rows();
   for (const auto& l : layers_f_) {
-    kernel_layers_.push_back(mlp_kernel::Layer{l.weights.data(), l.bias.data(), static_cast<int>(l.weights.rows()),
+    kernel_layers_.push_back(kernels::Layer{l.weights.data(), l.bias.data(), static_cast<int>(l.weights.rows()),
                                                static_cast<int>(l.weights.cols())});
     widest = std::max(widest, l.weights.rows());
   }
-  forward_ = mlp_kernel::bestForward(&kernel_name_);
+  forward_ = kernels::bestForward(&kernel_name_);
   range_part_.resize(first.weights.rows(), 4 * static_cast<Eigen::Index>(robot.sonars.size()));
-  hidden_.resize(first.weights.rows(), n);
-  scratch_a_.resize(widest, n);
-  scratch_b_.resize(widest, n);
-  logits_.resize(n);
+  hidden_.resize(static_cast<size_t>(first.weights.rows()) * n);
+  scratch_a_.resize(static_cast<size_t>(widest) * n);
+  scratch_b_.resize(static_cast<size_t>(widest) * n);
+  probabilities_.resize(n);
   // sigmoid(z) within the dead zone of 0.5 <=> |z| <= logit(0.5 + dead zone).
   const double dz = model_.output_dead_zone;
   output_bound_ = static_cast<float>(std::log((0.5 + dz) / (0.5 - dz)));
@@ -72,23 +72,15 @@ void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {
       range_part_.col(k * sonars + s) = range_weights_.col(k) * scaled;
     }
   }
-  const mlp_kernel::FirstLayer first{fixed_part_.data(), range_part_.data(), sensors_.empty() ? nullptr : sensors_.front().data(),
+  const kernels::FirstLayer first{fixed_part_.data(), range_part_.data(), sensors_.empty() ? nullptr : sensors_.front().data(),
                                      static_cast<int>(sonars), static_cast<int>(fixed_part_.rows())};
-  const mlp_kernel::Net net{kernel_layers_.data(), static_cast<int>(kernel_layers_.size()),
-                            static_cast<int>(model_.net.hiddenActivation())};
-  forward_(first, net, static_cast<int>(cells_.size()), hidden_.data(), scratch_a_.data(), scratch_b_.data(), logits_.data());
+  const kernels::Net net{kernel_layers_.data(), static_cast<int>(kernel_layers_.size()),
+                         static_cast<int>(model_.net.hiddenActivation()), static_cast<float>(model_.output_dead_zone),
+                         output_bound_};
+  forward_(first, net, static_cast<int>(cells_.size()), hidden_.data(), scratch_a_.data(), scratch_b_.data(), probabilities_.data());
   out.geometry = geometry_;
   out.p_occ.assign(geometry_.count(), kFootprintPOcc);
-  const float dz = static_cast<float>(model_.output_dead_zone);
-  for (size_t c = 0; c < cells_.size(); ++c) {
-    const float zc = logits_[static_cast<Eigen::Index>(c)];
-    if (std::abs(zc) <= output_bound_) {
-      out.p_occ[cells_[c]] = 0.5f;
-      continue;
-    }
-    const float v = 1.0f / (1.0f + std::exp(-zc));
-    out.p_occ[cells_[c]] = v > 0.5f ? v - dz : v + dz;
-  }
+  for (size_t c = 0; c < cells_.size(); ++c) out.p_occ[cells_[c]] = probabilities_[c];
   for (int k : uncovered_) out.p_occ[k] = 0.5f;
 }
 

@@ -7,9 +7,6 @@
 #include <mrpt/serialization/CArchive.h>
 
 #include <algorithm>
-#if defined(__SSE2__)
-#include <emmintrin.h>
-#endif
 #include <cmath>
 #include <condition_variable>
 #include <mutex>
@@ -19,6 +16,7 @@
 
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/params_path.h"
+#include "sonar_nn_mapping/mapping/kernels.h"
 #include "sonar_nn_mapping/mapping/resample.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 
@@ -53,106 +51,39 @@ struct GridFrame {
   float idx2y(int i) const { return y_min + (i + 0.5f) * resolution; }
 };
 
-// Eq. 4 over one 2 x 2 block of local cells: `b` points at the block's first cell in a map
-// `n` cells wide, (u, v) in [0, 1) is the point's offset from that cell's centre, in cells
-// (the cell size cancels in the weights). A coincident centre's weight is so large that the
-// point takes its value.
-#if defined(__SSE2__)
-inline float horizontalSum(__m128 x) {
-  x = _mm_add_ps(x, _mm_movehl_ps(x, x));
-  return _mm_cvtss_f32(_mm_add_ss(x, _mm_shuffle_ps(x, x, 1)));
-}
-inline float eq4Block(const float* b, int n, float u, float v) {
-  // The four corners in one register: (0, 0), (1, 0), (0, 1), (1, 1).
-  const __m128 ex = _mm_set_ps(u - 1.0f, u, u - 1.0f, u), ey = _mm_set_ps(v - 1.0f, v - 1.0f, v, v);
-  const __m128 d2 = _mm_max_ps(_mm_add_ps(_mm_mul_ps(ex, ex), _mm_mul_ps(ey, ey)), _mm_set1_ps(1e-14f));
-  // 1 / distance: the hardware estimate and one Newton step (relative error about 1e-7).
-  __m128 w = _mm_rsqrt_ps(d2);
-  w = _mm_mul_ps(w, _mm_sub_ps(_mm_set1_ps(1.5f), _mm_mul_ps(_mm_mul_ps(_mm_set1_ps(0.5f), d2), _mm_mul_ps(w, w))));
-  const __m128 values = _mm_loadh_pi(_mm_loadl_pi(_mm_setzero_ps(), reinterpret_cast<const __m64*>(b)),
-                                     reinterpret_cast<const __m64*>(b + n));
-  return horizontalSum(_mm_mul_ps(w, values)) / horizontalSum(w);
-}
-#else
-inline float eq4Block(const float* b, int n, float u, float v) {
-  const float u1 = 1.0f - u, v1 = 1.0f - v;
-  const float w0 = 1.0f / std::sqrt(std::max(u * u + v * v, 1e-14f)), w1 = 1.0f / std::sqrt(std::max(u1 * u1 + v * v, 1e-14f));
-  const float w2 = 1.0f / std::sqrt(std::max(u * u + v1 * v1, 1e-14f)), w3 = 1.0f / std::sqrt(std::max(u1 * u1 + v1 * v1, 1e-14f));
-  return (w0 * b[0] + w1 * b[1] + w2 * b[n] + w3 * b[n + 1]) / (w0 + w1 + w2 + w3);
-}
-#endif
-
 // Eq. 4 of a ring's local map at every global cell centre under it, and the log-odds each
-// cell receives: it reads only the grid's frame, so it can run on any thread.
-void computeRingEvidence(const SonarRing& ring, const LocalMap& local, const GridFrame& grid, RingEvidence& out) {
+// cell receives, by the kernel given: it reads only the grid's frame, so it can run on any
+// thread.
+void computeRingEvidence(kernels::Eq4 eq4, const SonarRing& ring, const LocalMap& local, const GridFrame& grid,
+                         RingEvidence& out) {
   const LocalMapGeometry& g = local.geometry;
   const int n = g.cells;
   // The local map in single precision, and which 2 x 2 blocks of cells say anything: Eq. 4
   // over a block whose four values are 0.5 gives 0.5, which leaves a cell unchanged.
-  std::vector<float>& value = out.value;
-  value.resize(local.p_occ.size());
-  for (size_t k = 0; k < value.size(); ++k) value[k] = static_cast<float>(local.p_occ[k]);
-  std::vector<char>& informative = out.informative;
-  informative.assign(static_cast<size_t>(n) * n, 0);
+  out.value.resize(local.p_occ.size());
+  for (size_t k = 0; k < out.value.size(); ++k) out.value[k] = static_cast<float>(local.p_occ[k]);
+  out.informative.assign(static_cast<size_t>(n) * n, 0);
+  const float* v = out.value.data();
   for (int j = 0; j + 1 < n; ++j) {
     for (int i = 0; i + 1 < n; ++i) {
       const int k = g.index(i, j);
-      informative[k] = value[k] != 0.5f || value[k + 1] != 0.5f || value[k + n] != 0.5f || value[k + n + 1] != 0.5f;
+      out.informative[k] = v[k] != 0.5f || v[k + 1] != 0.5f || v[k + n] != 0.5f || v[k + n + 1] != 0.5f;
     }
   }
-  const double half = g.halfWidth();
-  const double reach = half * std::sqrt(2.0);
-  const double c = std::cos(ring.pose.phi), s = std::sin(ring.pose.phi);
-  const int ix0 = std::max(0, grid.x2idx(ring.pose.x - reach)), ix1 = std::min(grid.size_x - 1, grid.x2idx(ring.pose.x + reach));
-  const int iy0 = std::max(0, grid.y2idx(ring.pose.y - reach)), iy1 = std::min(grid.size_y - 1, grid.y2idx(ring.pose.y + reach));
-  // The local map's fractional cell index of a global cell centre is affine in (ix, iy):
-  // step it along each row.
-  const double res = grid.resolution;
-  const double to_index = 1.0 / g.cell_m, centre = n / 2.0 - 0.5;
-  const double step_fx = c * res * to_index, step_fy = -s * res * to_index;
-  const float last = static_cast<float>(n - 1);
-  // At most every cell of the bounding box: sized once, written by index.
-  const size_t most = static_cast<size_t>(std::max(0, iy1 - iy0 + 1)) * std::max(0, ix1 - ix0 + 1);
-  if (out.cells.size() < most) {
-    out.cells.resize(most);
-    out.log_odds.resize(most);
+  kernels::Eq4Input in{v, out.informative.data(), n, g.cell_m, ring.pose.x, ring.pose.y, ring.pose.phi,
+                       grid.x_min, grid.y_min, grid.resolution, grid.size_x, grid.size_y};
+  int rows = 0, columns = 0;
+  kernels::eq4Bounds(in, rows, columns);
+  const size_t cells = static_cast<size_t>(rows) * columns;
+  if (out.evidence.size() < cells) out.evidence.resize(cells);
+  if (out.start.size() < static_cast<size_t>(rows)) {
+    out.start.resize(rows);
+    out.length.resize(rows);
   }
-  size_t m = 0;
-  for (int iy = iy0; iy <= iy1; ++iy) {
-    const double dy = grid.idx2y(iy) - ring.pose.y;
-    // The columns of this row inside the rotated square: |c dx + s dy| <= half and
-    // |-s dx + c dy| <= half bound dx to an interval.
-    double lo = -reach - res, hi = reach + res;
-    auto clip = [&](double a, double b) {  // |a dx + b| <= half
-      if (std::abs(a) < 1e-12) {
-        if (std::abs(b) > half) hi = lo - 1;
-        return;
-      }
-      const double x1 = (-half - b) / a, x2 = (half - b) / a;
-      lo = std::max(lo, std::min(x1, x2));
-      hi = std::min(hi, std::max(x1, x2));
-    };
-    clip(c, s * dy);
-    clip(-s, c * dy);
-    if (hi < lo) continue;
-    const int jx0 = std::max(ix0, grid.x2idx(ring.pose.x + lo) - 1), jx1 = std::min(ix1, grid.x2idx(ring.pose.x + hi) + 1);
-    const double dx0 = grid.idx2x(jx0) - ring.pose.x;
-    double fx = (c * dx0 + s * dy) * to_index + centre, fy = (-s * dx0 + c * dy) * to_index + centre;
-    const int row = iy * grid.size_x;
-    for (int ix = jx0; ix <= jx1; ++ix, fx += step_fx, fy += step_fy) {
-      // The four nearest local centres must all exist: 0 <= floor(f) and floor(f) + 1 < n.
-      if (!(fx >= 0.0 && fy >= 0.0 && fx < last && fy < last)) continue;
-      const int i0 = static_cast<int>(fx), j0 = static_cast<int>(fy);
-      const int k0 = j0 * n + i0;
-      if (!informative[k0]) continue;
-      const float p = eq4Block(&value[k0], n, static_cast<float>(fx - i0), static_cast<float>(fy - j0));
-      if (p == 0.5f) continue;
-      out.cells[m] = row + ix;
-      out.log_odds[m] = static_cast<float>(fastLogOdds(p));
-      ++m;
-    }
-  }
-  out.count = m;
+  if (out.scratch.size() < static_cast<size_t>(columns)) out.scratch.resize(columns);
+  kernels::Eq4Output result{out.start.data(), out.length.data(), out.evidence.data(), out.scratch.data()};
+  eq4(in, result);
+  out.rows = result.rows;
 }
 
 }  // namespace
@@ -169,7 +100,8 @@ struct LocalMapInserter::Pipeline {
     RingEvidence evidence;
     bool done = false;
   };
-  Pipeline(std::shared_ptr<const InverseSensorModel> model, const GridFrame& frame, int workers) : frame(frame), slots(kDepth) {
+  Pipeline(std::shared_ptr<const InverseSensorModel> model, kernels::Eq4 eq4, const GridFrame& frame, int workers)
+      : eq4(eq4), frame(frame), slots(kDepth) {
     for (auto& s : slots) s.local = LocalMap(model->geometry());
     // Each worker its own model: a model's buffers are not shared between threads.
     for (int w = 0; w < workers; ++w) {
@@ -194,12 +126,13 @@ struct LocalMapInserter::Pipeline {
       Slot& slot = slots[next_fill++ % kDepth];
       lock.unlock();
       model.fillLocalMap(slot.ring, slot.local);
-      computeRingEvidence(slot.ring, slot.local, frame, slot.evidence);
+      computeRingEvidence(eq4, slot.ring, slot.local, frame, slot.evidence);
       lock.lock();
       slot.done = true;
       done.notify_all();
     }
   }
+  kernels::Eq4 eq4;
   GridFrame frame;
   std::vector<std::shared_ptr<const InverseSensorModel>> models;
   std::vector<Slot> slots;
@@ -211,7 +144,7 @@ struct LocalMapInserter::Pipeline {
 };
 
 LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model)
-    : model_(std::move(model)), local_(model_->geometry()) {}
+    : model_(std::move(model)), eq4_(kernels::bestKernels().eq4), local_(model_->geometry()) {}
 
 LocalMapInserter::~LocalMapInserter() = default;
 
@@ -245,13 +178,13 @@ void LocalMapInserter::finish(SonarGridMap& grid) {
 void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   if (!pipelined_) {
     model_->fillLocalMap(ring, local_);
-    computeRingEvidence(ring, local_, GridFrame(grid), evidence_);
+    computeRingEvidence(eq4_, ring, local_, GridFrame(grid), evidence_);
     applyEvidence(evidence_, grid);
     return;
   }
   if (!pipeline_) {
     const int workers = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
-    pipeline_ = std::make_unique<Pipeline>(model_, GridFrame(grid), workers);
+    pipeline_ = std::make_unique<Pipeline>(model_, eq4_, GridFrame(grid), workers);
   }
   Pipeline& p = *pipeline_;
   // Apply what the workers have finished, in order; when every slot is taken, wait for the oldest.
@@ -276,11 +209,15 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
 void LocalMapInserter::applyEvidence(const RingEvidence& e, SonarGridMap& grid) {
   float* layer = grid.exactLayer();
   const float max_l = static_cast<float>(grid.sonarOptions.max_log_odds);
-  for (size_t k = 0; k < e.count; ++k) {
-    float& l = layer[e.cells[k]];
-    l = std::clamp(l + e.log_odds[k], -max_l, max_l);
+  const float* evidence = e.evidence.data();
+  for (int r = 0; r < e.rows; ++r) {
+    const int length = e.length[r];
+    Eigen::Map<Eigen::ArrayXf> l(layer + e.start[r], length);
+    const Eigen::Map<const Eigen::ArrayXf> add(evidence, length);
+    l = (l + add).max(-max_l).min(max_l);
+    grid.writeChangedCells(e.start[r], evidence, length);
+    evidence += (length + kernels::kAlignFloats - 1) / kernels::kAlignFloats * kernels::kAlignFloats;
   }
-  grid.writeCells(e.cells.data(), e.count);
 }
 
 void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
@@ -459,9 +396,11 @@ void SonarGridMap::flushToCells() {
   touched_.clear();
 }
 
-void SonarGridMap::writeCells(const int* cells, size_t count) {
+void SonarGridMap::writeChangedCells(int start, const float* evidence, int count) {
   const CellValueTable& value = cellValueTable();
-  for (size_t i = 0; i < count; ++i) m_map[cells[i]] = value(log_odds_[cells[i]]);
+  for (int i = 0; i < count; ++i) {
+    if (evidence[i] != 0.0f) m_map[start + i] = value(log_odds_[start + i]);
+  }
 }
 
 double SonarGridMap::occupancyLogOdds(int ix, int iy) const {

@@ -4,7 +4,7 @@
 #include <array>
 
 #include "sonar_nn_mapping/mapping/inverse_model.h"
-#include "sonar_nn_mapping/mapping/mlp_kernel.h"
+#include "sonar_nn_mapping/mapping/kernels.h"
 #include "sonar_nn_mapping/nn/sensor_net.h"
 
 namespace sonar_nn {
@@ -42,12 +42,12 @@ class MlpInverseModel : public InverseSensorModel {
   Eigen::Array4f range_mean_, range_inv_scale_;  ///< the range features' scaling
   std::vector<LayerParams<float>> layers_f_;     ///< the layers after the first, single precision
   float output_bound_ = 0.0f;                    ///< |logit| at or below it is in the dead zone
-  std::vector<mlp_kernel::Layer> kernel_layers_;  ///< views of layers_f_ for the kernel
-  mlp_kernel::Forward forward_ = nullptr;         ///< the forward kernel chosen for this CPU
+  std::vector<kernels::Layer> kernel_layers_;  ///< views of layers_f_ for the kernel
+  kernels::Forward forward_ = nullptr;         ///< the forward kernel chosen for this CPU
   std::string kernel_name_;
   mutable Eigen::MatrixXf range_part_;           ///< per ring: hidden x (4 slots x sonars)
-  mutable Eigen::MatrixXf hidden_, scratch_a_, scratch_b_;
-  mutable Eigen::RowVectorXf logits_;
+  mutable kernels::AlignedFloats hidden_, scratch_a_, scratch_b_;
+  mutable kernels::AlignedFloats probabilities_;  ///< per ring: P(occupied) of each evaluated cell
 };
 
 }  // namespace sonar_nn

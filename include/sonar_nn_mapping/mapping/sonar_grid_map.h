@@ -11,6 +11,7 @@
 #include <string>
 
 #include "sonar_nn_mapping/mapping/inverse_model.h"
+#include "sonar_nn_mapping/mapping/kernels.h"
 #include "sonar_nn_mapping/mapping/ring_assembler.h"
 #include "sonar_nn_mapping/sensor/reading.h"
 
@@ -34,14 +35,15 @@ class RingInserter {
   virtual void finish(SonarGridMap&) {}
 };
 
-/// What one ring's local map gives the grid: the global cells under it (row-major indices)
-/// and the log-odds each receives by Eq. 4 (cells where it gives 0.5 are left out).
+/// What one ring's local map gives the grid, by rows of global cells: row r covers length[r]
+/// cells from row-major index start[r], their log-odds by Eq. 4 one after another in
+/// `evidence`, each row from a multiple of kernels::kAlignFloats (0: the cell stays as it is).
 struct RingEvidence {
-  size_t count = 0;               ///< cells[0, count) and log_odds[0, count) are the ring's
-  std::vector<int> cells;
-  std::vector<float> log_odds;
-  std::vector<float> value;       ///< scratch: the local map in single precision
-  std::vector<char> informative;  ///< scratch: per 2 x 2 block (by its first cell), a value is not 0.5
+  int rows = 0;
+  std::vector<int> start, length;
+  kernels::AlignedFloats evidence;
+  kernels::AlignedFloats value, scratch;  ///< scratch: the local map in single precision, a row
+  std::vector<int> informative;       ///< scratch: per 2 x 2 block (by its first cell), a value is not 0.5
 };
 
 /// Fuses an inverse model's local map into the grid: Eq. 4 per global cell under the local
@@ -69,6 +71,7 @@ class LocalMapInserter : public RingInserter {
   void applyOldest(SonarGridMap& grid, bool wait);
   static void applyEvidence(const RingEvidence& evidence, SonarGridMap& grid);
   std::shared_ptr<const InverseSensorModel> model_;
+  kernels::Eq4 eq4_;  ///< the Eq. 4 kernel chosen for this CPU
   bool pipelined_ = false;
   std::unique_ptr<Pipeline> pipeline_;  ///< started by the first ring once pipelined
   LocalMap local_;
@@ -176,8 +179,9 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
     if (log_odds_.size() != static_cast<size_t>(getSizeX()) * getSizeY()) ensureLayer();
     return log_odds_.data();
   }
-  /// Writes these cells (row-major indices) of the exact layer into MRPT's cells.
-  void writeCells(const int* cells, size_t count);
+  /// Writes `count` cells of the exact layer from row-major index `start` into MRPT's cells,
+  /// those whose `evidence` is not 0.
+  void writeChangedCells(int start, const float* evidence, int count);
   /// The exact log-odds of occupancy of a cell (0 = unknown).
   double occupancyLogOdds(int ix, int iy) const;
   /// MRPT's own CObservationRange insertion into this grid.

@@ -1,5 +1,0 @@
-// The forward kernel built for AVX-512 (F, with AVX2 and FMA): like mlp_kernel_avx2.cpp, the
-// whole of its own library, built with these instructions and hidden visibility.
-#define SONAR_NN_MLP_KERNEL_NS avx512
-#define SONAR_NN_MLP_KERNEL_EXPORT __attribute__((visibility("default")))
-#include "mlp_kernel_impl.h"
