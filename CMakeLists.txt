@@ -96,9 +96,11 @@ if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64" AND CMAKE_CXX_COMPILER_ID MATCH
                                                          INSTALL_RPATH "$ORIGIN")
     list(APPEND SONAR_NN_SIMD_KERNEL_LIBRARIES sonar_nn_kernels_${isa})
   endforeach()
-  # -fno-math-errno: std::sqrt needs no errno here, and setting it would keep Eq. 4 scalar.
-  target_compile_options(sonar_nn_kernels_avx2 PRIVATE -mavx2 -mfma -fno-math-errno)
-  target_compile_options(sonar_nn_kernels_avx512 PRIVATE -mavx512f -mavx2 -mfma -fno-math-errno)
+  # -ffp-contract=off: Eq. 4's cell indices are computed with the roundings of its definition
+  # (no fused multiply-adds), so that cells exactly on a line of local centres fall on the
+  # same side in every build.
+  target_compile_options(sonar_nn_kernels_avx2 PRIVATE -mavx2 -mfma -ffp-contract=off)
+  target_compile_options(sonar_nn_kernels_avx512 PRIVATE -mavx512f -mavx2 -mfma -ffp-contract=off -Wno-maybe-uninitialized)
 endif()
 sonar_nn_area(sonar_nn_mrpt_plugin
   SOURCES src/mapping/kernels.cpp src/mapping/mlp_model.cpp src/mapping/cone_model.cpp src/mapping/oracle_model.cpp src/mapping/rsl_model.cpp

@@ -91,11 +91,30 @@ TEST(Commands, TuneMrptWritesOptionsMrptReads) {
 TEST(Commands, BenchPrintsEveryModelAndTheReplayRate) {
   const std::string dir = test::scratchDir("bench");
   ASSERT_EQ(cli::run({"bench", "--quick", "--repetitions", "1", "--exe", SONAR_NN_EXECUTABLE, "--work", dir + "/work", "--out",
-                      dir + "/bench.md"}), 0);
+                      dir + "/bench.md", "--json", dir + "/bench.json"}), 0);
   const std::string md = readTextFile(dir + "/bench.md");
   for (const auto& m : sensorModels()) EXPECT_NE(md.find("| " + m.name + " |"), std::string::npos) << m.name;
   EXPECT_NE(md.find("rings/s"), std::string::npos);
   EXPECT_NE(md.find("peak memory"), std::string::npos);
+  // The same figures as JSON: per-model median times and their ratio to MRPT stock, the hour log.
+  const auto js = nlohmann::json::parse(readTextFile(dir + "/bench.json"));
+  for (const auto& m : sensorModels()) {
+    ASSERT_TRUE(js["insertion_ms"].contains(m.name)) << m.name;
+    EXPECT_GT(js["insertion_ms"][m.name].get<double>(), 0.0) << m.name;
+    EXPECT_NEAR(js["insertion_ratio"][m.name].get<double>(),
+                js["insertion_ms"][m.name].get<double>() / js["insertion_ms"]["mrpt"].get<double>(), 1e-9);
+  }
+  EXPECT_EQ(js["insertion_ratio"]["mrpt"].get<double>(), 1.0);
+  EXPECT_EQ(js["hour_log_rings"].get<int>(), 14400);
+  EXPECT_GT(js["hour_log_s"].get<double>(), 0.0);
+  EXPECT_GT(js["hour_log_single_thread_s"].get<double>(), 0.0);
+  EXPECT_GT(js["hour_log_cli_s"].get<double>(), js["hour_log_s"].get<double>() * 0.5);
+  // Another network timed beside the shipped one.
+  ASSERT_EQ(cli::run({"bench", "--insertion-only", "--repetitions", "1", "--nn-model", std::string(SONAR_NN_SOURCE_DIR) + "/params/b21_mlp.yaml", "--json",
+                      dir + "/insertion.json"}), 0);
+  const auto only = nlohmann::json::parse(readTextFile(dir + "/insertion.json"));
+  EXPECT_TRUE(only["insertion_ms"].contains("mlp:b21_mlp"));
+  EXPECT_FALSE(only.contains("hour_log_s"));
   // A mapping run that fails is an error, never a row of zeros.
   testing::internal::CaptureStderr();
   EXPECT_NE(cli::run({"bench", "--quick", "--repetitions", "1", "--exe", "/bin/false", "--work", dir + "/work2", "--out",

@@ -204,7 +204,11 @@ TEST(Mapping, FastInsertionMatchesEq4AndBayesComputedCellByCell) {
   SonarGridMap grid(-3, 3, -3, 3, 0.05f);
   grid.configure(robot, std::make_shared<LocalMapInserter>(std::make_shared<PatchModel>()));
   std::vector<double> expected(grid.getSizeX() * grid.getSizeY(), 0.0);
-  const std::vector<Pose2> poses{{0.0, 0.0, 0.0}, {0.31, -0.17, 0.6}, {-0.4, 0.25, -2.2}, {0.02, 0.5, M_PI / 2}};
+  // The last pose puts rows of global cell centres exactly on lines of local centres
+  // (y = 0.775 - 0.3 = 0.475 is a cell centre of this grid, 0.3 m = 2.5 local cells), where
+  // Eq. 4's four nearest centres change: decided as the definition decides.
+  const std::vector<Pose2> poses{{0.0, 0.0, 0.0}, {0.31, -0.17, 0.6}, {-0.4, 0.25, -2.2}, {0.02, 0.5, M_PI / 2},
+                                 {0.5814, 0.775, 0.0}};
   for (const Pose2& pose : poses) {
     SonarRing ring;
     ring.range_m.assign(24, 1.0);

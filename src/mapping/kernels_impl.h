@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #if defined(__AVX2__)
 #include <immintrin.h>
 #endif
@@ -71,9 +72,13 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
   const int iy0 = std::max(0, y2idx(in.pose_y - reach)), iy1 = std::min(in.size_y - 1, y2idx(in.pose_y + reach));
   // The local map's fractional cell index of a global cell centre (cell i's centre at i) is
   // affine in (ix, iy).
-  const double res = in.resolution, to_index = 1.0 / in.cell_m, centre = n / 2.0 - 0.5;
-  const float step_fx = static_cast<float>(c * res * to_index), step_fy = static_cast<float>(-s * res * to_index);
-  const float last = static_cast<float>(n - 1), last_inside = std::nextafter(last, 0.0f);
+  // The cell indices are found in double precision, as Eq. 4's definition finds them: Eq. 4's
+  // four-nearest interpolation jumps where a point crosses a line of local centres, and a
+  // robot driving at a heading of exactly 0 or 90 degrees puts whole rows of global cells
+  // exactly on such lines, where a float would round them to the other side.
+  const double res = in.resolution, centre = n / 2.0 - 0.5;
+  const double step_fxd = c * res / in.cell_m, step_fyd = -s * res / in.cell_m;
+  const double last_inside = std::nextafter(static_cast<double>(n - 1), 0.0);
   const float* value = in.value;
   const int* informative = in.informative;
   float* evidence = out.evidence;
@@ -100,16 +105,44 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
     const int columns = jx1 - jx0 + 1;
     if (columns <= 0) continue;
     const double dx0 = idx2x(jx0) - in.pose_x;
-    const float fx0 = static_cast<float>((c * dx0 + s * dy) * to_index + centre);
-    const float fy0 = static_cast<float>((-s * dx0 + c * dy) * to_index + centre);
+    const double fx0d = (c * dx0 + s * dy) / in.cell_m + centre, fy0d = (-s * dx0 + c * dy) / in.cell_m + centre;
+    // Each cell's offset from the robot along x, stepped as the definition steps it.
+    double* dx = out.dx;
+    dx[0] = dx0;
+    for (int t = 1; t < columns; ++t) dx[t] = dx[t - 1] + res;
+    // The cells whose four nearest local centres all exist (0 <= f and f < n - 1 for both
+    // indices) form one run of the row, [inside_lo, inside_hi]: decided in double precision,
+    // so that a row running along the local map's edge (a heading of exactly 0 or 90
+    // degrees) is in or out as the exact geometry says, not as float rounding does.
+    const double lastd = n - 1;
+    auto local_x = [&](int t) { return (c * dx[t] + s * dy) / in.cell_m + centre; };
+    auto local_y = [&](int t) { return (-s * dx[t] + c * dy) / in.cell_m + centre; };
+    auto inside_at = [&](int t) {
+      const double x = local_x(t), y = local_y(t);
+      return x >= 0.0 && y >= 0.0 && x < lastd && y < lastd;
+    };
+    double t_lo = 0.0, t_hi = columns - 1.0;
+    for (const auto& [f0, step] : {std::pair<double, double>{fx0d, step_fxd}, std::pair<double, double>{fy0d, step_fyd}}) {
+      if (std::abs(step) < 1e-12) continue;  // constant along the row: inside_at decides
+      const double a = (0.0 - f0) / step, b = (lastd - f0) / step;
+      t_lo = std::max(t_lo, std::floor(std::min(a, b)) - 1.0);
+      t_hi = std::min(t_hi, std::ceil(std::max(a, b)) + 1.0);
+    }
+    int inside_lo = static_cast<int>(std::max(0.0, t_lo)), inside_hi = static_cast<int>(std::min(columns - 1.0, t_hi));
+    while (inside_lo <= inside_hi && !inside_at(inside_lo)) ++inside_lo;
+    while (inside_hi >= inside_lo && !inside_at(inside_hi)) --inside_hi;
     // Cells whose four nearest local centres do not all exist, or whose block says nothing,
     // get weight 0 in `keep`; the rest Eq. 4's value, clamped for its log-odds.
     int t = 0;
 #if defined(__AVX2__) && defined(__FMA__)
     // Eight cells at a time, the four values gathered.
-    const __m256 lane = _mm256_setr_ps(0, 1, 2, 3, 4, 5, 6, 7), zero = _mm256_setzero_ps(), one = _mm256_set1_ps(1.0f);
-    const __m256 vx0 = _mm256_set1_ps(fx0), vy0 = _mm256_set1_ps(fy0), sx = _mm256_set1_ps(step_fx), sy = _mm256_set1_ps(step_fy);
-    const __m256 vlast = _mm256_set1_ps(last), vinside = _mm256_set1_ps(last_inside), eps = _mm256_set1_ps(1e-14f);
+    const __m256 one = _mm256_set1_ps(1.0f);
+    const __m256i lane_i = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    const __m256i run_lo = _mm256_set1_epi32(inside_lo - 1), run_hi = _mm256_set1_epi32(inside_hi + 1);
+    const __m256d vc = _mm256_set1_pd(c), vs = _mm256_set1_pd(s), sdy = _mm256_set1_pd(s * dy), cdy = _mm256_set1_pd(c * dy);
+    const __m256d vcell = _mm256_set1_pd(in.cell_m), vcentre = _mm256_set1_pd(centre);
+    const __m256d zero_d = _mm256_setzero_pd(), vinside = _mm256_set1_pd(last_inside);
+    const __m256 eps = _mm256_set1_ps(1e-14f);
     const __m256 half_ = _mm256_set1_ps(0.5f), three_halves = _mm256_set1_ps(1.5f);
     const __m256 lo_p = _mm256_set1_ps(1e-6f), hi_p = _mm256_set1_ps(1.0f - 1e-6f);
     const __m256i vn = _mm256_set1_epi32(n);
@@ -119,15 +152,27 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
       const __m256 r = _mm256_rsqrt_ps(d2);
       return _mm256_mul_ps(r, _mm256_fnmadd_ps(_mm256_mul_ps(half_, d2), _mm256_mul_ps(r, r), three_halves));
     };
+    // Four lanes of a fractional index in double: its floor and its fraction.
+    auto split = [&](__m256d f, __m128i& whole, __m128& fraction) {
+      f = _mm256_min_pd(_mm256_max_pd(_mm256_add_pd(_mm256_div_pd(f, vcell), vcentre), zero_d), vinside);
+      whole = _mm256_cvttpd_epi32(f);  // truncation = floor here
+      fraction = _mm256_cvtpd_ps(_mm256_sub_pd(f, _mm256_cvtepi32_pd(whole)));
+    };
     for (; t + 8 <= columns; t += 8) {
-      const __m256 tt = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(t)), lane);
-      const __m256 fx = _mm256_fmadd_ps(tt, sx, vx0), fy = _mm256_fmadd_ps(tt, sy, vy0);
-      const __m256 inside = _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(fx, zero, _CMP_GE_OQ), _mm256_cmp_ps(fy, zero, _CMP_GE_OQ)),
-                                          _mm256_and_ps(_mm256_cmp_ps(fx, vlast, _CMP_LT_OQ), _mm256_cmp_ps(fy, vlast, _CMP_LT_OQ)));
-      const __m256 x = _mm256_min_ps(_mm256_max_ps(fx, zero), vinside), y = _mm256_min_ps(_mm256_max_ps(fy, zero), vinside);
-      const __m256i i0 = _mm256_cvttps_epi32(x), j0 = _mm256_cvttps_epi32(y);
+      const __m256i ti = _mm256_add_epi32(_mm256_set1_epi32(t), lane_i);
+      const __m256 inside = _mm256_castsi256_ps(_mm256_and_si256(_mm256_cmpgt_epi32(ti, run_lo), _mm256_cmpgt_epi32(run_hi, ti)));
+      __m128i ia, ib, ja, jb;
+      __m128 ua, ub, va, vb;
+      // c dx + s dy and -s dx + c dy, computed as the definition computes them (no fused
+      // multiply-add, so the same roundings).
+      const __m256d da = _mm256_loadu_pd(dx + t), db = _mm256_loadu_pd(dx + t + 4);
+      split(_mm256_add_pd(_mm256_mul_pd(vc, da), sdy), ia, ua);
+      split(_mm256_add_pd(_mm256_mul_pd(vc, db), sdy), ib, ub);
+      split(_mm256_sub_pd(cdy, _mm256_mul_pd(vs, da)), ja, va);
+      split(_mm256_sub_pd(cdy, _mm256_mul_pd(vs, db)), jb, vb);
+      const __m256i i0 = _mm256_set_m128i(ib, ia), j0 = _mm256_set_m128i(jb, ja);
       const __m256i k0 = _mm256_add_epi32(_mm256_mullo_epi32(j0, vn), i0);
-      const __m256 u = _mm256_sub_ps(x, _mm256_cvtepi32_ps(i0)), v = _mm256_sub_ps(y, _mm256_cvtepi32_ps(j0));
+      const __m256 u = _mm256_set_m128(ub, ua), v = _mm256_set_m128(vb, va);
       const __m256 u1 = _mm256_sub_ps(one, u), v1 = _mm256_sub_ps(one, v);
       const __m256 uu = _mm256_mul_ps(u, u), vv = _mm256_mul_ps(v, v), uu1 = _mm256_mul_ps(u1, u1), vv1 = _mm256_mul_ps(v1, v1);
       const __m256 w0 = inverse_sqrt(_mm256_add_ps(uu, vv)), w1 = inverse_sqrt(_mm256_add_ps(uu1, vv));
@@ -143,18 +188,17 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
     }
 #endif
     for (; t < columns; ++t) {
-      const float fx = fx0 + static_cast<float>(t) * step_fx, fy = fy0 + static_cast<float>(t) * step_fy;
-      const bool inside = fx >= 0.0f && fy >= 0.0f && fx < last && fy < last;
-      const int i0 = static_cast<int>(std::min(std::max(fx, 0.0f), last_inside));  // truncation = floor here
-      const int j0 = static_cast<int>(std::min(std::max(fy, 0.0f), last_inside));
+      const bool inside = t >= inside_lo && t <= inside_hi;
+      const double x = std::min(std::max(local_x(t), 0.0), last_inside);
+      const double y = std::min(std::max(local_y(t), 0.0), last_inside);
+      const int i0 = static_cast<int>(x), j0 = static_cast<int>(y);  // truncation = floor here
       const int k0 = j0 * n + i0;
       if (!inside || !informative[k0]) {
         evidence[t] = 0.5f;
         keep[t] = 0.0f;
         continue;
       }
-      const float x = fx, y = fy;
-      const float u = x - static_cast<float>(i0), v = y - static_cast<float>(j0), u1 = 1.0f - u, v1 = 1.0f - v;
+      const float u = static_cast<float>(x - i0), v = static_cast<float>(y - j0), u1 = 1.0f - u, v1 = 1.0f - v;
       // Inverse distances in cells (the cell size cancels); a coincident centre's weight is
       // so large that the cell takes its value.
       const float w0 = 1.0f / std::sqrt(std::max(u * u + v * v, 1e-14f));
