@@ -164,6 +164,22 @@ install(TARGETS ${SONAR_NN_LIBRARIES} sonar_nn
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch params DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
+# ---- fuzzing (scripts/fuzz.sh) ---------------------------------------------------------
+# libFuzzer harnesses for every parser of files a user gives: clang only, configured by
+# scripts/fuzz.sh with AddressSanitizer and UndefinedBehaviorSanitizer on the whole build.
+option(SONAR_NN_FUZZ "Build the libFuzzer harnesses (clang)" OFF)
+if(SONAR_NN_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SONAR_NN_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
+  endif()
+  foreach(harness plant_yaml robot_yaml model_yaml map_server rawlog map_ini)
+    add_executable(fuzz_${harness} test/fuzz/fuzz_${harness}.cpp)
+    target_link_libraries(fuzz_${harness} PRIVATE sonar_nn_io)
+    target_compile_definitions(fuzz_${harness} PRIVATE SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
+
 if(NOT SONAR_NN_WITH_ROS)
   return()
 endif()

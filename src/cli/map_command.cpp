@@ -1,7 +1,4 @@
 // sonar_nn map: replay a rawlog into an occupancy grid with a chosen sensor model.
-#include <mrpt/config/CConfigFile.h>
-#include <mrpt/maps/CMultiMetricMap.h>
-#include <mrpt/maps/TMetricMapInitializer.h>
 
 #include <chrono>
 #include <cstdio>
@@ -52,19 +49,6 @@ struct MapOptions {
   bool keep_partial = false;
   std::string out;
 };
-
-// A map from an MRPT .ini map list (section [map]) holding one mlpSonarGrid.
-std::shared_ptr<SonarGridMap> mapFromIni(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path + ": no such file");
-  mrpt::config::CConfigFile ini(path);
-  mrpt::maps::TSetOfMetricMapInitializers inits;
-  inits.loadFromConfigFile(ini, "map");
-  auto multi = std::make_shared<mrpt::maps::CMultiMetricMap>(inits);
-  for (const auto& m : multi->maps) {
-    if (auto grid = std::dynamic_pointer_cast<SonarGridMap>(m)) return grid;
-  }
-  throw InputError(path + ": section [map] defines no mlpSonarGrid map (mlpSonarGrid_count=1)");
-}
 
 // What the first pass found: the odometry's extent (to size the map), how many
 // observations can be read, and where the recording starts.
@@ -248,7 +232,7 @@ void runMap(const MapOptions& o) {
   const FirstPass first = scanRecording(o, robot);
   std::shared_ptr<SonarGridMap> map;
   if (!o.config.empty()) {
-    map = mapFromIni(o.config);
+    map = loadSonarMapDefinition(o.config);
   } else {
     const PoseExtent& e = first.extent;
     map = std::make_shared<SonarGridMap>(e.lo.x(), e.hi.x(), e.lo.y(), e.hi.y(), o.resolution_m);

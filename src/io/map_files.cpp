@@ -1,11 +1,16 @@
 #include "sonar_nn_mapping/io/map_files.h"
 
+#include <mrpt/config/CConfigFile.h>
 #include <mrpt/io/CFileGZOutputStream.h>
+#include <mrpt/maps/CMultiMetricMap.h>
+#include <mrpt/maps/TMetricMapInitializer.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <filesystem>
 #include <opencv2/core.hpp>
 #include <stdexcept>
 
+#include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/common/picture.h"
 #include "sonar_nn_mapping/io/map_server.h"
@@ -34,6 +39,28 @@ void writeMapFiles(const std::string& dir, const mrpt::maps::COccupancyGridMap2D
     const mrpt::maps::COccupancyGridMap2D plain(grid);  // the base class: readable without the plugin
     mrpt::serialization::archiveFrom(out) << plain;
   });
+}
+
+std::shared_ptr<SonarGridMap> loadSonarMapDefinition(const std::string& path) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such file");
+  std::shared_ptr<mrpt::maps::CMultiMetricMap> multi;
+  try {
+    mrpt::config::CConfigFile ini(path);
+    mrpt::maps::TSetOfMetricMapInitializers inits;
+    inits.loadFromConfigFile(ini, "map");
+    multi = std::make_shared<mrpt::maps::CMultiMetricMap>(inits);
+  } catch (const InputError& e) {
+    throw InputError(path + ": " + e.what());
+  } catch (const std::exception& e) {
+    // MRPT's own parser: its message, shortened to its first line, with the file's name.
+    std::string what = e.what();
+    if (const auto nl = what.find('\n'); nl != std::string::npos) what.resize(nl);
+    throw InputError(path + ": not a usable MRPT map definition: " + what);
+  }
+  for (const auto& m : multi->maps) {
+    if (auto grid = std::dynamic_pointer_cast<SonarGridMap>(m)) return grid;
+  }
+  throw InputError(path + ": section [map] defines no mlpSonarGrid map (mlpSonarGrid_count=1)");
 }
 
 }  // namespace sonar_nn
