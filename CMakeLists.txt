@@ -173,9 +173,10 @@ if(SONAR_NN_FUZZ)
     message(FATAL_ERROR "SONAR_NN_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
   foreach(harness plant_yaml robot_yaml model_yaml map_server rawlog map_ini)
-    add_executable(fuzz_${harness} test/fuzz/fuzz_${harness}.cpp)
+    add_executable(fuzz_${harness} test/fuzz/fuzz_main.cpp)
     target_link_libraries(fuzz_${harness} PRIVATE sonar_nn_io)
-    target_compile_definitions(fuzz_${harness} PRIVATE SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+    target_compile_definitions(fuzz_${harness} PRIVATE SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                                       SONAR_NN_FUZZ_HARNESS="${harness}")
     target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
@@ -217,6 +218,7 @@ if(CATKIN_ENABLE_TESTING)
     cli
     commands
     bag
+    fuzz_regression
   )
   catkin_add_gtest(msg_conversion_test test/msg_conversion_test.cpp WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(msg_conversion_test sonar_nn_ros gtest_main)

@@ -50,9 +50,9 @@ for h in $HARNESSES; do
      -rss_limit_mb=2048 -max_len=200000 -print_final_stats=1 -artifact_prefix="$BUILD/crash-$h-" "${dict[@]}" > "$log" 2>&1)
   status=$?
   set -e
-  execs=$(grep -oE "stat::number_of_executed_units: [0-9]+" "$log" | grep -oE "[0-9]+$" | tail -1)
-  [ -n "$execs" ] || execs=$(grep -oE "^#[0-9]+" "$log" | tail -1 | tr -d '#')
-  crashes=$(ls "$BUILD"/crash-"$h"-* 2> /dev/null | wc -l)
+  execs=$(grep -oE "stat::number_of_executed_units: [0-9]+" "$log" | grep -oE "[0-9]+$" | tail -1 || true)
+  [ -n "$execs" ] || execs=$(grep -oE "^#[0-9]+" "$log" | tail -1 | tr -d '#' || true)
+  crashes=$(find "$BUILD" -maxdepth 1 -name "crash-$h-*" | wc -l)
   if [ "$status" -ne 0 ] && [ "$crashes" -eq 0 ]; then crashes=1; fi
   printf "%-12s %12s %8s\n" "$h" "${execs:-0}" "$crashes"
   if [ "$crashes" -ne 0 ]; then

@@ -20,6 +20,8 @@ cd "$ROOT"
 PACKAGES=(
   # toolchain and build
   g++ cmake pkg-config git
+  # fuzzing (scripts/fuzz.sh): clang with libFuzzer and the sanitizers
+  clang libclang-rt-14-dev
   colcon python3-colcon-ros python3-colcon-cmake python3-colcon-bash python3-colcon-test-result
   # libraries
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libopencv-dev libbenchmark-dev

@@ -30,7 +30,8 @@ void YamlFields::checkKeys(const YAML::Node& map, const std::string& field,
                            const std::set<std::string>& allowed) const {
   if (!map.IsMap()) fail(map, field, "expected a mapping");
   for (const auto& kv : map) {
-    const std::string key = kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) fail(kv.first, field, "a key must be a name, not a list or a mapping");
+    const std::string key = kv.first.Scalar();
     if (!allowed.count(key)) {
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;

@@ -51,8 +51,11 @@ LoadedMap loadMapServer(const std::string& yaml_path) {
   try {
     meta.origin = Vec2(origin[0].as<double>(), origin[1].as<double>());
     meta.origin_yaw_rad = origin[2].as<double>();
+    if (!std::isfinite(meta.origin.x()) || !std::isfinite(meta.origin.y()) || !std::isfinite(meta.origin_yaw_rad)) {
+      throw YAML::Exception(origin.Mark(), "not finite");
+    }
   } catch (const YAML::Exception&) {
-    throw InputError(yaml_path + ":" + std::to_string(origin.Mark().line + 1) + ": origin: values must be numbers");
+    throw InputError(yaml_path + ":" + std::to_string(origin.Mark().line + 1) + ": origin: values must be finite numbers");
   }
   if (std::abs(meta.origin_yaw_rad) > 1e-9) {
     throw InputError(yaml_path + ": origin: a non-zero yaw is not supported");
@@ -63,7 +66,7 @@ LoadedMap loadMapServer(const std::string& yaml_path) {
   if (!(meta.free_thresh >= 0.0 && meta.free_thresh < meta.occupied_thresh && meta.occupied_thresh <= 1.0)) {
     throw InputError(yaml_path + ": free_thresh and occupied_thresh must satisfy 0 <= free_thresh < occupied_thresh <= 1");
   }
-  if (root["mode"] && root["mode"].as<std::string>() != "trinary") {
+  if (root["mode"] && (!root["mode"].IsScalar() || root["mode"].Scalar() != "trinary")) {
     throw InputError(yaml_path + ": mode: only 'trinary' maps are supported");
   }
 

@@ -153,7 +153,10 @@ SensorNet loadSensorNet(const std::string& path) {
   m.net.setLayers(std::move(parsed), hidden);
   if (const YAML::Node p = root["provenance"]) {
     if (!p.IsMap()) f.fail(p, "provenance", "expected a mapping");
-    for (const auto& kv : p) m.provenance.emplace_back(kv.first.as<std::string>(), kv.second.as<std::string>());
+    for (const auto& kv : p) {
+      const std::string key = f.text(kv.first, "provenance");
+      m.provenance.emplace_back(key, f.text(kv.second, "provenance." + key));
+    }
   }
   return m;
 }

@@ -166,8 +166,8 @@ Plant parsePlantYaml(const std::string& yaml_text, const std::string& source_nam
   ctx.checkKeys(root, "", {"name", "description", "walls", "cylinders", "polygons", "solids", "start", "waypoints"});
 
   Plant plant;
-  if (root["name"]) plant.name = root["name"].as<std::string>();
-  if (root["description"]) plant.description = root["description"].as<std::string>();
+  if (root["name"]) plant.name = ctx.text(root["name"], "name");
+  if (root["description"]) plant.description = ctx.text(root["description"], "description");
   if (root["walls"]) parseWalls(ctx, root["walls"], plant);
   if (root["cylinders"]) parseCylinders(ctx, root["cylinders"], plant);
   if (root["polygons"]) parsePolygons(ctx, root["polygons"], plant);
