@@ -7,9 +7,11 @@ case "${1:-}" in
     cat <<EOF
 Usage: scripts/test.sh
 Sets up and builds (scripts/setup.sh), builds and checks the ROS-free core
-(scripts/check_core_build.sh; SONAR_NN_SKIP_CORE_BUILD=1 skips it), then runs the whole test
-suite (GoogleTest unit tests, rostests, script checks) through colcon test; exits non-zero on
-any failure. Full output: log/test_output.txt.
+(scripts/check_core_build.sh; SONAR_NN_SKIP_CORE_BUILD=1 skips it), runs every fuzz harness
+for 10 s under AddressSanitizer and UndefinedBehaviorSanitizer (scripts/fuzz.sh 10;
+SONAR_NN_SKIP_FUZZ=1 skips it), then runs the whole test suite (GoogleTest unit tests,
+rostests, script checks) through colcon test; exits non-zero on any failure. Full output:
+log/test_output.txt.
 EOF
     exit 0 ;;
   ?*) echo "test.sh: takes no arguments (see --help)" >&2; exit 2 ;;
@@ -22,6 +24,11 @@ cd "$ROOT"
 export PATH="/usr/bin:$PATH"
 # The core without ROS must build and map on its own (skip with SONAR_NN_SKIP_CORE_BUILD=1).
 if [ "${SONAR_NN_SKIP_CORE_BUILD:-0}" != 1 ]; then "$ROOT/scripts/check_core_build.sh"; fi
+# A short fuzzing run of every parser, sanitizers on (skip with SONAR_NN_SKIP_FUZZ=1).
+if [ "${SONAR_NN_SKIP_FUZZ:-0}" != 1 ]; then
+  echo "test: fuzzing every parser for 10 s (scripts/fuzz.sh 10)"
+  "$ROOT/scripts/fuzz.sh" 10 || { echo "test: FAILED: a fuzz harness crashed (inputs in build-fuzz/crash-*)" >&2; exit 1; }
+fi
 export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"
 echo "test: running the suite (colcon test)"
 set +e
