@@ -41,6 +41,7 @@ void YamlFields::checkKeys(const YAML::Node& map, const std::string& field,
 }
 
 YAML::Node YamlFields::required(const YAML::Node& map, const std::string& key, const std::string& field) const {
+  if (!map.IsMap()) fail(map, field, "expected a mapping with the key '" + key + "'");
   const YAML::Node n = map[key];
   if (!n) fail(map, field, "missing required key '" + key + "'");
   return n;
@@ -60,6 +61,7 @@ double YamlFields::number(const YAML::Node& node, const std::string& field) cons
 
 double YamlFields::numberOr(const YAML::Node& map, const std::string& key, const std::string& field,
                             double fallback) const {
+  if (!map.IsMap()) fail(map, field, "expected a mapping");
   const YAML::Node n = map[key];
   return n ? number(n, field.empty() ? key : field + "." + key) : fallback;
 }
