@@ -9,7 +9,8 @@ Usage: scripts/fuzz.sh [SECONDS] [HARNESS...]
 Builds build-fuzz/ (clang, -fsanitize=address,undefined, no ROS) and runs every harness, or
 the ones named, for SECONDS each (default 60) from its seed corpus test/fuzz/corpus/NAME
 (the package's own valid files), with the dictionary test/fuzz/NAME.dict when there is one.
-Prints one line per harness: name, executions, crashes. New inputs found go to
+Prints one line per harness: name, executions, crashes. SONAR_NN_FUZZ_SEED=N fixes
+libFuzzer's random seed (the test suite's short run uses 1). New inputs found go to
 build-fuzz/corpus/NAME; a crashing input is saved as build-fuzz/crash-NAME-*. Exit status 1
 when any harness crashed.
 Harnesses: plant_yaml robot_yaml model_yaml map_server rawlog map_ini
@@ -42,6 +43,8 @@ printf "%-12s %12s %8s\n" harness executions crashes
 for h in $HARNESSES; do
   corpus="$BUILD/corpus/$h"
   mkdir -p "$corpus"
+  seed=()
+  [ -n "${SONAR_NN_FUZZ_SEED:-}" ] && seed=(-seed="$SONAR_NN_FUZZ_SEED")
   dict=()
   [ -f "$ROOT/test/fuzz/$h.dict" ] && dict=(-dict="$ROOT/test/fuzz/$h.dict")
   log="$BUILD/fuzz_$h.log"
@@ -51,7 +54,7 @@ for h in $HARNESSES; do
   [ "$h" = rawlog ] && limits=(-rss_limit_mb=6144 -malloc_limit_mb=4608)
   set +e
   (cd "$BUILD" && ./"fuzz_$h" "$corpus" "$ROOT/test/fuzz/corpus/$h" -max_total_time="$SECONDS_EACH" -timeout=30 \
-     "${limits[@]}" -max_len=200000 -print_final_stats=1 -artifact_prefix="$BUILD/crash-$h-" "${dict[@]}" > "$log" 2>&1)
+     "${limits[@]}" -max_len=200000 -print_final_stats=1 -artifact_prefix="$BUILD/crash-$h-" "${seed[@]}" "${dict[@]}" > "$log" 2>&1)
   status=$?
   set -e
   execs=$(grep -oE "stat::number_of_executed_units: [0-9]+" "$log" | grep -oE "[0-9]+$" | tail -1 || true)

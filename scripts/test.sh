@@ -27,7 +27,7 @@ if [ "${SONAR_NN_SKIP_CORE_BUILD:-0}" != 1 ]; then "$ROOT/scripts/check_core_bui
 # A short fuzzing run of every parser, sanitizers on (skip with SONAR_NN_SKIP_FUZZ=1).
 if [ "${SONAR_NN_SKIP_FUZZ:-0}" != 1 ]; then
   echo "test: fuzzing every parser for 10 s (scripts/fuzz.sh 10)"
-  "$ROOT/scripts/fuzz.sh" 10 || { echo "test: FAILED: a fuzz harness crashed (inputs in build-fuzz/crash-*)" >&2; exit 1; }
+  SONAR_NN_FUZZ_SEED=1 "$ROOT/scripts/fuzz.sh" 10 || { echo "test: FAILED: a fuzz harness crashed (inputs in build-fuzz/crash-*)" >&2; exit 1; }
 fi
 export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"
 echo "test: running the suite (colcon test)"
