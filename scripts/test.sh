@@ -7,9 +7,9 @@ case "${1:-}" in
     cat <<EOF
 Usage: scripts/test.sh
 Sets up and builds (scripts/setup.sh), builds and checks the ROS-free core
-(scripts/check_core_build.sh; SONAR_NN_SKIP_CORE_BUILD=1 skips it), runs every fuzz harness
-for 10 s under AddressSanitizer and UndefinedBehaviorSanitizer (scripts/fuzz.sh 10;
-SONAR_NN_SKIP_FUZZ=1 skips it), then runs the whole test suite (GoogleTest unit tests,
+(scripts/check_core_build.sh; SONAR_NN_SKIP_CORE_BUILD=1 skips it), runs the fuzz harnesses
+(all but rawlog) for 10 s each under AddressSanitizer and UndefinedBehaviorSanitizer
+(scripts/fuzz.sh; SONAR_NN_SKIP_FUZZ=1 skips it), then runs the whole test suite (GoogleTest unit tests,
 rostests, script checks) through colcon test; exits non-zero on any failure. Full output:
 log/test_output.txt.
 EOF
@@ -24,10 +24,12 @@ cd "$ROOT"
 export PATH="/usr/bin:$PATH"
 # The core without ROS must build and map on its own (skip with SONAR_NN_SKIP_CORE_BUILD=1).
 if [ "${SONAR_NN_SKIP_CORE_BUILD:-0}" != 1 ]; then "$ROOT/scripts/check_core_build.sh"; fi
-# A short fuzzing run of every parser, sanitizers on (skip with SONAR_NN_SKIP_FUZZ=1).
+# A short fuzzing run of the parsers, sanitizers on (skip with SONAR_NN_SKIP_FUZZ=1). The
+# rawlog harness is left to scripts/fuzz.sh: a damaged 32-bit length makes MRPT's
+# deserializer allocate and zero up to 4 GiB before it fails, seconds per input.
 if [ "${SONAR_NN_SKIP_FUZZ:-0}" != 1 ]; then
-  echo "test: fuzzing every parser for 10 s (scripts/fuzz.sh 10)"
-  SONAR_NN_FUZZ_SEED=1 "$ROOT/scripts/fuzz.sh" 10 || { echo "test: FAILED: a fuzz harness crashed (inputs in build-fuzz/crash-*)" >&2; exit 1; }
+  echo "test: fuzzing the parsers for 10 s each (scripts/fuzz.sh 10)"
+  SONAR_NN_FUZZ_SEED=1 "$ROOT/scripts/fuzz.sh" 10 plant_yaml robot_yaml model_yaml map_server map_ini || { echo "test: FAILED: a fuzz harness crashed (inputs in build-fuzz/crash-*)" >&2; exit 1; }
 fi
 export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"
 echo "test: running the suite (colcon test)"
