@@ -59,7 +59,9 @@ for h in $HARNESSES; do
   set -e
   execs=$(grep -oE "stat::number_of_executed_units: [0-9]+" "$log" | grep -oE "[0-9]+$" | tail -1 || true)
   [ -n "$execs" ] || execs=$(grep -oE "^#[0-9]+" "$log" | tail -1 | tr -d '#' || true)
-  crashes=$(find "$BUILD" -maxdepth 1 -name "crash-$h-*" | wc -l)
+  # libFuzzer's findings: crash-, leak-, timeout- and oom- inputs (a slow-unit- input is only slow).
+  crashes=$(find "$BUILD" -maxdepth 1 \( -name "crash-$h-crash-*" -o -name "crash-$h-leak-*" -o -name "crash-$h-timeout-*" \
+    -o -name "crash-$h-oom-*" \) | wc -l)
   if [ "$status" -ne 0 ] && [ "$crashes" -eq 0 ]; then crashes=1; fi
   printf "%-12s %12s %8s\n" "$h" "${execs:-0}" "$crashes"
   if [ "$crashes" -ne 0 ]; then
