@@ -31,9 +31,8 @@ void eq4Bounds(const Eq4Input& in, int& bound_rows, int& bound_columns) {
   bound_columns = (bound_rows + kAlignFloats - 1) / kAlignFloats * kAlignFloats;
 }
 
-namespace {
-
-Kernels choose() {
+// The environment is read on every call: tests and benchmarks cap the choice through it.
+Kernels bestKernels() {
   const char* cap = std::getenv("SONAR_NN_KERNELS");
   const bool baseline_only = cap && std::strcmp(cap, "baseline") == 0;
   const bool no_avx512 = baseline_only || (cap && std::strcmp(cap, "avx2-fma") == 0);
@@ -45,16 +44,6 @@ Kernels choose() {
   (void)baseline_only;
   (void)no_avx512;
   return Kernels{&baseline::forward, &baseline::eq4, "baseline"};
-}
-
-}  // namespace
-
-Kernels bestKernels() { return choose(); }  // the environment is read each time: tests cap the choice
-
-Forward bestForward(std::string* name) {
-  const Kernels& k = bestKernels();
-  if (name) *name = k.name;
-  return k.forward;
 }
 
 }  // namespace sonar_nn::kernels

@@ -48,7 +48,9 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
                                                static_cast<int>(l.weights.cols())});
     widest = std::max(widest, l.weights.rows());
   }
-  forward_ = kernels::bestForward(&kernel_name_);
+  const kernels::Kernels best = kernels::bestKernels();
+  forward_ = best.forward;
+  kernel_name_ = best.name;
   range_part_.resize(first.weights.rows(), 4 * static_cast<Eigen::Index>(robot.sonars.size()));
   hidden_.resize(static_cast<size_t>(first.weights.rows()) * n);
   scratch_a_.resize(static_cast<size_t>(widest) * n);

@@ -33,22 +33,14 @@ namespace sonar_nn {
 // ---- inserters -------------------------------------------------------------------------
 
 namespace {
-constexpr float kMinP = 1e-6f;  // probabilities are clamped to [kMinP, 1 - kMinP] for their log-odds, as logOdds() does
-}  // namespace
 
-namespace {
-
-// Where the grid's cells are (MRPT's own index formulas), so that Eq. 4 can run without the grid.
+// Where the grid's cells are, so that Eq. 4 can run on another thread without the grid.
 struct GridFrame {
   float x_min, y_min, resolution;
   int size_x, size_y;
   explicit GridFrame(const SonarGridMap& g)
       : x_min(g.getXMin()), y_min(g.getYMin()), resolution(g.getResolution()),
         size_x(static_cast<int>(g.getSizeX())), size_y(static_cast<int>(g.getSizeY())) {}
-  int x2idx(double x) const { return static_cast<int>((x - x_min) / resolution); }
-  int y2idx(double y) const { return static_cast<int>((y - y_min) / resolution); }
-  float idx2x(int i) const { return x_min + (i + 0.5f) * resolution; }
-  float idx2y(int i) const { return y_min + (i + 0.5f) * resolution; }
 };
 
 // Eq. 4 of a ring's local map at every global cell centre under it, and the log-odds each

@@ -102,7 +102,5 @@ struct Kernels {
   std::string name;
 };
 Kernels bestKernels();
-/// The forward kernel alone (bestKernels().forward) and its name.
-Forward bestForward(std::string* name = nullptr);
 
 }  // namespace sonar_nn::kernels

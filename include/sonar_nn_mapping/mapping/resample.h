@@ -16,28 +16,9 @@ inline bool resampleEq4(const LocalMap& map, const Vec2& local_point, double& p_
 
 /// Log-odds of a probability, clamped to keep it finite.
 double logOdds(double p);
-
-namespace detail {
-/// logit(p) tabulated on [0, 1] for linear interpolation.
-struct LogitTable {
-  static constexpr int kBins = 8192;
-  LogitTable();
-  double table[kBins + 1];
-};
-extern const LogitTable kLogitTable;
-}  // namespace detail
-
-/// logOdds through a table with linear interpolation (exact in the first and last bins,
-/// where the curve is steepest): the hot path of the Bayes update. Inline: it runs for
-/// every global cell under every local map.
-inline double fastLogOdds(double p) {
-  constexpr int kBins = detail::LogitTable::kBins;
-  const double x = p * kBins;
-  const int i = static_cast<int>(x);
-  if (i < 1 || i >= kBins - 1) return logOdds(p);
-  const double* t = detail::kLogitTable.table;
-  return t[i] + (x - i) * (t[i + 1] - t[i]);
-}
+/// logOdds through a table with linear interpolation (within 1e-5 of logOdds for p in
+/// [1e-4, 1 - 1e-4], exact outside): the hot path of the Bayes update.
+double fastLogOdds(double p);
 /// Probability of a log-odds value.
 double fromLogOdds(double l);
 
