@@ -106,6 +106,7 @@ sonar_nn_area(sonar_nn_mrpt_plugin
   SOURCES src/mapping/kernels.cpp src/mapping/mlp_model.cpp src/mapping/cone_model.cpp src/mapping/oracle_model.cpp src/mapping/rsl_model.cpp
           src/mapping/resample.cpp src/mapping/ring_assembler.cpp src/mapping/sonar_grid_map.cpp
           src/mapping/sensor_model_registry.cpp src/mapping/map_raster.cpp src/mapping/replay.cpp
+          src/mapping/pose_correction.cpp
   DEPS sonar_nn_nn mrpt::obs mrpt::maps)
 if(SONAR_NN_SIMD_KERNELS)
   target_link_libraries(sonar_nn_mrpt_plugin PRIVATE ${SONAR_NN_SIMD_KERNEL_LIBRARIES})
@@ -205,6 +206,7 @@ if(CATKIN_ENABLE_TESTING)
     targets
     ground_truth
     presets
+    pose_correction
     floorplan_import
     plant_cli
     robot_config
@@ -232,6 +234,7 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/robustness.test)
   add_rostest(test/ros/bag_play.test)
   add_rostest(test/ros/p3dx_launch.test)
+  add_rostest(test/ros/pose_correction.test)
   foreach(name ${SONAR_NN_TESTS})
     catkin_add_gtest(${name}_test test/${name}_test.cpp
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -12,12 +12,14 @@
 
 #include "bag_input.h"
 #include "cli.h"
+#include "options.h"
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/io/map_files.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
+#include "sonar_nn_mapping/mapping/pose_correction.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/world/plant_io.h"
@@ -47,6 +49,11 @@ struct MapOptions {
   double margin_m = 3.0;
   double dead_zone = -1.0;
   bool keep_partial = false;
+  bool correct_poses = false;
+  std::string correction_noise;  ///< a1,a2,a3,a4; empty: PoseCorrectionOptions' defaults
+  double correction_weight = -1.0;
+  int correction_steps = 0;
+  int correction_window = 0;
   std::string out;
 };
 
@@ -213,6 +220,7 @@ nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const Fi
   summary["wall_clock_s"] = seconds;
   summary["peak_memory_mib"] = peakMemoryMiB();
   summary["partial"] = !first.damage.empty();
+  summary["pose_correction"] = map.poseCorrector() != nullptr;
   if (!first.damage.empty()) summary["error"] = first.damage;
   return summary;
 }
@@ -237,6 +245,20 @@ void runMap(const MapOptions& o) {
     const PoseExtent& e = first.extent;
     map = std::make_shared<SonarGridMap>(e.lo.x(), e.hi.x(), e.lo.y(), e.hi.y(), o.resolution_m);
     map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get(), o.dead_zone));
+  }
+  if (o.correct_poses) {
+    PoseCorrectionOptions c;
+    if (!o.correction_noise.empty()) {
+      const auto a = parseNumbers(o.correction_noise, 4, "--correction-noise");
+      for (int k = 0; k < 4; ++k) {
+        if (!(a[k] >= 0.0)) throw InputError("--correction-noise: each of a1..a4 must be >= 0");
+        c.odometry_noise[k] = a[k];
+      }
+    }
+    if (o.correction_weight >= 0.0) c.score_weight = o.correction_weight;
+    if (o.correction_steps > 0) c.search_steps = o.correction_steps;
+    if (o.correction_window > 0) c.window_rings = o.correction_window;
+    map->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, o.nn_model), c));
   }
   TrajectoryWriter trajectory(first.start_s.value_or(0.0));
   map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
@@ -279,6 +301,25 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--plant", o->plant, "Plant file: required by --model oracle (ideal ranges ray-cast in its geometry)");
   cmd->add_option("--resolution", o->resolution_m, "Grid resolution in metres")->capture_default_str();
   cmd->add_option("--margin", o->margin_m, "Map margin around the odometry's extent, metres")->capture_default_str();
+  cmd->add_flag("--correct-poses", o->correct_poses,
+                "Correct odometry drift from the sonar: each ring's learned local map is matched against the map around\n"
+                "the odometry prediction before it is fused (trajectory.txt then holds the corrected poses)");
+  cmd->add_option("--correction-noise", o->correction_noise,
+                  "With --correct-poses: the odometry error assumed between rings, a1,a2,a3,a4 as in simulate's\n"
+                  "--odometry-noise (default 0.003 each); larger trusts the sonar more")
+      ->needs("--correct-poses");
+  cmd->add_option("--correction-weight", o->correction_weight,
+                  "With --correct-poses: the match score's weight as a log-likelihood (default 0.01)")
+      ->check(CLI::Range(0.0, 100.0))
+      ->needs("--correct-poses");
+  cmd->add_option("--correction-steps", o->correction_steps,
+                  "With --correct-poses: search candidates each side per axis, one prior sigma apart (default 3)")
+      ->check(CLI::Range(1, 10))
+      ->needs("--correct-poses");
+  cmd->add_option("--correction-window", o->correction_window,
+                  "With --correct-poses: rings matched together, the newest and those before it placed by odometry (default 1)")
+      ->check(CLI::Range(1, 100))
+      ->needs("--correct-poses");
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
   cmd->add_option("--out", o->out,

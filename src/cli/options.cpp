@@ -31,6 +31,14 @@ std::vector<double> parseNumberList(const std::string& text, const std::string& 
   return values;
 }
 
+std::vector<double> parseNumbers(const std::string& text, size_t count, const std::string& option) {
+  const std::vector<double> values = parseNumberList(text, option);
+  if (values.size() != count) {
+    throw InputError(option + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
+  }
+  return values;
+}
+
 std::vector<long long> parseWholeNumberList(const std::string& text, const std::string& option) {
   std::vector<long long> out;
   for (double v : parseNumberList(text, option)) {

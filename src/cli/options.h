@@ -12,6 +12,9 @@ std::vector<std::string> splitList(const std::string& text);
 /// "0.1,2,3e-2" -> numbers; InputError "option: 'x' is not a number" otherwise.
 std::vector<double> parseNumberList(const std::string& text, const std::string& option);
 
+/// parseNumberList of exactly `count` numbers; InputError naming the option otherwise.
+std::vector<double> parseNumbers(const std::string& text, size_t count, const std::string& option);
+
 /// As parseNumberList, and every value must be a whole number.
 std::vector<long long> parseWholeNumberList(const std::string& text, const std::string& option);
 

@@ -37,14 +37,6 @@ struct SimulateOptions {
   double cloud_rate_hz = 10.0;
 };
 
-std::vector<double> parseNumbers(const std::string& text, size_t count, const std::string& option) {
-  const std::vector<double> values = parseNumberList(text, option);
-  if (values.size() != count) {
-    throw InputError(option + ": expected " + std::to_string(count) + " comma-separated numbers, got '" + text + "'");
-  }
-  return values;
-}
-
 cv::Mat scanPicture(const Plant& plant, const Pose2& pose, const std::vector<double>& ranges,
                     const std::vector<double>& axis) {
   // Left: range versus transducer orientation; right: the scan over the plant.

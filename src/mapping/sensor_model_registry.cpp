@@ -41,8 +41,12 @@ SensorNet loadSensorNetCached(const std::string& file) {
   return net;
 }
 
+std::string networkFileFor(const RobotConfig& robot, const std::string& nn_model_file) {
+  return nn_model_file.empty() ? shippedNetworkFor(robot.name) : givenOrShipped(nn_model_file, kShippedNetworkFile);
+}
+
 std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
-  const std::string file = r.nn_model_file.empty() ? shippedNetworkFor(r.robot.name) : givenOrShipped(r.nn_model_file, kShippedNetworkFile);
+  const std::string file = networkFileFor(r.robot, r.nn_model_file);
   SensorNet net = loadSensorNetCached(file);
   if (r.mlp_dead_zone >= 0.0) net.output_dead_zone = r.mlp_dead_zone;
   return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(std::move(net), r.robot, r.geometry, file));
@@ -149,6 +153,12 @@ std::shared_ptr<RingInserter> makeInserter(const std::string& model, const Robot
     throw InputError("sensor model '" + model + "' needs the true plant (--plant FILE): it ray-casts the true geometry");
   }
   return e.make(SensorModelRequest{robot, nn_model_file, geometry, plant, mlp_dead_zone});
+}
+
+std::shared_ptr<const InverseSensorModel> makeLearnedModel(const RobotConfig& robot, const std::string& nn_model_file,
+                                                           const LocalMapGeometry& geometry) {
+  const std::string file = networkFileFor(robot, nn_model_file);
+  return std::make_shared<MlpInverseModel>(loadSensorNetCached(file), robot, geometry, file);
 }
 
 }  // namespace sonar_nn

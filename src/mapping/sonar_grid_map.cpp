@@ -253,6 +253,7 @@ SonarGridMap::SonarGridMap(const SonarGridMap& other)
       robot_(other.robot_),
       configured_from_options_(other.configured_from_options_),
       inserter_(other.inserter_ ? other.inserter_->clone() : nullptr),
+      corrector_(other.corrector_ ? other.corrector_->clone() : nullptr),
       assembler_(other.assembler_),
       log_odds_(other.log_odds_),
       touched_(other.touched_),
@@ -266,6 +267,7 @@ SonarGridMap& SonarGridMap::operator=(const SonarGridMap& other) {
   robot_ = other.robot_;
   configured_from_options_ = other.configured_from_options_;
   inserter_ = other.inserter_ ? other.inserter_->clone() : nullptr;
+  corrector_ = other.corrector_ ? other.corrector_->clone() : nullptr;
   assembler_ = other.assembler_;
   log_odds_ = other.log_odds_;
   touched_ = other.touched_;
@@ -418,6 +420,15 @@ void SonarGridMap::finishInsertions() {
 
 void SonarGridMap::insertRing(const SonarRing& ring) {
   requireConfigured();
+  if (corrector_) {
+    inserter_->finish(*this);  // the match needs every ring before this one in the grid
+    SonarRing corrected = ring;
+    corrected.pose = corrector_->correct(ring, *this).corrected;
+    inserter_->insert(corrected, *this);
+    ++stats_.rings;
+    if (ring_observer_) ring_observer_(corrected);
+    return;
+  }
   inserter_->insert(ring, *this);
   ++stats_.rings;
   if (ring_observer_) ring_observer_(ring);

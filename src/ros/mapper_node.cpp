@@ -1,5 +1,6 @@
 // mapper_node: live sonar mapping from sensor_msgs/Range (or the rflex driver's PointCloud)
 // and TF, or replay of a rawlog; publishes the map like gmapping does.
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <map_msgs/SaveMap.h>
 #include <nav_msgs/GetMap.h>
 #include <nav_msgs/MapMetaData.h>
@@ -7,6 +8,7 @@
 #include <ros/ros.h>
 #include <tf2/utils.h>
 #include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
 #include <map>
@@ -14,6 +16,7 @@
 #include <sstream>
 
 #include "msg_conversion.h"
+#include "sonar_nn_mapping/ros/message_builders.h"
 #include "sonar_nn_mapping/ros/sonar_messages.h"
 #include "rawlog_player.h"
 #include "sonar_nn_mapping/common/error.h"
@@ -43,6 +46,13 @@ struct MapperParams {
   bool publish_local_map = false;
   int queue_size = 200;
   double tf_timeout = 0.05;
+  // pose correction (REP 105: map -> odom)
+  bool correct_odometry = false;
+  std::string map_frame = "map";
+  double transform_publish_period = 0.05;
+  std::vector<double> correction_noise;  // a1..a4; empty: the core's defaults
+  double correction_weight = -1.0;       // < 0: the core's default
+  int correction_window = 0;             // 0: the core's default
   // replay
   std::string rawlog_file;
   double rate = 0.0;  // replay speed factor; 0 = as fast as possible
@@ -90,6 +100,12 @@ MapperParams readParams(ros::NodeHandle& pnh) {
   param(pnh, "queue_size", p.queue_size);
   param(pnh, "tf_timeout", p.tf_timeout);
   param(pnh, "driver", p.driver);
+  param(pnh, "correct_odometry", p.correct_odometry);
+  param(pnh, "map_frame", p.map_frame);
+  param(pnh, "transform_publish_period", p.transform_publish_period);
+  pnh.getParam("correction_noise", p.correction_noise);
+  param(pnh, "correction_weight", p.correction_weight);
+  param(pnh, "correction_window", p.correction_window);
   param(pnh, "rawlog_file", p.rawlog_file);
   param(pnh, "rate", p.rate);
   param(pnh, "publish_replay", p.publish_replay);
@@ -113,6 +129,22 @@ class MapperNode {
     const double h = p_.map_size / 2;
     map_ = std::make_unique<SonarGridMap>(-h, h, -h, h, static_cast<float>(p_.resolution));
     map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}));
+    if (p_.correct_odometry) {
+      PoseCorrectionOptions c;
+      if (!p_.correction_noise.empty()) {
+        if (p_.correction_noise.size() != 4) throw InputError("~correction_noise: give four numbers [a1, a2, a3, a4]");
+        for (size_t k = 0; k < 4; ++k) {
+          if (!(p_.correction_noise[k] >= 0.0)) throw InputError("~correction_noise: each of a1..a4 must be >= 0");
+          c.odometry_noise[k] = p_.correction_noise[k];
+        }
+      }
+      if (p_.correction_weight >= 0.0) c.score_weight = p_.correction_weight;
+      if (p_.correction_window > 0) c.window_rings = p_.correction_window;
+      if (!(p_.transform_publish_period > 0)) throw InputError("~transform_publish_period must be > 0");
+      if (p_.map_frame.empty() || p_.map_frame == p_.odom_frame) throw InputError("~map_frame must be set and differ from ~odom_frame");
+      map_->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot_, p_.nn_model), c));
+      map_->setRingObserver([this](const SonarRing& ring) { last_ring_time_ = ring.time_s; });
+    }
     SonarFrames frames;
     frames.driver = p_.driver.empty() ? (p_.sonar_cloud_topics.empty() ? SonarDriver::kRange : SonarDriver::kRflex)
                                       : parseSonarDriver(p_.driver, "~driver");
@@ -127,6 +159,11 @@ class MapperNode {
     get_map_srv_ = nh_.advertiseService("dynamic_map", &MapperNode::onGetMap, this);
     save_map_srv_ = pnh_.advertiseService("save_map", &MapperNode::onSaveMap, this);
     timer_ = nh_.createWallTimer(ros::WallDuration(p_.map_update_interval), [this](const ros::WallTimerEvent&) { publishMap(); });
+    if (p_.correct_odometry) {
+      pose_pub_ = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
+      tf_timer_ = nh_.createTimer(ros::Duration(p_.transform_publish_period), [this](const ros::TimerEvent&) { publishMapToOdom(); });
+      publishMapToOdom();
+    }
 
     if (p_.rawlog_file.empty()) {
       for (const auto& t : p_.range_topics) {
@@ -169,7 +206,8 @@ class MapperNode {
       << "\n  odom_frame: " << p_.odom_frame << "\n  resolution: " << p_.resolution
       << "\n  map_size: " << p_.map_size << "\n  map_update_interval: " << p_.map_update_interval
       << "\n  publish_local_map: " << p_.publish_local_map << "\n  queue_size: " << p_.queue_size
-      << "\n  tf_timeout: " << p_.tf_timeout
+      << "\n  tf_timeout: " << p_.tf_timeout << "\n  correct_odometry: " << p_.correct_odometry
+      << (p_.correct_odometry ? "\n  map_frame: " + p_.map_frame + "\n  transform_publish_period: " + std::to_string(p_.transform_publish_period) : std::string())
       << "\n  rawlog_file: " << (p_.rawlog_file.empty() ? "(none: live mapping)" : p_.rawlog_file) << "\n  rate: " << p_.rate
       << "\n  publish_replay: " << p_.publish_replay << "\n  publish_clock: " << p_.publish_clock;
     ROS_INFO("%s", s.str().c_str());
@@ -198,6 +236,38 @@ class MapperNode {
       }
       map_->offerReading(r.index, r.range_m, c.pose, c.stamp.toSec());
     }
+    publishCorrectedPoseIfNew();
+  }
+
+  // The map frame: where the map and the corrected pose live (odom when not correcting).
+  const std::string& mapFrame() const { return p_.correct_odometry ? p_.map_frame : p_.odom_frame; }
+
+  // REP 105: map -> odom, the correction, stamped a period ahead as gmapping does, so that
+  // a lookup at "now" finds it between two broadcasts.
+  void publishMapToOdom() {
+    const PoseCorrector* c = map_->poseCorrector();
+    if (!c) return;
+    const ros::Time stamp = ros::Time::now() + ros::Duration(p_.transform_publish_period);
+    tf_broadcaster_.sendTransform(planarTransform(p_.map_frame, p_.odom_frame, c->mapToOdom(), stamp));
+  }
+
+  void publishCorrectedPoseIfNew() {
+    const PoseCorrector* c = map_->poseCorrector();
+    if (!c || c->rings() == last_pose_ring_) return;
+    last_pose_ring_ = c->rings();
+    const PoseCorrection& last = c->last();
+    geometry_msgs::PoseWithCovarianceStamped msg;
+    msg.header.frame_id = p_.map_frame;
+    msg.header.stamp = ros::Time().fromSec(std::max(0.0, last_ring_time_));
+    const geometry_msgs::TransformStamped t = planarTransform(p_.map_frame, p_.odom_frame, last.corrected, msg.header.stamp);
+    msg.pose.pose.position.x = t.transform.translation.x;
+    msg.pose.pose.position.y = t.transform.translation.y;
+    msg.pose.pose.orientation = t.transform.rotation;
+    const int index[3] = {0, 1, 5};  // x, y, yaw in ROS's 6 x 6 row-major covariance
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) msg.pose.covariance[index[a] * 6 + index[b]] = last.covariance(a, b);
+    pose_pub_.publish(msg);
+    publishMapToOdom();
   }
 
   // No message may stop the node: anything a callback throws is logged (throttled) and
@@ -260,7 +330,7 @@ class MapperNode {
   }
 
   void fillMap(nav_msgs::OccupancyGrid& g) const {
-    toOccupancyGrid(*map_, p_.odom_frame, g);
+    toOccupancyGrid(*map_, mapFrame(), g);
     g.header.stamp = ros::Time::now();
     g.info.map_load_time = g.header.stamp;
   }
@@ -303,6 +373,11 @@ class MapperNode {
   ros::Publisher map_pub_, meta_pub_, local_pub_;
   ros::ServiceServer get_map_srv_, save_map_srv_;
   ros::WallTimer timer_;
+  ros::Timer tf_timer_;
+  ros::Publisher pose_pub_;
+  tf2_ros::TransformBroadcaster tf_broadcaster_;
+  size_t last_pose_ring_ = 0;
+  double last_ring_time_ = 0.0;
   size_t dropped_no_tf_ = 0;
   size_t callback_errors_ = 0;
   size_t last_local_ring_ = 0;

@@ -18,4 +18,19 @@ struct Pose2 {
 /// An angle wrapped to (-pi, pi].
 inline double wrapPi(double a) { return std::atan2(std::sin(a), std::cos(a)); }
 
+/// a (+) b: pose b, given in a's frame, expressed in a's parent frame.
+inline Pose2 compose(const Pose2& a, const Pose2& b) {
+  const double c = std::cos(a.phi), s = std::sin(a.phi);
+  return Pose2{a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrapPi(a.phi + b.phi)};
+}
+
+/// The inverse pose: compose(a, inverse(a)) is the identity.
+inline Pose2 inverse(const Pose2& a) {
+  const double c = std::cos(a.phi), s = std::sin(a.phi);
+  return Pose2{-c * a.x - s * a.y, s * a.x - c * a.y, wrapPi(-a.phi)};
+}
+
+/// b seen from a: compose(a, between(a, b)) == b.
+inline Pose2 between(const Pose2& a, const Pose2& b) { return compose(inverse(a), b); }
+
 }  // namespace sonar_nn

@@ -14,6 +14,7 @@
 namespace sonar_nn {
 
 class RingInserter;
+class InverseSensorModel;
 
 /// What a factory is given to build a model.
 struct SensorModelRequest {
@@ -64,5 +65,10 @@ std::string sensorModelHelp(const std::string& indent = "  ");
 std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
                                            const std::string& nn_model_file, const LocalMapGeometry& geometry,
                                            const Plant* plant = nullptr, double mlp_dead_zone = -1.0);
+
+/// The learned model on its own, as an inverse sensor model (what pose correction matches,
+/// whichever model fills the map): the network file given, or the robot's shipped one.
+std::shared_ptr<const InverseSensorModel> makeLearnedModel(const RobotConfig& robot, const std::string& nn_model_file,
+                                                           const LocalMapGeometry& geometry = {});
 
 }  // namespace sonar_nn

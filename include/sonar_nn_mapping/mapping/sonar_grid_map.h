@@ -12,6 +12,7 @@
 
 #include "sonar_nn_mapping/mapping/inverse_model.h"
 #include "sonar_nn_mapping/mapping/kernels.h"
+#include "sonar_nn_mapping/mapping/pose_correction.h"
 #include "sonar_nn_mapping/mapping/ring_assembler.h"
 #include "sonar_nn_mapping/sensor/reading.h"
 
@@ -165,6 +166,11 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   /// reading, copying or saving the map.
   void setPipelined(bool on);
   void finishInsertions();
+  /// Pose correction: from now on every ring is matched against the map before it is fused
+  /// and fused at the corrected pose (its pose is taken as odometry's); nullptr turns it off.
+  /// A pipelined inserter is finished before each match, so the match sees every ring before.
+  void setPoseCorrector(std::unique_ptr<PoseCorrector> corrector) { corrector_ = std::move(corrector); }
+  const PoseCorrector* poseCorrector() const { return corrector_.get(); }
   /// Called with every ring as it is inserted (its pose is the one the map used), e.g. to
   /// write the trajectory; empty: none.
   void setRingObserver(std::function<void(const SonarRing&)> observer) { ring_observer_ = std::move(observer); }
@@ -185,6 +191,8 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   void writeChangedCells(int start, const float* evidence, int count);
   /// The exact log-odds of occupancy of a cell (0 = unknown).
   double occupancyLogOdds(int ix, int iy) const;
+  /// The exact layer as it stands, row-major (empty until a local-map model wrote to it).
+  const std::vector<float>& exactLayerValues() const { return log_odds_; }
   /// MRPT's own CObservationRange insertion into this grid.
   void insertStock(const mrpt::obs::CObservationRange& obs, const mrpt::poses::CPose3D& robot_pose);
 
@@ -209,6 +217,7 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   std::function<void(const SonarRing&)> ring_observer_;
   bool configured_from_options_ = false;  ///< so a copy through serialization can rebuild it
   std::shared_ptr<RingInserter> inserter_;
+  std::unique_ptr<PoseCorrector> corrector_;
   std::optional<RingAssembler> assembler_;
   std::vector<float> log_odds_;
   std::vector<int> touched_;

@@ -1,0 +1,110 @@
+// Correcting odometry drift from the sonar itself: each ring's learned local map is matched
+// against the global map around the pose odometry predicts, before the ring is fused.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <memory>
+#include <vector>
+
+#include "sonar_nn_mapping/mapping/inverse_model.h"
+
+namespace sonar_nn {
+
+class SonarGridMap;
+
+/// Settings of the correction. The defaults were chosen on training plants (seeds below
+/// 1000); docs/RESULTS.md has the measurements.
+struct PoseCorrectionOptions {
+  /// The odometry error assumed between two rings, as Probabilistic Robotics' odometry motion
+  /// model (a1 rotation from rotation, a2 rotation from translation, a3 translation from
+  /// translation, a4 translation from rotation; variances per squared motion). It is the
+  /// prior the match is weighed against: where the map says nothing, the prediction stands.
+  std::array<double, 4> odometry_noise{0.003, 0.003, 0.003, 0.003};
+  double min_sigma_xy_m = 0.005;                   ///< prior floor (a robot standing still)
+  double min_sigma_phi_rad = 0.2 * M_PI / 180.0;   ///< prior floor
+  /// The match as a log-likelihood: score_weight x the sum over the local map's informative
+  /// cells of their log-odds times (2 P_map - 1) at the cell's place in the global map.
+  double score_weight = 0.01;
+  double min_abs_log_odds = 0.2;  ///< local cells nearer 0.5 than this say nothing and are left out
+  double max_abs_log_odds = 4.0;  ///< a local cell's weight is clamped here (P 0.018 .. 0.982)
+  int min_cells = 20;             ///< fewer informative cells: no match, the prediction is used
+  int search_steps = 3;           ///< candidates each side of the prediction, per axis, one prior sigma apart
+  /// Rings matched together: the ring's local map and those of the rings before it, placed by
+  /// odometry's relative motion (short-range odometry is good; one ring of 24 readings is sparse).
+  int window_rings = 1;
+};
+
+/// What the correction did with one ring.
+struct PoseCorrection {
+  Pose2 odometry;   ///< the ring's pose as odometry gave it (odometry frame)
+  Pose2 predicted;  ///< the last corrected pose moved by odometry's motion since (map frame)
+  Pose2 corrected;  ///< the pose the ring is fused at (map frame)
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  ///< of `corrected` (x, y, phi)
+  int cells = 0;         ///< informative local cells matched
+  bool matched = false;  ///< false: too few informative cells, `corrected` is the prediction
+};
+
+/// Scan-to-map matching of the learned local map (P(occupied) and P(free) both count, not raw
+/// echo points, so a specular reading's false range does not drag the pose): a correlative
+/// search over (x, y, heading) around the odometry prediction, scored on the global map's
+/// occupancy, weighed against the odometry prior. The corrected pose is the posterior mean
+/// over the search grid and its covariance the posterior's, so along a direction where the
+/// geometry says nothing (a straight corridor's axis) the prediction stands.
+class PoseCorrector {
+ public:
+  PoseCorrector(std::shared_ptr<const InverseSensorModel> model, PoseCorrectionOptions options = {});
+  /// The same model (buffers of its own where the model needs them) and state.
+  std::unique_ptr<PoseCorrector> clone() const;
+
+  /// The pose at which to fuse `ring` (whose pose is odometry's), matched against `grid` as it
+  /// is before this ring.
+  const PoseCorrection& correct(const SonarRing& ring, const SonarGridMap& grid);
+  /// Adds a ring's local map to the matching window (correct() does it for each ring); its pose
+  /// is odometry's.
+  void addToWindow(const SonarRing& ring);
+  /// One match, leaving the corrector's state alone: the window, ending with `ring` (add it
+  /// first; its pose is odometry's), matched against `grid` with the ring around `predicted`,
+  /// with a prior of these standard deviations.
+  PoseCorrection match(const SonarRing& ring, const Pose2& predicted, double sigma_xy_m, double sigma_phi_rad,
+                       const SonarGridMap& grid);
+  /// The match score of `ring` placed at `pose` in `grid` (what match() weighs).
+  double matchScore(const SonarRing& ring, const Pose2& pose, const SonarGridMap& grid);
+  /// The last ring's correction (all zero before the first).
+  const PoseCorrection& last() const { return last_; }
+  /// map -> odom: the last corrected pose composed with the inverse of its odometry pose
+  /// (the identity before the first ring), as REP 105's map -> odom transform.
+  Pose2 mapToOdom() const;
+  size_t rings() const { return rings_; }
+  const PoseCorrectionOptions& options() const { return options_; }
+  const InverseSensorModel& model() const { return *model_; }
+
+ private:
+  struct Point {
+    Vec2 p;    // local cell centre, robot frame
+    float w;   // its log-odds, clamped
+  };
+  void gatherPoints(std::vector<Point>& out);
+  void windowPoints(const Pose2& odometry);
+  struct WindowRing {
+    Pose2 odometry;
+    std::vector<Point> points;
+  };
+  std::vector<WindowRing> window_rings_;  // oldest first
+  void loadWindow(const SonarGridMap& grid, const Pose2& centre, double reach_m);
+  double score(double cos_phi, double sin_phi, double tx, double ty) const;
+
+  std::shared_ptr<const InverseSensorModel> model_;
+  PoseCorrectionOptions options_;
+  LocalMap local_;
+  std::vector<Point> points_;
+  // The global map around the prediction as 2 P - 1, in window cells of the grid's size.
+  std::vector<float> window_;
+  int wx_ = 0, wy_ = 0;    // window size, cells
+  double wx0_ = 0, wy0_ = 0;  // world position of window cell (0, 0)'s centre
+  double inv_res_ = 20.0;
+  PoseCorrection last_;
+  size_t rings_ = 0;
+};
+
+}  // namespace sonar_nn

@@ -1,0 +1,195 @@
+#include "sonar_nn_mapping/mapping/pose_correction.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+
+namespace sonar_nn {
+
+PoseCorrector::PoseCorrector(std::shared_ptr<const InverseSensorModel> model, PoseCorrectionOptions options)
+    : model_(std::move(model)), options_(options), local_(model_ ? model_->geometry() : LocalMapGeometry{}) {
+  if (!model_) throw std::invalid_argument("PoseCorrector: no sensor model");
+  if (options_.search_steps < 1) throw std::invalid_argument("PoseCorrector: search_steps must be >= 1");
+}
+
+std::unique_ptr<PoseCorrector> PoseCorrector::clone() const {
+  std::shared_ptr<const InverseSensorModel> model = model_->forAnotherThread();
+  auto copy = std::make_unique<PoseCorrector>(model ? model : model_, options_);
+  copy->last_ = last_;
+  copy->rings_ = rings_;
+  copy->window_rings_ = window_rings_;
+  return copy;
+}
+
+Pose2 PoseCorrector::mapToOdom() const {
+  if (rings_ == 0) return Pose2{};
+  return compose(last_.corrected, inverse(last_.odometry));
+}
+
+void PoseCorrector::gatherPoints(std::vector<Point>& points) {
+  const LocalMapGeometry& g = local_.geometry;
+  points.clear();
+  for (int j = 0; j < g.cells; ++j) {
+    for (int i = 0; i < g.cells; ++i) {
+      if (g.isFootprint(i, j)) continue;  // free by construction, not by the sonar
+      const double p = std::clamp(local_.p_occ[g.index(i, j)], 1e-6, 1.0 - 1e-6);
+      const double l = std::log(p / (1.0 - p));
+      if (std::abs(l) < options_.min_abs_log_odds) continue;
+      const double w = std::clamp(l, -options_.max_abs_log_odds, options_.max_abs_log_odds);
+      points.push_back(Point{g.cellCentre(i, j), static_cast<float>(w)});
+    }
+  }
+}
+
+void PoseCorrector::loadWindow(const SonarGridMap& grid, const Pose2& centre, double reach_m) {
+  const double res = grid.getResolution();
+  inv_res_ = 1.0 / res;
+  const int nx = static_cast<int>(grid.getSizeX()), ny = static_cast<int>(grid.getSizeY());
+  const int ix0 = static_cast<int>(std::floor((centre.x - reach_m - grid.getXMin()) * inv_res_));
+  const int iy0 = static_cast<int>(std::floor((centre.y - reach_m - grid.getYMin()) * inv_res_));
+  wx_ = static_cast<int>(std::ceil(2.0 * reach_m * inv_res_)) + 2;
+  wy_ = wx_;
+  wx0_ = grid.getXMin() + (ix0 + 0.5) * res;  // the window may reach past the grid: zeros there
+  wy0_ = grid.getYMin() + (iy0 + 0.5) * res;
+  window_.assign(static_cast<size_t>(wx_) * wy_, 0.0f);
+  const std::vector<float>& layer = grid.exactLayerValues();
+  const bool exact = layer.size() == static_cast<size_t>(nx) * ny;
+  for (int v = 0; v < wy_; ++v) {
+    const int iy = iy0 + v;
+    if (iy < 0 || iy >= ny) continue;
+    float* row = &window_[static_cast<size_t>(v) * wx_];
+    for (int u = 0; u < wx_; ++u) {
+      const int ix = ix0 + u;
+      if (ix < 0 || ix >= nx) continue;
+      // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown.
+      // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown.
+      row[u] = exact ? std::tanh(0.5f * layer[static_cast<size_t>(iy) * nx + ix]) : 2.0f * grid.getCell(ix, iy) - 1.0f;
+    }
+  }
+}
+
+double PoseCorrector::score(double c, double s, double tx, double ty) const {
+  double sum = 0.0;
+  for (const Point& pt : points_) {
+    const double fx = (c * pt.p.x() - s * pt.p.y() + tx - wx0_) * inv_res_;
+    const double fy = (s * pt.p.x() + c * pt.p.y() + ty - wy0_) * inv_res_;
+    const int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
+    if (i < 0 || j < 0 || i + 1 >= wx_ || j + 1 >= wy_) continue;
+    const float u = static_cast<float>(fx - i), v = static_cast<float>(fy - j);
+    const float* r0 = &window_[static_cast<size_t>(j) * wx_ + i];
+    const float* r1 = r0 + wx_;
+    const float m = (1 - v) * ((1 - u) * r0[0] + u * r0[1]) + v * ((1 - u) * r1[0] + u * r1[1]);
+    sum += pt.w * m;
+  }
+  return sum;
+}
+
+const PoseCorrection& PoseCorrector::correct(const SonarRing& ring, const SonarGridMap& grid) {
+  const PoseCorrectionOptions& o = options_;
+  Pose2 predicted = ring.pose;  // the map frame starts where odometry does
+  double sigma_t = o.min_sigma_xy_m, sigma_r = o.min_sigma_phi_rad;
+  if (rings_ > 0) {
+    const Pose2 motion = between(last_.odometry, ring.pose);
+    predicted = compose(last_.corrected, motion);
+    const double d2 = motion.x * motion.x + motion.y * motion.y, r2 = motion.phi * motion.phi;
+    sigma_t += std::sqrt(o.odometry_noise[2] * d2 + o.odometry_noise[3] * r2);
+    sigma_r += std::sqrt(o.odometry_noise[0] * r2 + o.odometry_noise[1] * d2);
+  }
+  addToWindow(ring);
+  last_ = match(ring, predicted, sigma_t, sigma_r, grid);
+  ++rings_;
+  return last_;
+}
+
+void PoseCorrector::addToWindow(const SonarRing& ring) {
+  model_->fillLocalMap(ring, local_);  // robot frame: the ring's pose plays no part
+  const size_t cap = static_cast<size_t>(std::max(1, options_.window_rings));
+  WindowRing entry;
+  if (window_rings_.size() >= cap) {  // reuse the oldest entry's buffer
+    entry = std::move(window_rings_.front());
+    window_rings_.erase(window_rings_.begin());
+  }
+  entry.odometry = ring.pose;
+  gatherPoints(entry.points);
+  window_rings_.push_back(std::move(entry));
+}
+
+// Every window ring's points in the frame of the ring at `odometry`.
+void PoseCorrector::windowPoints(const Pose2& odometry) {
+  points_.clear();
+  for (const WindowRing& w : window_rings_) {
+    const Pose2 rel = between(odometry, w.odometry);
+    const double c = std::cos(rel.phi), s = std::sin(rel.phi);
+    for (const Point& pt : w.points) {
+      points_.push_back(Point{Vec2(rel.x + c * pt.p.x() - s * pt.p.y(), rel.y + s * pt.p.x() + c * pt.p.y()), pt.w});
+    }
+  }
+}
+
+double PoseCorrector::matchScore(const SonarRing& ring, const Pose2& pose, const SonarGridMap& grid) {
+  windowPoints(ring.pose);
+  double half = 0.0;
+  for (const Point& pt : points_) half = std::max(half, pt.p.norm());
+  loadWindow(grid, pose, half + 2.0 * grid.getResolution());
+  return score(std::cos(pose.phi), std::sin(pose.phi), pose.x, pose.y);
+}
+
+PoseCorrection PoseCorrector::match(const SonarRing& ring, const Pose2& predicted, double sigma_t, double sigma_r,
+                                    const SonarGridMap& grid) {
+  const PoseCorrectionOptions& o = options_;
+  PoseCorrection out;
+  out.odometry = ring.pose;
+  out.predicted = predicted;
+  out.corrected = predicted;
+  out.covariance.diagonal() << sigma_t * sigma_t, sigma_t * sigma_t, sigma_r * sigma_r;
+  windowPoints(ring.pose);
+  out.cells = static_cast<int>(points_.size());
+  if (out.cells < o.min_cells) return out;
+
+  // The search grid: K steps of one prior sigma each side, per axis; each candidate's log
+  // posterior is the match's log-likelihood plus the odometry prior's.
+  const int K = o.search_steps;
+  double half = 0.0;
+  for (const Point& pt : points_) half = std::max(half, pt.p.norm());
+  loadWindow(grid, predicted, half + K * sigma_t + 2.0 * grid.getResolution());
+  const int n = 2 * K + 1;
+  std::vector<double> log_post(static_cast<size_t>(n) * n * n);
+  double best = -1e300;
+  for (int a = -K; a <= K; ++a) {
+    const double phi = predicted.phi + a * sigma_r;
+    const double c = std::cos(phi), s = std::sin(phi);
+    for (int b = -K; b <= K; ++b) {
+      for (int e = -K; e <= K; ++e) {
+        const double lp = o.score_weight * score(c, s, predicted.x + b * sigma_t, predicted.y + e * sigma_t) -
+                          0.5 * (a * a + b * b + e * e);
+        const size_t k = (static_cast<size_t>(a + K) * n + (b + K)) * n + (e + K);
+        log_post[k] = lp;
+        best = std::max(best, lp);
+      }
+    }
+  }
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  double total = 0.0;
+  for (int a = -K; a <= K; ++a) {
+    for (int b = -K; b <= K; ++b) {
+      for (int e = -K; e <= K; ++e) {
+        const size_t k = (static_cast<size_t>(a + K) * n + (b + K)) * n + (e + K);
+        const double w = std::exp(log_post[k] - best);
+        const Eigen::Vector3d d(b * sigma_t, e * sigma_t, a * sigma_r);
+        mean += w * d;
+        second += w * d * d.transpose();
+        total += w;
+      }
+    }
+  }
+  mean /= total;
+  out.covariance = second / total - mean * mean.transpose();
+  out.corrected = Pose2{predicted.x + mean.x(), predicted.y + mean.y(), wrapPi(predicted.phi + mean.z())};
+  out.matched = true;
+  return out;
+}
+
+}  // namespace sonar_nn

@@ -1,0 +1,205 @@
+// Pose correction from the sonar: the matcher puts an offset ring back in a room, leaves the
+// along-axis position to odometry in a featureless corridor, and mapping with it keeps the
+// map of an exact-odometry run and reduces a drifting run's error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <vector>
+
+#include "sonar_nn_mapping/eval/map_score.h"
+#include "sonar_nn_mapping/mapping/map_raster.h"
+#include "sonar_nn_mapping/mapping/oracle_model.h"
+#include "sonar_nn_mapping/mapping/pose_correction.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
+#include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+#include "sonar_nn_mapping/sim/simulator.h"
+#include "sonar_nn_mapping/sim/trajectory.h"
+#include "sonar_nn_mapping/world/ground_truth.h"
+#include "sonar_nn_mapping/world/presets.h"
+
+namespace sonar_nn {
+namespace {
+
+const std::string kParams = std::string(SONAR_NN_SOURCE_DIR) + "/params/";
+
+struct MappedRun {
+  std::unique_ptr<SonarGridMap> map;
+  std::vector<SonarRing> rings;  ///< as inserted (corrected poses when correcting)
+  double rms_error_m = 0.0, max_error_m = 0.0, rms_heading_deg = 0.0;  ///< the rings' poses against the truth
+};
+
+// Maps a simulated run with the learned model from its odometry (or, with `true_poses`, from
+// the exact path); with `corrector`, the poses are corrected.
+MappedRun mapRun(const RobotConfig& robot, const SimulatedRun& run, bool true_poses,
+                 std::unique_ptr<PoseCorrector> corrector = nullptr, double extent_m = 14.0,
+                 const Plant* oracle_plant = nullptr) {
+  MappedRun m;
+  m.map = std::make_unique<SonarGridMap>(-3, extent_m, -3, 10, 0.05f);
+  m.map->configure(robot, makeInserter(oracle_plant ? "oracle" : "mlp", robot, "", LocalMapGeometry{}, oracle_plant));
+  if (corrector) m.map->setPoseCorrector(std::move(corrector));
+  m.map->setRingObserver([&m](const SonarRing& r) { m.rings.push_back(r); });
+  std::map<double, Pose2> truth;
+  for (const auto& f : run.firings) {
+    truth[f.t] = f.true_pose;
+    for (const auto& r : f.readings) m.map->addReading(r.sonar_index, r.range_m, true_poses ? f.true_pose : f.odometry, f.t);
+  }
+  double sq = 0.0, sq_h = 0.0;
+  for (const SonarRing& r : m.rings) {
+    const Pose2& t = truth.at(r.time_s);
+    const double e = std::hypot(r.pose.x - t.x, r.pose.y - t.y);
+    sq += e * e;
+    sq_h += std::pow(wrapPi(r.pose.phi - t.phi) * 180.0 / M_PI, 2);
+    m.max_error_m = std::max(m.max_error_m, e);
+  }
+  m.rms_error_m = std::sqrt(sq / m.rings.size());
+  m.rms_heading_deg = std::sqrt(sq_h / m.rings.size());
+  return m;
+}
+
+double balancedAccuracy(const SonarGridMap& map, const Plant& plant, const SimulatedRun& run) {
+  std::vector<Vec2> path;
+  for (const auto& f : run.firings) path.emplace_back(f.true_pose.x, f.true_pose.y);
+  return scoreMap(occupancyRaster(map), rasteriseTruth(plant), path).balanced_accuracy;
+}
+
+// In a room mapped with the true poses, rings whose pose is off by a known offset are put back
+// towards the truth: with ten rings matched together and a strong weight, the learned local
+// maps remove most of the offset. The oracle's local maps (the true geometry) bound what a
+// sharper model gives.
+TEST(PoseCorrection, RecoversAnInjectedOffsetInARoom) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  SimulationOptions sim;
+  sim.seed = 3;
+  const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+  MappedRun truth = mapRun(robot, run, true);
+  MappedRun oracle_truth = mapRun(robot, run, true, nullptr, 14.0, &plant);
+  const double dx = 0.06, dy = -0.04, dphi = 3.0 * M_PI / 180.0;
+  PoseCorrectionOptions o;
+  o.score_weight = 0.2;
+  o.window_rings = 10;
+  o.search_steps = 5;
+  struct Recovered {
+    double xy = 0, phi = 0;
+    int n = 0;
+  };
+  auto recover = [&](std::shared_ptr<const InverseSensorModel> model, PoseCorrectionOptions options, const MappedRun& truth) {
+    PoseCorrector corrector(model, options);
+    Recovered r;
+    for (size_t k = 20; k < truth.rings.size(); k += 7) {
+      for (size_t q = k - options.window_rings + 1; q <= k; ++q) corrector.addToWindow(truth.rings[q]);
+      const SonarRing& ring = truth.rings[k];
+      const Pose2 off{ring.pose.x + dx, ring.pose.y + dy, ring.pose.phi + dphi};
+      const PoseCorrection c = corrector.match(ring, off, 0.05, 3.0 * M_PI / 180.0, *truth.map);
+      if (!c.matched) continue;
+      r.xy += std::hypot(c.corrected.x - ring.pose.x, c.corrected.y - ring.pose.y);
+      r.phi += std::abs(wrapPi(c.corrected.phi - ring.pose.phi));
+      ++r.n;
+    }
+    r.xy /= r.n;
+    r.phi /= r.n;
+    return r;
+  };
+  const Recovered learned = recover(makeLearnedModel(robot, ""), o, truth);
+  PoseCorrectionOptions single = o;
+  single.window_rings = 1;
+  const Recovered one = recover(makeLearnedModel(robot, ""), single, truth);
+  PoseCorrectionOptions sharp = single;  // the oracle's certain cells: a weight for its score's scale
+  sharp.score_weight = 2.0;
+  const Recovered oracle = recover(std::make_shared<OracleInverseModel>(plant, robot), sharp, oracle_truth);
+  std::printf("[ figures  ] offset (%.2f m, %.2f m, %.1f deg) = %.4f m: mean error after the match, %d rings: "
+              "learned, 10 rings %.4f m %.2f deg; learned, 1 ring %.4f m %.2f deg; oracle (its own map), 1 ring %.4f m %.2f deg\n",
+              dx, dy, dphi * 180 / M_PI, std::hypot(dx, dy), learned.n, learned.xy, learned.phi * 180 / M_PI, one.xy,
+              one.phi * 180 / M_PI, oracle.xy, oracle.phi * 180 / M_PI);
+  ASSERT_GT(learned.n, 30);
+  EXPECT_LT(learned.xy, 0.6 * std::hypot(dx, dy));
+  EXPECT_LT(learned.phi, 0.7 * dphi);
+  EXPECT_LT(oracle.xy, 0.5 * std::hypot(dx, dy));
+  EXPECT_LT(oracle.phi, 0.2 * dphi);
+}
+
+// A straight corridor, 12 m of parallel walls and nothing else: across the axis and in heading
+// the walls say where the robot is, along it nothing does, so with exact odometry the corrected
+// along-axis position must stay with odometry's.
+TEST(PoseCorrection, FeaturelessCorridorLeavesTheAxisToOdometry) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  Plant plant;
+  plant.name = "straight-corridor";
+  const std::vector<Vec2> v{Vec2(0, 0), Vec2(14, 0), Vec2(14, 1.8), Vec2(0, 1.8)};
+  for (size_t i = 0; i < v.size(); ++i) plant.walls.push_back(Wall{v[i], v[(i + 1) % v.size()], Surface{Surface::kRough}});
+  plant.start = Pose2{1.0, 0.9, 0.0};
+  Trajectory t;
+  t.points = {Vec2(1.0, 0.9), Vec2(13.0, 0.9)};
+  SimulationOptions sim;
+  sim.seed = 4;
+  const SimulatedRun run = simulateRun(plant, robot, t, sim);
+  PoseCorrectionOptions strong;  // five times the default weight, a looser prior: shown, not held to the bound
+  strong.score_weight = 0.05;
+  strong.odometry_noise = {0.01, 0.01, 0.01, 0.01};
+  const std::vector<PoseCorrectionOptions> settings{PoseCorrectionOptions{}, strong};
+  for (size_t s = 0; s < settings.size(); ++s) {
+    const PoseCorrectionOptions& o = settings[s];
+    const bool is_default = s == 0;
+    MappedRun m = mapRun(robot, run, true, std::make_unique<PoseCorrector>(makeLearnedModel(robot, ""), o), 16.0);
+    double along = 0.0, across = 0.0, heading = 0.0;
+    int n = 0;
+    // The map's poses are the corrected ones; odometry is the truth here.
+    std::map<double, Pose2> truth;
+    for (const auto& f : run.firings) truth[f.t] = f.true_pose;
+    for (const SonarRing& r : m.rings) {
+      const Pose2& p = truth.at(r.time_s);
+      if (p.x < 3.0 || p.x > 11.0) continue;  // away from the end walls
+      ++n;
+      along = std::max(along, std::abs(r.pose.x - p.x));
+      across = std::max(across, std::abs(r.pose.y - p.y));
+      heading = std::max(heading, std::abs(wrapPi(r.pose.phi - p.phi)) * 180.0 / M_PI);
+    }
+    std::printf("[ figures  ] corridor, weight %.3f, %d rings in the middle 8 m: largest correction along the axis %.4f m, "
+                "across %.4f m, heading %.2f deg\n",
+                o.score_weight, n, along, across, heading);
+    ASSERT_GT(n, 50);
+    if (!is_default) continue;
+    EXPECT_LT(along, 0.05);
+    EXPECT_LT(across, 0.02);
+    EXPECT_LT(heading, 1.0);
+  }
+}
+
+// Mapping with correction: on exact odometry the map stays as good (balanced accuracy within
+// 0.005) and the poses stay near the truth; on drifting odometry the poses are no further
+// from the truth than odometry's.
+TEST(PoseCorrection, MappingKeepsExactRunsAndDoesNotAddDrift) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  const Trajectory trajectory = planAutoTrajectory(plant, robot);
+  SimulationOptions exact;
+  exact.seed = 7;
+  const SimulatedRun clean = simulateRun(plant, robot, trajectory, exact);
+  const MappedRun raw = mapRun(robot, clean, false);
+  const MappedRun corrected = mapRun(robot, clean, false, std::make_unique<PoseCorrector>(makeLearnedModel(robot, "")));
+  const double ba_raw = balancedAccuracy(*raw.map, plant, clean), ba_corrected = balancedAccuracy(*corrected.map, plant, clean);
+  SimulationOptions noisy = exact;
+  noisy.odometry_noise = {0.03, 0.03, 0.03, 0.03};
+  const SimulatedRun drifting = simulateRun(plant, robot, trajectory, noisy);
+  const MappedRun drift_raw = mapRun(robot, drifting, false);
+  const MappedRun drift_corrected =
+      mapRun(robot, drifting, false, std::make_unique<PoseCorrector>(makeLearnedModel(robot, "")));
+  std::printf("[ figures  ] plant2, exact odometry: balanced accuracy %.4f without, %.4f with correction; corrected poses "
+              "rms %.4f m, %.2f deg from the truth\n",
+              ba_raw, ba_corrected, corrected.rms_error_m, corrected.rms_heading_deg);
+  std::printf("[ figures  ] plant2, odometry noise 0.03: rms position error %.4f m raw, %.4f m corrected; heading %.2f, %.2f deg; "
+              "balanced accuracy %.4f, %.4f\n",
+              drift_raw.rms_error_m, drift_corrected.rms_error_m, drift_raw.rms_heading_deg, drift_corrected.rms_heading_deg,
+              balancedAccuracy(*drift_raw.map, plant, drifting), balancedAccuracy(*drift_corrected.map, plant, drifting));
+  EXPECT_EQ(raw.rings.size(), corrected.rings.size());
+  EXPECT_EQ(raw.rms_error_m, 0.0);
+  EXPECT_GT(ba_corrected, ba_raw - 0.005);
+  EXPECT_LT(corrected.rms_error_m, 0.05);
+  EXPECT_LT(drift_corrected.rms_error_m, 1.05 * drift_raw.rms_error_m);
+}
+
+}  // namespace
+}  // namespace sonar_nn

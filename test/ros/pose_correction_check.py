@@ -1,0 +1,73 @@
+#!/usr/bin/python3
+"""rostest: mapper_node with ~correct_odometry publishes /map in frame map, its corrected pose,
+and a map -> odom transform that, composed with odometry, gives that pose (REP 105)."""
+import math
+import os
+import sys
+import unittest
+
+import rospy
+import rostest
+import tf2_ros
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from nav_msgs.msg import OccupancyGrid
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import helpers  # noqa: E402
+
+
+def yaw(q):
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def compose(a, b):
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2])
+
+
+def planar(t):
+    return (t.transform.translation.x, t.transform.translation.y, yaw(t.transform.rotation))
+
+
+class PoseCorrectionNode(unittest.TestCase):
+    def test_map_to_odom_is_consistent_with_the_corrected_pose(self):
+        rospy.init_node("pose_correction_check")
+        buf = tf2_ros.Buffer(rospy.Duration(30.0))
+        tf2_ros.TransformListener(buf)
+        maps = []
+        checks = []  # (position error m, heading error rad, |map -> odom| m)
+
+        def on_pose(msg):
+            try:
+                odom_base = buf.lookup_transform("odom", "base_link", msg.header.stamp, rospy.Duration(0.2))
+                map_odom = buf.lookup_transform("map", "odom", rospy.Time(0))
+            except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException):
+                return
+            implied = compose(planar(map_odom), planar(odom_base))
+            p = msg.pose.pose
+            d = math.hypot(implied[0] - p.position.x, implied[1] - p.position.y)
+            h = abs(math.atan2(math.sin(implied[2] - yaw(p.orientation)), math.cos(implied[2] - yaw(p.orientation))))
+            checks.append((d, h, math.hypot(*planar(map_odom)[:2]), msg.header.frame_id, msg.pose.covariance[0]))
+
+        rospy.Subscriber("/mapper_node/pose", PoseWithCovarianceStamped, on_pose)
+        rospy.Subscriber("/map", OccupancyGrid, lambda m: maps.append(m))
+        helpers.wait_for(lambda: len(checks) >= 150, 90, "150 corrected poses with their transforms")
+        helpers.wait_for(lambda: maps, 10, "a /map")
+        worst_d = sorted(c[0] for c in checks)[int(0.95 * len(checks))]
+        worst_h = sorted(c[1] for c in checks)[int(0.95 * len(checks))]
+        moved = max(c[2] for c in checks)
+        print("[ figures  ] %d poses: 95th percentile |pose - map->odom (+) odom->base| %.4f m, %.3f deg; "
+              "largest map->odom offset %.3f m" % (len(checks), worst_d, math.degrees(worst_h), moved))
+        self.assertEqual(maps[-1].header.frame_id, "map")
+        self.assertTrue(all(c[3] == "map" for c in checks))
+        self.assertTrue(all(c[4] > 0.0 for c in checks))  # a covariance is given
+        # The transform composed with odometry is the corrected pose (a newer ring may have
+        # moved it by a few millimetres meanwhile).
+        self.assertLess(worst_d, 0.02)
+        self.assertLess(worst_h, math.radians(1.0))
+        # With drifting odometry the correction is not the identity.
+        self.assertGreater(moved, 0.005)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("sonar_nn_mapping", "pose_correction", PoseCorrectionNode)
