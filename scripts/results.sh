@@ -96,6 +96,9 @@ echo "results: output dead zone ablation (validation plants)" >&2
 echo "results: network size ablation (validation plants)" >&2
 "$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
 
+echo "results: pose correction (held-out plants)" >&2
+"$ROOT/scripts/evaluate_pose_correction.sh" "$WORK/pose_correction" > /dev/null
+
 echo "results: benchmark" >&2
 "$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" --json "$WORK/bench.json" > /dev/null
 
@@ -216,6 +219,13 @@ print("The B21 network trained with other hidden layers, all else as the shipped
 print("means over validation plants (random seeds 500-506), and the per-ring insertion time of each in one bench run.")
 print("The shipped 32,32 tanh network is kept: the smaller ones are faster but lose wall precision.\n")
 print(open(os.path.join(work, "network_size.md")).read())
+
+print("## Pose correction (held-out plants)\n")
+print("`map --correct-poses` with its defaults against raw odometry, by `scripts/evaluate_pose_correction.sh`: the B21 with")
+print("odometry noise a on all four parameters, noise seeds 1-3 (means), balanced accuracy (BA) and the poses' RMS error")
+print("against the truth; the first column is the same plant without noise. Then corridor2's 8 m leg driven out and back")
+print("(a = 0.03): how far apart the two passes put the same wall points (1-6 m along the leg, both walls).\n")
+print(open(os.path.join(work, "pose_correction", "pose_correction.md")).read())
 
 print("## Pioneer 3-DX, front array only\n")
 print("`params/p3dx_front.yaml` (8 sonars at +-10, +-30, +-50, +-90 degrees) and its shipped network")

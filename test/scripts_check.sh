@@ -28,6 +28,9 @@ check "train_seeds.sh wrote nothing for it" test ! -e "$SCRATCH/t"
 (SEEDS="1000 7" bash "$ROOT/scripts/evaluate_maps.sh" "$SCRATCH/e" > /dev/null 2>&1); rc=$?
 check "evaluate_maps.sh refuses a training seed" test $rc -eq 2
 check "evaluate_maps.sh wrote nothing for it" test ! -e "$SCRATCH/e"
+(SEEDS="1000 7" bash "$ROOT/scripts/evaluate_pose_correction.sh" "$SCRATCH/pc" > /dev/null 2>&1); rc=$?
+check "evaluate_pose_correction.sh refuses a training seed" test $rc -eq 2
+check "evaluate_pose_correction.sh wrote nothing for it" test ! -e "$SCRATCH/pc"
 (bash "$ROOT/scripts/fuzz.sh" 1 no_such_harness > /dev/null 2>&1); rc=$?
 check "fuzz.sh refuses an unknown harness" test $rc -eq 2
 (bash "$ROOT/scripts/fuzz.sh" soon > /dev/null 2>&1); rc=$?

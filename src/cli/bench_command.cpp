@@ -26,6 +26,7 @@
 #include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/mapping/pose_correction.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 #include "sonar_nn_mapping/world/presets.h"
@@ -169,8 +170,9 @@ void runBench(const BenchOptions& o) {
   // 1. Per-ring insertion time, every model on the same rings.
   std::cout << "bench: per-ring insertion, " << rings.size() << " rings of plant2 x " << o.repetitions << " repetitions" << std::endl;
   md << "## Per-ring insertion time\n\n" << rings.size() << " rings of a simulated B21 run in plant2 (24 sonars), each model on the same rings, "
-     << o.repetitions << " repetitions; a fresh 5 cm grid each time.\n\n"
+     << o.repetitions << " repetitions; a fresh 5 cm grid each time. `mlp+correction`: the learned model with pose correction on (default settings), its match included.\n\n"
      << "| model | median (ms) | p95 (ms) | median / MRPT stock |\n|---|---|---|---|\n";
+  // (mlp+correction: the learned model with pose correction on, the match included.)
   std::map<std::string, double> medians;
   std::vector<std::pair<std::string, std::vector<double>>> all;
   // Every compared model, then each extra network as "mlp:<file stem>".
@@ -192,6 +194,22 @@ void runBench(const BenchOptions& o) {
     }
     medians[model] = percentile(ms, 0.5);
     all.emplace_back(model, ms);
+  }
+  // The learned model with pose correction on (the default settings): match, then insertion.
+  {
+    std::vector<double> ms;
+    for (int rep = 0; rep < o.repetitions; ++rep) {
+      SonarGridMap map(-3, 10, -3, 8, 0.05f);
+      map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
+      map.setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, "")));
+      for (const auto& ring : rings) {
+        const auto t0 = Clock::now();
+        map.insertRing(ring);
+        ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      }
+    }
+    medians["mlp+correction"] = percentile(ms, 0.5);
+    all.emplace_back("mlp+correction", ms);
   }
   nlohmann::json js;
   js["robot"] = robot.name;
@@ -258,6 +276,13 @@ void runBench(const BenchOptions& o) {
   js["hour_log_single_thread_s"] = hour_single_s;
   js["hour_log_cli_s"] = hour_cli.seconds;
   js["hour_log_cli_peak_mib"] = hour_cli.peak_mib;
+  const ChildResult hour_corrected =
+      runChild({exe, "map", "--rawlog", hour_log, "--model", "mlp", "--correct-poses", "--out", o.work + "/hour_map_corrected"},
+               o.work + "/hour_map_corrected/summary.json");
+  md << "With pose correction (`map --correct-poses`, default settings): " << fmt(hour_corrected.seconds, 2) << " s ("
+     << fmt(1000.0 * hour_corrected.seconds / hour_rings, 3) << " ms a ring), peak memory " << fmt(hour_corrected.peak_mib, 1)
+     << " MiB.\n";
+  js["hour_log_corrected_cli_s"] = hour_corrected.seconds;
 
   // 3. Time and peak memory as the plant grows and as the log grows (the real CLI, one process each).
   md << "\n## Scale: the plant grows\n\n`sonar_nn map --model mlp` on 2,000 rings driven round a square room with pillars; "

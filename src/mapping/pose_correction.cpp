@@ -116,15 +116,36 @@ void PoseCorrector::addToWindow(const SonarRing& ring) {
   window_rings_.push_back(std::move(entry));
 }
 
-// Every window ring's points in the frame of the ring at `odometry`.
+// The window's rings in the frame of the ring at `odometry`, fused cell by cell: each local-map
+// cell of the newest ring's size gets the sum of the log-odds that fall into it (Bayes' rule),
+// placed at their mean position, so the match costs about what one ring's does.
 void PoseCorrector::windowPoints(const Pose2& odometry) {
   points_.clear();
+  if (window_rings_.size() == 1) {
+    points_ = window_rings_.front().points;
+    return;
+  }
+  const double cell = local_.geometry.cell_m;
+  const double reach = local_.geometry.halfWidth() + 1.0;  // the window's rings lie within a metre or so
+  const int n = 2 * static_cast<int>(std::ceil(reach / cell));
+  fused_.assign(static_cast<size_t>(n) * n, Fused{});
   for (const WindowRing& w : window_rings_) {
     const Pose2 rel = between(odometry, w.odometry);
     const double c = std::cos(rel.phi), s = std::sin(rel.phi);
     for (const Point& pt : w.points) {
-      points_.push_back(Point{Vec2(rel.x + c * pt.p.x() - s * pt.p.y(), rel.y + s * pt.p.x() + c * pt.p.y()), pt.w});
+      const Vec2 p(rel.x + c * pt.p.x() - s * pt.p.y(), rel.y + s * pt.p.x() + c * pt.p.y());
+      const int i = static_cast<int>(std::floor(p.x() / cell)) + n / 2, j = static_cast<int>(std::floor(p.y() / cell)) + n / 2;
+      if (i < 0 || j < 0 || i >= n || j >= n) continue;
+      Fused& f = fused_[static_cast<size_t>(j) * n + i];
+      f.sum += pt.w;
+      f.at += p;
+      ++f.count;
     }
+  }
+  for (const Fused& f : fused_) {
+    if (f.count == 0 || std::abs(f.sum) < options_.min_abs_log_odds) continue;
+    points_.push_back(Point{f.at / f.count, static_cast<float>(std::clamp(static_cast<double>(f.sum), -options_.max_abs_log_odds,
+                                                                          options_.max_abs_log_odds))});
   }
 }
 

@@ -1,0 +1,143 @@
+#!/usr/bin/env bash
+# Pose correction on held-out plants: maps runs with drifting odometry with and without
+# `map --correct-poses` and prints the table (Markdown); then a corridor driven out and back.
+# Plants: plant2, corridor2 and random plants with evaluation seeds (1000 and up) only.
+set -eo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage() {
+  cat <<EOF
+Usage: scripts/evaluate_pose_correction.sh [OUT_DIR] [EXTRA_MAP_ARGS]
+Simulates the B21 on plant2, corridor2 and five random evaluation plants (seeds 1000-1004:
+smooth, rough, mixed, smooth, rough) with odometry noise a = 0, 0.01 and 0.03 (all four
+parameters) and noise seeds 1, 2 and 3; maps each run with the learned model without and with
+--correct-poses; scores the maps and the poses against the truth. Then drives corridor2's long
+leg out and back with a = 0.03 and measures where each pass puts the same wall points.
+Prints the tables (Markdown) on stdout and writes OUT_DIR/pose_correction.md.
+  OUT_DIR         where the runs go (default: out/pose_correction); runs already there are reused
+  EXTRA_MAP_ARGS  more options for the corrected maps, in one argument (e.g. "--correction-window 10")
+Environment: SEEDS (default "1000 1001 1002 1003 1004": evaluation seeds, 1000 and up only).
+Takes about 10 minutes on 2 cores.
+EOF
+}
+case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "evaluate_pose_correction.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
+[ $# -le 2 ] || { echo "evaluate_pose_correction.sh: at most two arguments" >&2; usage >&2; exit 2; }
+OUT="${1:-$ROOT/out/pose_correction}"
+EXTRA="${2:-}"
+SEEDS="${SEEDS:-1000 1001 1002 1003 1004}"
+for s in $SEEDS; do
+  [[ "$s" =~ ^[0-9]+$ ]] && [ "$s" -ge 1000 ] || { echo "evaluate_pose_correction.sh: SEEDS: '$s' is not an evaluation seed (1000 and up)" >&2; exit 2; }
+done
+SONAR_NN="$ROOT/scripts/sonar_nn"
+mkdir -p "$OUT"
+SURFACES=(smooth rough mixed smooth rough)
+PLANTS="plant2 corridor2"
+i=0
+for s in $SEEDS; do
+  surface=${SURFACES[$((i % 5))]}; i=$((i + 1))
+  [ -f "$OUT/random-$s/plant/plant.yaml" ] || "$SONAR_NN" plant --random "$s" --surface "$surface" --out "$OUT/random-$s/plant" > /dev/null
+  PLANTS="$PLANTS random-$s"
+done
+for p in plant2 corridor2; do
+  [ -f "$OUT/$p/plant/plant.yaml" ] || "$SONAR_NN" plant --preset "$p" --out "$OUT/$p/plant" > /dev/null
+done
+
+map_and_score() {  # run dir, map dir, truth dir, then map options
+  local run="$1" map="$2" truth="$3"; shift 3
+  "$SONAR_NN" map --rawlog "$run/run.rawlog" --out "$map" "$@" > /dev/null
+  "$SONAR_NN" eval --map "$map/map.yaml" --truth "$truth/truth.yaml" --trajectory "$run/truth_path.txt" \
+    --estimated-trajectory "$map/trajectory.txt" > "$map/score.json" 2> /dev/null
+}
+
+for p in $PLANTS; do
+  for a in 0 0.01 0.03; do
+    for seed in 1 2 3; do
+      dir="$OUT/$p/a$a-s$seed"
+      [ -f "$dir/run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$OUT/$p/plant/plant.yaml" --seed "$seed" \
+        --odometry-noise "$a,$a,$a,$a" --out "$dir/run" > /dev/null
+      map_and_score "$dir/run" "$dir/raw" "$OUT/$p/plant"
+      # shellcheck disable=SC2086
+      map_and_score "$dir/run" "$dir/corrected" "$OUT/$p/plant" --correct-poses $EXTRA
+    done
+  done
+  echo "evaluate_pose_correction: $p done" >&2
+done
+
+# corridor2's long leg (both walls from x = 0 to 6.4 m), out and back.
+C="$OUT/corridor-out-and-back"
+mkdir -p "$C"
+printf '0.7 0.8 0\n7.2 0.8\n0.7 0.8\n' > "$C/waypoints.txt"
+[ -f "$C/run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$OUT/corridor2/plant/plant.yaml" --trajectory "$C/waypoints.txt" \
+  --seed 1 --odometry-noise 0.03,0.03,0.03,0.03 --out "$C/run" > /dev/null
+map_and_score "$C/run" "$C/raw" "$OUT/corridor2/plant"
+# shellcheck disable=SC2086
+map_and_score "$C/run" "$C/corrected" "$OUT/corridor2/plant" --correct-poses $EXTRA
+
+/usr/bin/python3 - "$OUT" "$PLANTS" <<'PY' | tee "$OUT/pose_correction.md"
+import json, math, statistics, sys
+out, plants = sys.argv[1], sys.argv[2].split()
+def score(p, a, s, kind):
+    return json.load(open("%s/%s/a%s-s%d/%s/score.json" % (out, p, a, s, kind)))
+print("| plant | a | BA noise-free (raw, corrected) | BA raw | BA corrected | RMS position raw (m) | RMS corrected (m) | RMS heading raw, corrected (deg) |")
+print("|---|---|---|---|---|---|---|---|")
+totals = {}
+for p in plants:
+    free = [score(p, "0", s, "raw")["balanced_accuracy"] for s in (1, 2, 3)]
+    free_c = [score(p, "0", s, "corrected")["balanced_accuracy"] for s in (1, 2, 3)]
+    for a in ("0", "0.01", "0.03"):
+        r = [score(p, a, s, "raw") for s in (1, 2, 3)]
+        c = [score(p, a, s, "corrected") for s in (1, 2, 3)]
+        m = lambda rows, k: statistics.mean(x[k] for x in rows)
+        row = (statistics.mean(free), statistics.mean(free_c), m(r, "balanced_accuracy"), m(c, "balanced_accuracy"),
+               m(r, "rms_position_error_m"), m(c, "rms_position_error_m"), m(r, "rms_heading_error_deg"), m(c, "rms_heading_error_deg"))
+        totals.setdefault(a, []).append(row)
+        print("| %s | %s | %.3f, %.3f | %.3f | %.3f | %.3f | %.3f | %.2f, %.2f |" % ((p, a) + row))
+for a, rows in totals.items():
+    mean = [statistics.mean(r[k] for r in rows) for k in range(8)]
+    print("| **mean** | %s | %.3f, %.3f | %.3f | %.3f | %.3f | %.3f | %.2f, %.2f |" % ((a,) + tuple(mean)))
+
+# Out and back: each pass (before / after the turn at the far end) places the corridor's wall
+# points y = 0 and y = 1.6 beside the robot; how far apart the two passes put the same point.
+def load(path):
+    rows = []
+    for line in open(path):
+        if line.strip() and not line.startswith("#"):
+            rows.append([float(v) for v in line.split()[:4]])
+    return rows
+truth = load(out + "/corridor-out-and-back/run/truth_path.txt")
+def true_at(t):
+    lo, hi = 0, len(truth) - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        if truth[mid][0] <= t: lo = mid
+        else: hi = mid
+    a, b = truth[lo], truth[hi]
+    f = 0.0 if b[0] == a[0] else min(1.0, max(0.0, (t - a[0]) / (b[0] - a[0])))
+    return [a[k] + f * (b[k] - a[k]) for k in range(1, 4)]
+def placed(est, tru, w):  # where a pose error E T^-1 puts the true world point w
+    dx, dy = w[0] - tru[0], w[1] - tru[1]
+    c, s = math.cos(tru[2]), math.sin(tru[2])
+    qx, qy = c * dx + s * dy, -s * dx + c * dy
+    c, s = math.cos(est[2]), math.sin(est[2])
+    return (est[0] + c * qx - s * qy, est[1] + s * qx + c * qy)
+def offsets(kind):
+    poses = load("%s/corridor-out-and-back/%s/trajectory.txt" % (out, kind))
+    t0 = truth[0][0]
+    pairs = [(true_at(p[0]), p[1:4]) for p in poses]
+    turn = max(range(len(pairs)), key=lambda k: pairs[k][0][0])
+    passes = (pairs[:turn], pairs[turn:])
+    worst, total, n = 0.0, 0.0, 0
+    for x in [1.0 + 0.25 * k for k in range(21)]:  # 1 m to 6 m along the leg
+        near = [min(ps, key=lambda q: abs(q[0][0] - x)) for ps in passes]
+        for wy in (0.0, 1.6):
+            a, b = placed(near[0][1], near[0][0], (x, wy)), placed(near[1][1], near[1][0], (x, wy))
+            d = math.hypot(a[0] - b[0], a[1] - b[1])
+            worst, total, n = max(worst, d), total + d, n + 1
+    return total / n, worst
+print()
+print("| corridor2 out and back, a = 0.03 | mean gap between the passes' walls (m) | largest (m) | RMS position error (m) |")
+print("|---|---|---|---|")
+for kind in ("raw", "corrected"):
+    mean_gap, worst = offsets(kind)
+    rms = json.load(open("%s/corridor-out-and-back/%s/score.json" % (out, kind)))["rms_position_error_m"]
+    print("| %s | %.3f | %.3f | %.3f |" % ("odometry" if kind == "raw" else "corrected", mean_gap, worst, rms))
+PY
