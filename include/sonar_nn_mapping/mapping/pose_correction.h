@@ -31,7 +31,8 @@ struct PoseCorrectionOptions {
   int min_cells = 20;             ///< fewer informative cells: no match, the prediction is used
   int search_steps = 3;           ///< candidates each side of the prediction, per axis, one prior sigma apart
   /// Rings matched together: the ring's local map and those of the rings before it, placed by
-  /// odometry's relative motion (short-range odometry is good; one ring of 24 readings is sparse).
+  /// odometry's relative motion (short-range odometry is good; one ring of 24 readings is
+  /// sparse) and fused cell by cell.
   int window_rings = 1;
 };
 
@@ -91,6 +92,12 @@ class PoseCorrector {
     std::vector<Point> points;
   };
   std::vector<WindowRing> window_rings_;  // oldest first
+  struct Fused {
+    float sum = 0.0f;
+    Vec2 at = Vec2::Zero();
+    int count = 0;
+  };
+  std::vector<Fused> fused_;
   void loadWindow(const SonarGridMap& grid, const Pose2& centre, double reach_m);
   double score(double cos_phi, double sin_phi, double tx, double ty) const;
 
