@@ -5,16 +5,21 @@ set -eo pipefail
 case "${1:-}" in
   -h|--help)
     cat <<EOF
-Usage: scripts/test.sh
+Usage: scripts/test.sh [--sanitize]
 Sets up and builds (scripts/setup.sh), builds and checks the ROS-free core
 (scripts/check_core_build.sh; SONAR_NN_SKIP_CORE_BUILD=1 skips it), runs the fuzz harnesses
 (all but rawlog) for 10 s each under AddressSanitizer and UndefinedBehaviorSanitizer
 (scripts/fuzz.sh; SONAR_NN_SKIP_FUZZ=1 skips it), then runs the whole test suite (GoogleTest unit tests,
 rostests, script checks) through colcon test; exits non-zero on any failure. Full output:
 log/test_output.txt.
+  --sanitize  instead: build the package with AddressSanitizer and UndefinedBehaviorSanitizer
+              (any report fails; leaks included) into build-asan/ and install-asan/ and run the
+              whole suite on that build. Full output: log/test_sanitize_output.txt. About
+              40 minutes on 2 cores.
 EOF
     exit 0 ;;
-  ?*) echo "test.sh: takes no arguments (see --help)" >&2; exit 2 ;;
+  --sanitize) SANITIZE=1 ;;
+  ?*) echo "test.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
 esac
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -22,6 +27,30 @@ cd "$ROOT"
 "$ROOT/scripts/setup.sh"
 
 export PATH="/usr/bin:$PATH"
+if [ "${SANITIZE:-0}" = 1 ]; then
+  # The same build with the sanitizers compiled in; the suite then runs on it. The rostests'
+  # scoring calls the regular install's sonar_nn; the nodes under test are the sanitized ones.
+  flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
+  echo "test: building with AddressSanitizer and UndefinedBehaviorSanitizer (build-asan/, install-asan/)"
+  MAKEFLAGS="${MAKEFLAGS:--j2}" colcon build --base-paths "$ROOT" --build-base "$ROOT/build-asan" --install-base "$ROOT/install-asan" \
+    --cmake-args -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS=$flags" \
+    "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined" \
+    > "$ROOT/log/build_sanitize_output.txt" 2>&1 || { tail -30 "$ROOT/log/build_sanitize_output.txt" >&2; echo "test: FAILED: the sanitized build" >&2; exit 1; }
+  export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1"
+  export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+  export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"
+  echo "test: running the suite on the sanitized build (colcon test)"
+  set +e
+  colcon test --base-paths "$ROOT" --build-base "$ROOT/build-asan" --install-base "$ROOT/install-asan" \
+    --event-handlers console_direct+ --return-code-on-test-failure \
+    --ctest-args --output-on-failure > "$ROOT/log/test_sanitize_output.txt" 2>&1
+  rc=$?
+  set -e
+  grep -E "^ *[0-9]+/[0-9]+ Test +#|tests passed|tests failed|ERROR: (AddressSanitizer|LeakSanitizer)|runtime error" "$ROOT/log/test_sanitize_output.txt" || true
+  [ $rc -eq 0 ] || { echo "test: FAILED under the sanitizers (exit $rc); full output in log/test_sanitize_output.txt" >&2; exit $rc; }
+  echo "test: sanitized: $(grep -E "tests passed, [0-9]+ tests failed out of [0-9]+" "$ROOT/log/test_sanitize_output.txt" | tail -n 1)"
+  exit 0
+fi
 # The core without ROS must build and map on its own (skip with SONAR_NN_SKIP_CORE_BUILD=1).
 if [ "${SONAR_NN_SKIP_CORE_BUILD:-0}" != 1 ]; then "$ROOT/scripts/check_core_build.sh"; fi
 # A short fuzzing run of the parsers, sanitizers on (skip with SONAR_NN_SKIP_FUZZ=1). The

@@ -12,8 +12,15 @@
 #include <mrpt/obs/CSensoryFrame.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -22,6 +29,7 @@
 #include "sonar_nn_mapping/io/map_server.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
+#include "sonar_nn_mapping/nn/sensor_net.h"
 #include "test_util.h"
 
 namespace sonar_nn {
@@ -202,6 +210,96 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
   }
   EXPECT_LT(rms[0], 1e-4);  // exact odometry: the rings sit on the true path
   EXPECT_GT(rms[1], 0.02);  // 3% odometry noise drifts by centimetres over the run
+}
+
+
+// Starts SONAR_NN_EXECUTABLE with `args`.
+pid_t start(const std::vector<std::string>& args) {
+  std::vector<char*> argv{const_cast<char*>(SONAR_NN_EXECUTABLE)};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (!freopen("/dev/null", "w", stdout)) _exit(126);
+    execv(SONAR_NN_EXECUTABLE, argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
+// Runs it to the end; returns its exit status.
+int runToEnd(const std::vector<std::string>& args) {
+  int status = 0;
+  waitpid(start(args), &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// Runs it and kills it (SIGKILL) as soon as a temporary file (name.tmp.PID) whose name is
+// not in `seen` shows up in `dir`: mid-write. Returns that file's name (then in `seen`), or
+// "" when it finished first.
+std::string killMidWrite(const std::vector<std::string>& args, const std::string& dir, std::set<std::string>& seen) {
+  const pid_t pid = start(args);
+  const std::string suffix = ".tmp." + std::to_string(pid);
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) != pid) {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+      const std::string name = e.path().filename().string();
+      const size_t at = name.find(suffix);
+      if (at == std::string::npos || seen.count(name.substr(0, at))) continue;
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      seen.insert(name.substr(0, at));
+      std::filesystem::remove(e.path());  // what a killed writer leaves behind
+      return name.substr(0, at);
+    }
+  }
+  return "";
+}
+
+// A `map` or `train` killed while it writes an output leaves every output it had written
+// before intact: each file is the previous run's (byte for byte: the same input gives the same
+// output), never a part. Each run is killed the moment it starts writing a file it had not
+// been killed on yet.
+TEST(Commands, KilledMidWriteLeavesThePreviousOutputsIntact) {
+  const std::string dir = test::scratchDir("kill");
+  ASSERT_EQ(cli::run({"plant", "--preset", "plant2", "--out", dir + "/plant"}), 0);
+  ASSERT_EQ(cli::run({"simulate", "--plant", dir + "/plant/plant.yaml", "--out", dir + "/run"}), 0);
+  // A large, fine map (7.6 M cells), so that the big files take a while to write.
+  const std::vector<std::string> map_args{"map", "--rawlog", dir + "/run/run.rawlog", "--margin", "25", "--resolution", "0.02",
+                                          "--out", dir + "/map"};
+  ASSERT_EQ(runToEnd(map_args), 0);
+  const std::vector<std::string> files{"map.png", "map.yaml", "map.pgm", "map.gridmap.gz", "trajectory.txt"};
+  std::map<std::string, std::string> reference;
+  for (const auto& f : files) reference[f] = readTextFile(dir + "/map/" + f);
+  std::set<std::string> seen;
+  std::string killed_on;
+  int intact = 0;
+  for (int k = 0; k < 8; ++k) {
+    const std::string f = killMidWrite(map_args, dir + "/map", seen);
+    if (f.empty()) break;  // every file it writes long enough to be seen has been tried
+    killed_on += " " + f;
+    bool all = true;
+    for (const auto& g : files) all &= readTextFile(dir + "/map/" + g) == reference[g];
+    all &= nlohmann::json::accept(readTextFile(dir + "/map/summary.json"));
+    intact += all;
+  }
+  // The model file of `train`, killed while writing it, is the previous model.
+  const std::string model_dir = dir + "/model";
+  makeDirectories(model_dir);
+  const std::vector<std::string> train_args{"train",        "--plants", "2", "--epochs", "2", "--test-plants", "0",
+                                            "--out", model_dir + "/model.yaml"};
+  ASSERT_EQ(runToEnd(train_args), 0);
+  const std::string trained = readTextFile(model_dir + "/model.yaml");
+  std::set<std::string> seen_train;
+  const bool train_killed = !killMidWrite(train_args, model_dir, seen_train).empty();
+  std::printf("[ figures  ] map killed while writing:%s; %d of %zu left every file intact; train killed while writing: %s\n",
+              killed_on.c_str(), intact, seen.size(), train_killed ? "yes" : "no (its file is written too fast to catch)");
+  EXPECT_GE(seen.size(), 2u);  // at least the big ones: map.pgm, map.gridmap.gz
+  EXPECT_EQ(intact, static_cast<int>(seen.size()));
+  EXPECT_EQ(readTextFile(model_dir + "/model.yaml"), trained);
+  EXPECT_NO_THROW(loadSensorNet(model_dir + "/model.yaml"));
 }
 
 }  // namespace
