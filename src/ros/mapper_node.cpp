@@ -11,6 +11,7 @@
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
 
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -194,6 +195,14 @@ class MapperNode {
   }
 
   bool replayMode() const { return !p_.rawlog_file.empty(); }
+
+  /// The counts at the end (the node stops on SIGINT): what was used and what was refused.
+  void logFinalStats() const {
+    // stdout: ROS logging is shut down with the node.
+    std::printf("mapper_node: at shutdown: %s; %zu messages without a pose (no TF), %zu messages refused\n",
+                describeStats(map_->stats()).c_str(), dropped_no_tf_, callback_errors_);
+    std::fflush(stdout);
+  }
 
  private:
   void logParams() const {
@@ -393,6 +402,7 @@ int main(int argc, char** argv) {
     sonar_nn::ros_bridge::MapperNode node(nh, pnh);
     if (node.replayMode()) node.replay();
     ros::spin();
+    node.logFinalStats();
   } catch (const std::exception& e) {
     ROS_FATAL("mapper_node: %s", e.what());
     return 2;
