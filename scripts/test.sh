@@ -36,6 +36,9 @@ if [ "${SANITIZE:-0}" = 1 ]; then
     --cmake-args -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release "-DCMAKE_CXX_FLAGS=$flags" \
     "-DCMAKE_EXE_LINKER_FLAGS=-fsanitize=address,undefined" "-DCMAKE_SHARED_LINKER_FLAGS=-fsanitize=address,undefined" \
     > "$ROOT/log/build_sanitize_output.txt" 2>&1 || { tail -30 "$ROOT/log/build_sanitize_output.txt" >&2; echo "test: FAILED: the sanitized build" >&2; exit 1; }
+  # For tests that load the sanitized MRPT plugin into MRPT's own programs (LD_PRELOAD).
+  SONAR_NN_SANITIZER_PRELOAD="$(gcc -print-file-name=libasan.so):$(gcc -print-file-name=libubsan.so)"
+  export SONAR_NN_SANITIZER_PRELOAD
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
   export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -538,7 +539,12 @@ TEST(EndToEnd, ObservationsToMapLoadsThePlugin) {
   std::ofstream(ini) << "[MappingApplication]\nmlpSonarGrid_count=1\n[MappingApplication_mlpSonarGrid_00_creationOpts]\n"
                         "min_x=-1\nmax_x=6\nmin_y=-1\nmax_y=5\nresolution=0.05\nmodel_file=" << kParams << "b21_mlp.yaml\n"
                      << "robot_config=" << kParams << "b21.yaml\n";
-  const std::string cmd = "LD_PRELOAD=" + plugin + " observations2map " + ini + " " + r.dir + "/run/run.simplemap " + r.dir +
+  // A sanitized build's plugin needs the sanitizer runtimes loaded first into MRPT's own
+  // (unsanitized) program; its leaks are not ours to report.
+  const char* runtimes = std::getenv("SONAR_NN_SANITIZER_PRELOAD");
+  const std::string preload = runtimes && *runtimes ? "ASAN_OPTIONS=detect_leaks=0 LD_PRELOAD=" + std::string(runtimes) + ":" + plugin
+                                                    : "LD_PRELOAD=" + plugin;
+  const std::string cmd = preload + " observations2map " + ini + " " + r.dir + "/run/run.simplemap " + r.dir +
                           "/o2m < /dev/null > " + r.dir + "/o2m.log 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0) << readTextFile(r.dir + "/o2m.log");
   EXPECT_TRUE(fs::exists(r.dir + "/o2m_sonar_nn__SonarGridMap_00.png"));
