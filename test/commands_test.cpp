@@ -276,29 +276,39 @@ TEST(Commands, KilledMidWriteLeavesThePreviousOutputsIntact) {
   std::set<std::string> seen;
   std::string killed_on;
   int intact = 0;
-  for (int k = 0; k < 8; ++k) {
+  // A kill can come too late on a loaded machine (the file was renamed first): the run then
+  // finished, its outputs are the same again, and the next run tries the same file anew.
+  for (int attempt = 0; attempt < 12 && seen.size() < files.size() + 1; ++attempt) {
     const std::string f = killMidWrite(map_args, dir + "/map", seen);
-    if (f.empty()) break;  // every file it writes long enough to be seen has been tried
-    killed_on += " " + f;
+    if (!f.empty()) killed_on += " " + f;
     bool all = true;
     for (const auto& g : files) all &= readTextFile(dir + "/map/" + g) == reference[g];
     all &= nlohmann::json::accept(readTextFile(dir + "/map/summary.json"));
-    intact += all;
+    if (!f.empty()) intact += all;
+    EXPECT_TRUE(all) << (f.empty() ? "after a complete run" : "after a kill while writing " + f);
   }
-  // The model file of `train`, killed while writing it, is the previous model.
+  // The model file of `train`, killed while writing it, is a whole model.
   const std::string model_dir = dir + "/model";
   makeDirectories(model_dir);
   const std::vector<std::string> train_args{"train",        "--plants", "2", "--epochs", "2", "--test-plants", "0",
                                             "--out", model_dir + "/model.yaml"};
   ASSERT_EQ(runToEnd(train_args), 0);
-  const std::string trained = readTextFile(model_dir + "/model.yaml");
-  std::set<std::string> seen_train;
-  const bool train_killed = !killMidWrite(train_args, model_dir, seen_train).empty();
+  bool train_killed = false;
+  for (int attempt = 0; attempt < 10 && !train_killed; ++attempt) {
+    const std::string before = readTextFile(model_dir + "/model.yaml");  // its provenance dates each run
+    std::set<std::string> seen_train;
+    train_killed = !killMidWrite(train_args, model_dir, seen_train).empty();
+    if (!train_killed) continue;
+    // The previous model, or (the kill landing just after the rename) the whole new one.
+    const std::string after = readTextFile(model_dir + "/model.yaml");
+    EXPECT_NO_THROW(loadSensorNet(model_dir + "/model.yaml"));
+    std::printf("[ figures  ] train killed while writing: the file is %s\n", after == before ? "the previous model" : "the new model, whole");
+  }
   std::printf("[ figures  ] map killed while writing:%s; %d of %zu left every file intact; train killed while writing: %s\n",
-              killed_on.c_str(), intact, seen.size(), train_killed ? "yes" : "no (its file is written too fast to catch)");
+              killed_on.c_str(), intact, seen.size(), train_killed ? "yes" : "no");
   EXPECT_GE(seen.size(), 2u);  // at least the big ones: map.pgm, map.gridmap.gz
   EXPECT_EQ(intact, static_cast<int>(seen.size()));
-  EXPECT_EQ(readTextFile(model_dir + "/model.yaml"), trained);
+  EXPECT_TRUE(train_killed);
   EXPECT_NO_THROW(loadSensorNet(model_dir + "/model.yaml"));
 }
 
