@@ -15,7 +15,7 @@ log/test_output.txt.
   --sanitize  instead: build the package with AddressSanitizer and UndefinedBehaviorSanitizer
               (any report fails; leaks included) into build-asan/ and install-asan/ and run the
               whole suite on that build. Full output: log/test_sanitize_output.txt. About
-              40 minutes on 2 cores.
+              30 minutes on 2 cores (the build 21, the suite 7).
 EOF
     exit 0 ;;
   --sanitize) SANITIZE=1 ;;
