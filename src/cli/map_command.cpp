@@ -78,9 +78,10 @@ struct FirstPass {
 // grow with the log) and copied beside the map at the end.
 class TrajectoryWriter {
  public:
-  explicit TrajectoryWriter(double start_s) : start_s_(start_s), file_(std::tmpfile()) {
+  TrajectoryWriter(double start_s, bool corrected) : start_s_(start_s), file_(std::tmpfile()) {
     if (!file_) throw std::runtime_error("cannot open a temporary file for trajectory.txt");
-    std::fprintf(file_, "# t x y phi: the pose each ring was inserted at (odometry frame; s from the first observation at %.6f)\n", start_s);
+    std::fprintf(file_, "# t x y phi: the pose each ring was inserted at (%s; s from the first observation at %.6f)\n",
+                 corrected ? "corrected from the sonar, map frame" : "odometry frame", start_s);
   }
   ~TrajectoryWriter() { std::fclose(file_); }
   void add(const SonarRing& ring) {
@@ -260,7 +261,7 @@ void runMap(const MapOptions& o) {
     if (o.correction_window > 0) c.window_rings = o.correction_window;
     map->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, o.nn_model), c));
   }
-  TrajectoryWriter trajectory(first.start_s.value_or(0.0));
+  TrajectoryWriter trajectory(first.start_s.value_or(0.0), map->poseCorrector() != nullptr);
   map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
   std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
