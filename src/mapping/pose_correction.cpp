@@ -149,14 +149,6 @@ void PoseCorrector::windowPoints(const Pose2& odometry) {
   }
 }
 
-double PoseCorrector::matchScore(const SonarRing& ring, const Pose2& pose, const SonarGridMap& grid) {
-  windowPoints(ring.pose);
-  double half = 0.0;
-  for (const Point& pt : points_) half = std::max(half, pt.p.norm());
-  loadWindow(grid, pose, half + 2.0 * grid.getResolution());
-  return score(std::cos(pose.phi), std::sin(pose.phi), pose.x, pose.y);
-}
-
 PoseCorrection PoseCorrector::match(const SonarRing& ring, const Pose2& predicted, double sigma_t, double sigma_r,
                                     const SonarGridMap& grid) {
   const PoseCorrectionOptions& o = options_;

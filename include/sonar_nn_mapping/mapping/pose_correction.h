@@ -69,8 +69,6 @@ class PoseCorrector {
   /// with a prior of these standard deviations.
   PoseCorrection match(const SonarRing& ring, const Pose2& predicted, double sigma_xy_m, double sigma_phi_rad,
                        const SonarGridMap& grid);
-  /// The match score of `ring` placed at `pose` in `grid` (what match() weighs).
-  double matchScore(const SonarRing& ring, const Pose2& pose, const SonarGridMap& grid);
   /// The last ring's correction (all zero before the first).
   const PoseCorrection& last() const { return last_; }
   /// map -> odom: the last corrected pose composed with the inverse of its odometry pose
