@@ -27,6 +27,32 @@ cd "$ROOT"
 "$ROOT/scripts/setup.sh"
 
 export PATH="/usr/bin:$PATH"
+# The whole suite through colcon test on one build (build base, install base, the log file
+# under log/, a prefix for the summary line); exits on any failure.
+run_suite() {
+  local build="$1" install="$2" out="$ROOT/log/$3" label="$4" rc summary
+  export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"
+  set +e
+  colcon test --base-paths "$ROOT" --build-base "$ROOT/$build" --install-base "$ROOT/$install" \
+    --event-handlers console_direct+ --return-code-on-test-failure \
+    --ctest-args --output-on-failure > "$out" 2>&1
+  rc=$?
+  set -e
+  # ctest's own lines (failures, the summary 'N% tests passed, N tests failed out of N') and
+  # any sanitizer report.
+  grep -E "^ *[0-9]+/[0-9]+ Test +#|tests passed|tests failed|Failed|\*\*\*|ERROR: (AddressSanitizer|LeakSanitizer)|runtime error:" "$out" || true
+  if [ $rc -ne 0 ]; then
+    echo "test: FAILED (exit $rc); full output in ${out#"$ROOT"/}" >&2
+    grep -E "^\[  FAILED  \]" "$out" | sort -u | head -30 >&2 || true
+    exit $rc
+  fi
+  summary=$(grep -E "tests passed, [0-9]+ tests failed out of [0-9]+" "$out" | tail -n 1)
+  if [ -z "$summary" ]; then
+    echo "test: no ctest summary found: the suite did not run" >&2
+    exit 1
+  fi
+  echo "test: $label$summary"
+}
 if [ "${SANITIZE:-0}" = 1 ]; then
   # The same build with the sanitizers compiled in; the suite then runs on it. The rostests'
   # scoring calls the regular install's sonar_nn; the nodes under test are the sanitized ones.
@@ -41,17 +67,8 @@ if [ "${SANITIZE:-0}" = 1 ]; then
   export SONAR_NN_SANITIZER_PRELOAD
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"
   echo "test: running the suite on the sanitized build (colcon test)"
-  set +e
-  colcon test --base-paths "$ROOT" --build-base "$ROOT/build-asan" --install-base "$ROOT/install-asan" \
-    --event-handlers console_direct+ --return-code-on-test-failure \
-    --ctest-args --output-on-failure > "$ROOT/log/test_sanitize_output.txt" 2>&1
-  rc=$?
-  set -e
-  grep -E "^ *[0-9]+/[0-9]+ Test +#|tests passed|tests failed|ERROR: (AddressSanitizer|LeakSanitizer)|runtime error" "$ROOT/log/test_sanitize_output.txt" || true
-  [ $rc -eq 0 ] || { echo "test: FAILED under the sanitizers (exit $rc); full output in log/test_sanitize_output.txt" >&2; exit $rc; }
-  echo "test: sanitized: $(grep -E "tests passed, [0-9]+ tests failed out of [0-9]+" "$ROOT/log/test_sanitize_output.txt" | tail -n 1)"
+  run_suite build-asan install-asan test_sanitize_output.txt "sanitized: "
   exit 0
 fi
 # The core without ROS must build and map on its own (skip with SONAR_NN_SKIP_CORE_BUILD=1).
@@ -63,24 +80,5 @@ if [ "${SONAR_NN_SKIP_FUZZ:-0}" != 1 ]; then
   echo "test: fuzzing the parsers for 10 s each (scripts/fuzz.sh 10)"
   SONAR_NN_FUZZ_SEED=1 "$ROOT/scripts/fuzz.sh" 10 plant_yaml robot_yaml model_yaml map_server map_ini || { echo "test: FAILED: a fuzz harness crashed (inputs in build-fuzz/crash-*)" >&2; exit 1; }
 fi
-export CTEST_PARALLEL_LEVEL="${CTEST_PARALLEL_LEVEL:-2}"
 echo "test: running the suite (colcon test)"
-set +e
-colcon test --base-paths "$ROOT" --build-base "$ROOT/build" --install-base "$ROOT/install" \
-  --event-handlers console_direct+ --return-code-on-test-failure \
-  --ctest-args --output-on-failure > "$ROOT/log/test_output.txt" 2>&1
-rc=$?
-set -e
-# ctest's own lines: failures and the summary ('100% tests passed, 0 tests failed out of N').
-grep -E "^ *[0-9]+/[0-9]+ Test +#|tests passed|tests failed|Failed|\*\*\*" "$ROOT/log/test_output.txt" || true
-if [ $rc -ne 0 ]; then
-  echo "test: FAILED (exit $rc); full output in log/test_output.txt" >&2
-  grep -E "^\[  FAILED  \]" "$ROOT/log/test_output.txt" | sort -u | head -30 >&2 || true
-  exit $rc
-fi
-summary=$(grep -E "tests passed, [0-9]+ tests failed out of [0-9]+" "$ROOT/log/test_output.txt" | tail -n 1)
-if [ -z "$summary" ]; then
-  echo "test: no ctest summary found: the suite did not run" >&2
-  exit 1
-fi
-echo "test: $summary"
+run_suite build install test_output.txt ""

@@ -69,6 +69,8 @@ double YamlFields::numberOr(const YAML::Node& map, const std::string& key, const
 long long YamlFields::integer(const YAML::Node& node, const std::string& field) const {
   const double v = number(node, field);
   if (v != std::floor(v)) fail(node, field, "expected a whole number");
+  // Beyond long long's range the conversion is undefined: refuse it (2^63 is exact in double).
+  if (!(v >= -9223372036854775808.0 && v < 9223372036854775808.0)) fail(node, field, "is out of range for a whole number");
   return static_cast<long long>(v);
 }
 
