@@ -20,6 +20,7 @@
 #include <sstream>
 
 #include "cli.h"
+#include "options.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/eval/model_comparison.h"
 #include "sonar_nn_mapping/common/error.h"
@@ -43,6 +44,7 @@ struct BenchOptions {
   std::string exe;  ///< the sonar_nn timed as a process; empty: this executable
   std::string json;                   ///< also write the figures as JSON here
   std::vector<std::string> nn_models;  ///< extra learned models timed beside the shipped one
+  std::string models;                  ///< comma-separated compared models timed (empty: all); mrpt always
   int repetitions = 5;
   bool quick = false;
   bool insertion_only = false;
@@ -157,6 +159,12 @@ Plant squarePlant(double side) {
 }
 
 void runBench(const BenchOptions& o) {
+  std::vector<std::string> models = splitList(o.models);
+  std::vector<std::string> known = comparedModels();
+  known.push_back("mlp+correction");
+  for (const auto& m : models) {
+    if (std::find(known.begin(), known.end(), m) == known.end()) throw InputError("--models: unknown model '" + m + "'");
+  }
   const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
   makeDirectories(o.work);
   std::ostringstream md;
@@ -177,7 +185,10 @@ void runBench(const BenchOptions& o) {
   std::vector<std::pair<std::string, std::vector<double>>> all;
   // Every compared model, then each extra network as "mlp:<file stem>".
   std::vector<std::pair<std::string, std::shared_ptr<RingInserter>>> timed;
-  for (const auto& model : comparedModels()) timed.emplace_back(model, makeInserter(model, robot, "", LocalMapGeometry{}, &plant));
+  for (const auto& model : comparedModels()) {
+    const bool wanted = models.empty() || model == "mrpt" || std::find(models.begin(), models.end(), model) != models.end();
+    if (wanted) timed.emplace_back(model, makeInserter(model, robot, "", LocalMapGeometry{}, &plant));
+  }
   for (const auto& file : o.nn_models) {
     timed.emplace_back("mlp:" + std::filesystem::path(file).stem().string(), makeInserter("mlp", robot, file, LocalMapGeometry{}));
   }
@@ -196,7 +207,7 @@ void runBench(const BenchOptions& o) {
     all.emplace_back(model, ms);
   }
   // The learned model with pose correction on (the default settings): match, then insertion.
-  {
+  if (models.empty() || std::find(models.begin(), models.end(), "mlp+correction") != models.end()) {
     std::vector<double> ms;
     for (int rep = 0; rep < o.repetitions; ++rep) {
       SonarGridMap map(-3, 10, -3, 8, 0.05f);
@@ -341,6 +352,9 @@ void addBenchCommand(CLI::App& app, Action& action) {
                   "scale rows");
   cmd->add_option("--nn-model", o->nn_models,
                   "Also time this learned model (a network file) on the same rings, as 'mlp:<file stem>'; repeatable");
+  cmd->add_option("--models", o->models,
+                  "Comma-separated subset of the timed models (default: all of mlp, mrpt, mrpt-tuned, rsl, cone, oracle,\n"
+                  "mlp+correction); mrpt, the ratios' reference, is always timed");
   cmd->add_flag("--insertion-only", o->insertion_only, "Only the per-ring insertion times (no logs, no processes)");
   cmd->callback([&action, o] { action = [o] { runBench(*o); }; });
 }

@@ -106,19 +106,16 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
     if (columns <= 0) continue;
     const double dx0 = idx2x(jx0) - in.pose_x;
     const double fx0d = (c * dx0 + s * dy) / in.cell_m + centre, fy0d = (-s * dx0 + c * dy) / in.cell_m + centre;
-    // Each cell's offset from the robot along x, stepped as the definition steps it.
-    double* dx = out.dx;
-    dx[0] = dx0;
-    for (int t = 1; t < columns; ++t) dx[t] = dx[t - 1] + res;
     // The cells whose four nearest local centres all exist (0 <= f and f < n - 1 for both
-    // indices) form one run of the row, [inside_lo, inside_hi]: decided in double precision,
-    // so that a row running along the local map's edge (a heading of exactly 0 or 90
-    // degrees) is in or out as the exact geometry says, not as float rounding does.
+    // indices) form one run of the row, [inside_lo, inside_hi]: decided in double precision
+    // from each cell's offset as the definition computes it, so that a row running along the
+    // local map's edge (a heading of exactly 0 or 90 degrees) is in or out as the exact
+    // geometry says, not as float rounding does.
     const double lastd = n - 1;
-    auto local_x = [&](int t) { return (c * dx[t] + s * dy) / in.cell_m + centre; };
-    auto local_y = [&](int t) { return (-s * dx[t] + c * dy) / in.cell_m + centre; };
+    auto offset_x = [&](int t) { return static_cast<double>(idx2x(jx0 + t)) - in.pose_x; };
     auto inside_at = [&](int t) {
-      const double x = local_x(t), y = local_y(t);
+      const double dx = offset_x(t);
+      const double x = (c * dx + s * dy) / in.cell_m + centre, y = (-s * dx + c * dy) / in.cell_m + centre;
       return x >= 0.0 && y >= 0.0 && x < lastd && y < lastd;
     };
     double t_lo = 0.0, t_hi = columns - 1.0;
@@ -131,66 +128,128 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
     int inside_lo = static_cast<int>(std::max(0.0, t_lo)), inside_hi = static_cast<int>(std::min(columns - 1.0, t_hi));
     while (inside_lo <= inside_hi && !inside_at(inside_lo)) ++inside_lo;
     while (inside_hi >= inside_lo && !inside_at(inside_hi)) --inside_hi;
+    // Within the row a cell's local indices are the row's first plus t steps (exact when the
+    // heading makes a step 0, as along an axis; otherwise within 1e-14 of a cell).
     // Cells whose four nearest local centres do not all exist, or whose block says nothing,
     // get weight 0 in `keep`; the rest Eq. 4's value, clamped for its log-odds.
     int t = 0;
-#if defined(__AVX2__) && defined(__FMA__)
+    int padded = columns;  // the row's cells plus the lanes the vector loop ran past its end
+#if defined(__AVX512F__)
+    // Sixteen cells at a time, the four values gathered; the last step's lanes past the row
+    // get 0.5 and weight 0 (the row's storage is a multiple of 16 floats).
+    {
+      const __m512 one = _mm512_set1_ps(1.0f), half_ = _mm512_set1_ps(0.5f), three_halves = _mm512_set1_ps(1.5f);
+      const __m512 eps = _mm512_set1_ps(1e-14f), lo_p = _mm512_set1_ps(1e-6f), hi_p = _mm512_set1_ps(1.0f - 1e-6f);
+      const __m512i lane_i = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+      const __m512i run_lo = _mm512_set1_epi32(inside_lo - 1), run_hi = _mm512_set1_epi32(inside_hi + 1);
+      const __m512d lane_d = _mm512_setr_pd(0, 1, 2, 3, 4, 5, 6, 7), eight = _mm512_set1_pd(8.0);
+      const __m512d vfx0 = _mm512_set1_pd(fx0d), vfy0 = _mm512_set1_pd(fy0d);
+      const __m512d vsx = _mm512_set1_pd(step_fxd), vsy = _mm512_set1_pd(step_fyd);
+      const __m512d zero_d = _mm512_setzero_pd(), vinside = _mm512_set1_pd(last_inside);
+      const __m512i vn = _mm512_set1_epi32(n);
+      // 1 / sqrt: the hardware estimate (14 bits) and one Newton step.
+      auto inverse_sqrt = [&](__m512 d2) {
+        d2 = _mm512_max_ps(d2, eps);
+        const __m512 r = _mm512_rsqrt14_ps(d2);
+        return _mm512_mul_ps(r, _mm512_fnmadd_ps(_mm512_mul_ps(half_, d2), _mm512_mul_ps(r, r), three_halves));
+      };
+      // Eight lanes of a fractional index in double: its floor and its fraction.
+      auto split = [&](__m512d f, __m256i& whole, __m256& fraction) {
+        f = _mm512_min_pd(_mm512_max_pd(f, zero_d), vinside);
+        whole = _mm512_cvttpd_epi32(f);  // truncation = floor here
+        fraction = _mm512_cvtpd_ps(_mm512_sub_pd(f, _mm512_cvtepi32_pd(whole)));
+      };
+      auto join_i = [](__m256i lo, __m256i hi) { return _mm512_inserti64x4(_mm512_castsi256_si512(lo), hi, 1); };
+      auto join_f = [](__m256 lo, __m256 hi) {
+        return _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castps_pd(_mm512_castps256_ps512(lo)), _mm256_castps_pd(hi), 1));
+      };
+      for (; t < columns; t += 16) {
+        const __m512d ta = _mm512_add_pd(_mm512_set1_pd(static_cast<double>(t)), lane_d), tb = _mm512_add_pd(ta, eight);
+        __m256i ia, ib, ja, jb;
+        __m256 ua, ub, va, vb;
+        split(_mm512_add_pd(vfx0, _mm512_mul_pd(ta, vsx)), ia, ua);
+        split(_mm512_add_pd(vfx0, _mm512_mul_pd(tb, vsx)), ib, ub);
+        split(_mm512_add_pd(vfy0, _mm512_mul_pd(ta, vsy)), ja, va);
+        split(_mm512_add_pd(vfy0, _mm512_mul_pd(tb, vsy)), jb, vb);
+        const __m512i k0 = _mm512_add_epi32(_mm512_mullo_epi32(join_i(ja, jb), vn), join_i(ia, ib));
+        const __m512 u = join_f(ua, ub), v = join_f(va, vb);
+        const __m512 u1 = _mm512_sub_ps(one, u), v1 = _mm512_sub_ps(one, v);
+        const __m512 uu = _mm512_mul_ps(u, u), vv = _mm512_mul_ps(v, v), uu1 = _mm512_mul_ps(u1, u1), vv1 = _mm512_mul_ps(v1, v1);
+        const __m512 w0 = inverse_sqrt(_mm512_add_ps(uu, vv)), w1 = inverse_sqrt(_mm512_add_ps(uu1, vv));
+        const __m512 w2 = inverse_sqrt(_mm512_add_ps(uu, vv1)), w3 = inverse_sqrt(_mm512_add_ps(uu1, vv1));
+        const __m512 a0 = _mm512_i32gather_ps(k0, value, 4), a1 = _mm512_i32gather_ps(k0, value + 1, 4);
+        const __m512 a2 = _mm512_i32gather_ps(k0, value + n, 4), a3 = _mm512_i32gather_ps(k0, value + n + 1, 4);
+        const __m512 num = _mm512_fmadd_ps(w0, a0, _mm512_fmadd_ps(w1, a1, _mm512_fmadd_ps(w2, a2, _mm512_mul_ps(w3, a3))));
+        const __m512 p = _mm512_div_ps(num, _mm512_add_ps(_mm512_add_ps(w0, w1), _mm512_add_ps(w2, w3)));
+        const __m512i ti = _mm512_add_epi32(_mm512_set1_epi32(t), lane_i);
+        const __mmask16 inside = _mm512_cmpgt_epi32_mask(ti, run_lo) & _mm512_cmpgt_epi32_mask(run_hi, ti);
+        const __m512i said = _mm512_i32gather_epi32(k0, informative, 4);
+        const __mmask16 kept = inside & _mm512_test_epi32_mask(said, said);
+        _mm512_store_ps(evidence + t, _mm512_mask_blend_ps(kept, half_, _mm512_min_ps(_mm512_max_ps(p, lo_p), hi_p)));
+        _mm512_storeu_ps(keep + t, _mm512_maskz_mov_ps(kept, one));
+      }
+      padded = t;
+    }
+#elif defined(__AVX2__) && defined(__FMA__)
     // Eight cells at a time, the four values gathered.
-    const __m256 one = _mm256_set1_ps(1.0f);
-    const __m256i lane_i = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
-    const __m256i run_lo = _mm256_set1_epi32(inside_lo - 1), run_hi = _mm256_set1_epi32(inside_hi + 1);
-    const __m256d vc = _mm256_set1_pd(c), vs = _mm256_set1_pd(s), sdy = _mm256_set1_pd(s * dy), cdy = _mm256_set1_pd(c * dy);
-    const __m256d vcell = _mm256_set1_pd(in.cell_m), vcentre = _mm256_set1_pd(centre);
-    const __m256d zero_d = _mm256_setzero_pd(), vinside = _mm256_set1_pd(last_inside);
-    const __m256 eps = _mm256_set1_ps(1e-14f);
-    const __m256 half_ = _mm256_set1_ps(0.5f), three_halves = _mm256_set1_ps(1.5f);
-    const __m256 lo_p = _mm256_set1_ps(1e-6f), hi_p = _mm256_set1_ps(1.0f - 1e-6f);
-    const __m256i vn = _mm256_set1_epi32(n);
-    // 1 / sqrt: the hardware estimate and one Newton step (relative error about 1e-7).
-    auto inverse_sqrt = [&](__m256 d2) {
-      d2 = _mm256_max_ps(d2, eps);
-      const __m256 r = _mm256_rsqrt_ps(d2);
-      return _mm256_mul_ps(r, _mm256_fnmadd_ps(_mm256_mul_ps(half_, d2), _mm256_mul_ps(r, r), three_halves));
-    };
-    // Four lanes of a fractional index in double: its floor and its fraction.
-    auto split = [&](__m256d f, __m128i& whole, __m128& fraction) {
-      f = _mm256_min_pd(_mm256_max_pd(_mm256_add_pd(_mm256_div_pd(f, vcell), vcentre), zero_d), vinside);
-      whole = _mm256_cvttpd_epi32(f);  // truncation = floor here
-      fraction = _mm256_cvtpd_ps(_mm256_sub_pd(f, _mm256_cvtepi32_pd(whole)));
-    };
-    for (; t + 8 <= columns; t += 8) {
-      const __m256i ti = _mm256_add_epi32(_mm256_set1_epi32(t), lane_i);
-      const __m256 inside = _mm256_castsi256_ps(_mm256_and_si256(_mm256_cmpgt_epi32(ti, run_lo), _mm256_cmpgt_epi32(run_hi, ti)));
-      __m128i ia, ib, ja, jb;
-      __m128 ua, ub, va, vb;
-      // c dx + s dy and -s dx + c dy, computed as the definition computes them (no fused
-      // multiply-add, so the same roundings).
-      const __m256d da = _mm256_loadu_pd(dx + t), db = _mm256_loadu_pd(dx + t + 4);
-      split(_mm256_add_pd(_mm256_mul_pd(vc, da), sdy), ia, ua);
-      split(_mm256_add_pd(_mm256_mul_pd(vc, db), sdy), ib, ub);
-      split(_mm256_sub_pd(cdy, _mm256_mul_pd(vs, da)), ja, va);
-      split(_mm256_sub_pd(cdy, _mm256_mul_pd(vs, db)), jb, vb);
-      const __m256i i0 = _mm256_set_m128i(ib, ia), j0 = _mm256_set_m128i(jb, ja);
-      const __m256i k0 = _mm256_add_epi32(_mm256_mullo_epi32(j0, vn), i0);
-      const __m256 u = _mm256_set_m128(ub, ua), v = _mm256_set_m128(vb, va);
-      const __m256 u1 = _mm256_sub_ps(one, u), v1 = _mm256_sub_ps(one, v);
-      const __m256 uu = _mm256_mul_ps(u, u), vv = _mm256_mul_ps(v, v), uu1 = _mm256_mul_ps(u1, u1), vv1 = _mm256_mul_ps(v1, v1);
-      const __m256 w0 = inverse_sqrt(_mm256_add_ps(uu, vv)), w1 = inverse_sqrt(_mm256_add_ps(uu1, vv));
-      const __m256 w2 = inverse_sqrt(_mm256_add_ps(uu, vv1)), w3 = inverse_sqrt(_mm256_add_ps(uu1, vv1));
-      const __m256 a0 = _mm256_i32gather_ps(value, k0, 4), a1 = _mm256_i32gather_ps(value + 1, k0, 4);
-      const __m256 a2 = _mm256_i32gather_ps(value + n, k0, 4), a3 = _mm256_i32gather_ps(value + n + 1, k0, 4);
-      const __m256 num = _mm256_fmadd_ps(w0, a0, _mm256_fmadd_ps(w1, a1, _mm256_fmadd_ps(w2, a2, _mm256_mul_ps(w3, a3))));
-      const __m256 p = _mm256_div_ps(num, _mm256_add_ps(_mm256_add_ps(w0, w1), _mm256_add_ps(w2, w3)));
-      _mm256_storeu_ps(evidence + t, _mm256_min_ps(_mm256_max_ps(p, lo_p), hi_p));
-      const __m256i said = _mm256_i32gather_epi32(informative, k0, 4);
-      const __m256 says = _mm256_castsi256_ps(_mm256_xor_si256(_mm256_cmpeq_epi32(said, _mm256_setzero_si256()), _mm256_set1_epi32(-1)));
-      _mm256_storeu_ps(keep + t, _mm256_and_ps(_mm256_and_ps(inside, says), one));
+    {
+      const __m256 one = _mm256_set1_ps(1.0f);
+      const __m256i lane_i = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+      const __m256i run_lo = _mm256_set1_epi32(inside_lo - 1), run_hi = _mm256_set1_epi32(inside_hi + 1);
+      const __m256d lane_d = _mm256_setr_pd(0, 1, 2, 3), four = _mm256_set1_pd(4.0);
+      const __m256d vfx0 = _mm256_set1_pd(fx0d), vfy0 = _mm256_set1_pd(fy0d);
+      const __m256d vsx = _mm256_set1_pd(step_fxd), vsy = _mm256_set1_pd(step_fyd);
+      const __m256d zero_d = _mm256_setzero_pd(), vinside = _mm256_set1_pd(last_inside);
+      const __m256 eps = _mm256_set1_ps(1e-14f);
+      const __m256 half_ = _mm256_set1_ps(0.5f), three_halves = _mm256_set1_ps(1.5f);
+      const __m256 lo_p = _mm256_set1_ps(1e-6f), hi_p = _mm256_set1_ps(1.0f - 1e-6f);
+      const __m256i vn = _mm256_set1_epi32(n);
+      // 1 / sqrt: the hardware estimate and one Newton step (relative error about 1e-7).
+      auto inverse_sqrt = [&](__m256 d2) {
+        d2 = _mm256_max_ps(d2, eps);
+        const __m256 r = _mm256_rsqrt_ps(d2);
+        return _mm256_mul_ps(r, _mm256_fnmadd_ps(_mm256_mul_ps(half_, d2), _mm256_mul_ps(r, r), three_halves));
+      };
+      // Four lanes of a fractional index in double: its floor and its fraction.
+      auto split = [&](__m256d f, __m128i& whole, __m128& fraction) {
+        f = _mm256_min_pd(_mm256_max_pd(f, zero_d), vinside);
+        whole = _mm256_cvttpd_epi32(f);  // truncation = floor here
+        fraction = _mm256_cvtpd_ps(_mm256_sub_pd(f, _mm256_cvtepi32_pd(whole)));
+      };
+      for (; t < columns; t += 8) {
+        const __m256i ti = _mm256_add_epi32(_mm256_set1_epi32(t), lane_i);
+        const __m256 inside = _mm256_castsi256_ps(_mm256_and_si256(_mm256_cmpgt_epi32(ti, run_lo), _mm256_cmpgt_epi32(run_hi, ti)));
+        const __m256d ta = _mm256_add_pd(_mm256_set1_pd(static_cast<double>(t)), lane_d), tb = _mm256_add_pd(ta, four);
+        __m128i ia, ib, ja, jb;
+        __m128 ua, ub, va, vb;
+        split(_mm256_add_pd(vfx0, _mm256_mul_pd(ta, vsx)), ia, ua);
+        split(_mm256_add_pd(vfx0, _mm256_mul_pd(tb, vsx)), ib, ub);
+        split(_mm256_add_pd(vfy0, _mm256_mul_pd(ta, vsy)), ja, va);
+        split(_mm256_add_pd(vfy0, _mm256_mul_pd(tb, vsy)), jb, vb);
+        const __m256i i0 = _mm256_set_m128i(ib, ia), j0 = _mm256_set_m128i(jb, ja);
+        const __m256i k0 = _mm256_add_epi32(_mm256_mullo_epi32(j0, vn), i0);
+        const __m256 u = _mm256_set_m128(ub, ua), v = _mm256_set_m128(vb, va);
+        const __m256 u1 = _mm256_sub_ps(one, u), v1 = _mm256_sub_ps(one, v);
+        const __m256 uu = _mm256_mul_ps(u, u), vv = _mm256_mul_ps(v, v), uu1 = _mm256_mul_ps(u1, u1), vv1 = _mm256_mul_ps(v1, v1);
+        const __m256 w0 = inverse_sqrt(_mm256_add_ps(uu, vv)), w1 = inverse_sqrt(_mm256_add_ps(uu1, vv));
+        const __m256 w2 = inverse_sqrt(_mm256_add_ps(uu, vv1)), w3 = inverse_sqrt(_mm256_add_ps(uu1, vv1));
+        const __m256 a0 = _mm256_i32gather_ps(value, k0, 4), a1 = _mm256_i32gather_ps(value + 1, k0, 4);
+        const __m256 a2 = _mm256_i32gather_ps(value + n, k0, 4), a3 = _mm256_i32gather_ps(value + n + 1, k0, 4);
+        const __m256 num = _mm256_fmadd_ps(w0, a0, _mm256_fmadd_ps(w1, a1, _mm256_fmadd_ps(w2, a2, _mm256_mul_ps(w3, a3))));
+        const __m256 p = _mm256_div_ps(num, _mm256_add_ps(_mm256_add_ps(w0, w1), _mm256_add_ps(w2, w3)));
+        const __m256i said = _mm256_i32gather_epi32(informative, k0, 4);
+        const __m256 says = _mm256_castsi256_ps(_mm256_xor_si256(_mm256_cmpeq_epi32(said, _mm256_setzero_si256()), _mm256_set1_epi32(-1)));
+        const __m256 kept = _mm256_and_ps(inside, says);
+        _mm256_store_ps(evidence + t, _mm256_blendv_ps(half_, _mm256_min_ps(_mm256_max_ps(p, lo_p), hi_p), kept));
+        _mm256_storeu_ps(keep + t, _mm256_and_ps(kept, one));
+      }
+      padded = t;
     }
 #endif
     for (; t < columns; ++t) {
       const bool inside = t >= inside_lo && t <= inside_hi;
-      const double x = std::min(std::max(local_x(t), 0.0), last_inside);
-      const double y = std::min(std::max(local_y(t), 0.0), last_inside);
+      const double x = std::min(std::max(fx0d + t * step_fxd, 0.0), last_inside);
+      const double y = std::min(std::max(fy0d + t * step_fyd, 0.0), last_inside);
       const int i0 = static_cast<int>(x), j0 = static_cast<int>(y);  // truncation = floor here
       const int k0 = j0 * n + i0;
       if (!inside || !informative[k0]) {
@@ -209,8 +268,9 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
       evidence[t] = std::min(std::max(p, 1e-6f), 1.0f - 1e-6f);
       keep[t] = 1.0f;
     }
-    Eigen::Map<Eigen::ArrayXf> e(evidence, columns);
-    e = (e / (1.0f - e)).log() * Eigen::Map<const Eigen::ArrayXf>(keep, columns);
+    // The log-odds over whole vectors (the padding lanes hold 0.5 and weight 0).
+    Eigen::Map<Eigen::ArrayXf> e(evidence, padded);
+    e = (e / (1.0f - e)).log() * Eigen::Map<const Eigen::ArrayXf>(keep, padded);
     out.start[out.rows] = iy * in.size_x + jx0;
     out.length[out.rows] = columns;
     ++out.rows;

@@ -74,9 +74,8 @@ void computeRingEvidence(kernels::Eq4 eq4, const SonarRing& ring, const LocalMap
   }
   if (out.scratch.size() < static_cast<size_t>(columns)) {
     out.scratch.resize(columns);
-    out.dx.resize(columns);
   }
-  kernels::Eq4Output result{out.start.data(), out.length.data(), out.evidence.data(), out.scratch.data(), out.dx.data()};
+  kernels::Eq4Output result{out.start.data(), out.length.data(), out.evidence.data(), out.scratch.data()};
   eq4(in, result);
   out.rows = result.rows;
 }

@@ -86,7 +86,6 @@ struct Eq4Output {
   int* length;
   float* evidence;
   float* scratch;  ///< bound_columns floats
-  double* dx;      ///< bound_columns doubles
   int rows = 0;
 };
 using Eq4 = void (*)(const Eq4Input& in, Eq4Output& out);

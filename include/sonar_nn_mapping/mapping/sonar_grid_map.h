@@ -45,7 +45,6 @@ struct RingEvidence {
   kernels::AlignedFloats evidence;
   kernels::AlignedFloats value, scratch;  ///< scratch: the local map in single precision, a row
   std::vector<int> informative;       ///< scratch: per 2 x 2 block (by its first cell), a value is not 0.5
-  std::vector<double> dx;             ///< scratch: a row's offsets
 };
 
 /// Fuses an inverse model's local map into the grid: Eq. 4 per global cell under the local
