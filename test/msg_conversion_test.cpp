@@ -162,7 +162,9 @@ TEST(SonarCloud, PointsGoToTheSonarWhoseAxisTheyLieOnAndMissingSonarsAreNoEcho) 
   int echoes = 0;
   for (const auto& r : a.readings) {
     echoes += r.echo;
-    if (!r.echo) EXPECT_DOUBLE_EQ(r.range_m, b21.range.max_m);
+    if (!r.echo) {
+      EXPECT_DOUBLE_EQ(r.range_m, b21.range.max_m);
+    }
   }
   EXPECT_EQ(echoes, 4);
 }

@@ -80,7 +80,6 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
   const double step_fxd = c * res / in.cell_m, step_fyd = -s * res / in.cell_m;
   const double last_inside = std::nextafter(static_cast<double>(n - 1), 0.0);
   const float* value = in.value;
-  const int* informative = in.informative;
   float* evidence = out.evidence;
   float* keep = out.scratch;
   out.rows = 0;
@@ -130,8 +129,9 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
     while (inside_hi >= inside_lo && !inside_at(inside_hi)) --inside_hi;
     // Within the row a cell's local indices are the row's first plus t steps (exact when the
     // heading makes a step 0, as along an axis; otherwise within 1e-14 of a cell).
-    // Cells whose four nearest local centres do not all exist, or whose block says nothing,
-    // get weight 0 in `keep`; the rest Eq. 4's value, clamped for its log-odds.
+    // Cells whose four nearest local centres do not all exist, or are all 0.5 (Eq. 4 gives
+    // 0.5, which leaves the cell unchanged), get weight 0 in `keep`; the rest Eq. 4's value,
+    // clamped for its log-odds.
     int t = 0;
     int padded = columns;  // the row's cells plus the lanes the vector loop ran past its end
 #if defined(__AVX512F__)
@@ -183,8 +183,9 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
         const __m512 p = _mm512_div_ps(num, _mm512_add_ps(_mm512_add_ps(w0, w1), _mm512_add_ps(w2, w3)));
         const __m512i ti = _mm512_add_epi32(_mm512_set1_epi32(t), lane_i);
         const __mmask16 inside = _mm512_cmpgt_epi32_mask(ti, run_lo) & _mm512_cmpgt_epi32_mask(run_hi, ti);
-        const __m512i said = _mm512_i32gather_epi32(k0, informative, 4);
-        const __mmask16 kept = inside & _mm512_test_epi32_mask(said, said);
+        const __mmask16 says = _mm512_cmp_ps_mask(a0, half_, _CMP_NEQ_UQ) | _mm512_cmp_ps_mask(a1, half_, _CMP_NEQ_UQ) |
+                               _mm512_cmp_ps_mask(a2, half_, _CMP_NEQ_UQ) | _mm512_cmp_ps_mask(a3, half_, _CMP_NEQ_UQ);
+        const __mmask16 kept = inside & says;
         _mm512_store_ps(evidence + t, _mm512_mask_blend_ps(kept, half_, _mm512_min_ps(_mm512_max_ps(p, lo_p), hi_p)));
         _mm512_storeu_ps(keep + t, _mm512_maskz_mov_ps(kept, one));
       }
@@ -237,8 +238,8 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
         const __m256 a2 = _mm256_i32gather_ps(value + n, k0, 4), a3 = _mm256_i32gather_ps(value + n + 1, k0, 4);
         const __m256 num = _mm256_fmadd_ps(w0, a0, _mm256_fmadd_ps(w1, a1, _mm256_fmadd_ps(w2, a2, _mm256_mul_ps(w3, a3))));
         const __m256 p = _mm256_div_ps(num, _mm256_add_ps(_mm256_add_ps(w0, w1), _mm256_add_ps(w2, w3)));
-        const __m256i said = _mm256_i32gather_epi32(informative, k0, 4);
-        const __m256 says = _mm256_castsi256_ps(_mm256_xor_si256(_mm256_cmpeq_epi32(said, _mm256_setzero_si256()), _mm256_set1_epi32(-1)));
+        const __m256 says = _mm256_or_ps(_mm256_or_ps(_mm256_cmp_ps(a0, half_, _CMP_NEQ_UQ), _mm256_cmp_ps(a1, half_, _CMP_NEQ_UQ)),
+                                         _mm256_or_ps(_mm256_cmp_ps(a2, half_, _CMP_NEQ_UQ), _mm256_cmp_ps(a3, half_, _CMP_NEQ_UQ)));
         const __m256 kept = _mm256_and_ps(inside, says);
         _mm256_store_ps(evidence + t, _mm256_blendv_ps(half_, _mm256_min_ps(_mm256_max_ps(p, lo_p), hi_p), kept));
         _mm256_storeu_ps(keep + t, _mm256_and_ps(kept, one));
@@ -252,7 +253,7 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
       const double y = std::min(std::max(fy0d + t * step_fyd, 0.0), last_inside);
       const int i0 = static_cast<int>(x), j0 = static_cast<int>(y);  // truncation = floor here
       const int k0 = j0 * n + i0;
-      if (!inside || !informative[k0]) {
+      if (!inside || (value[k0] == 0.5f && value[k0 + 1] == 0.5f && value[k0 + n] == 0.5f && value[k0 + n + 1] == 0.5f)) {
         evidence[t] = 0.5f;
         keep[t] = 0.0f;
         continue;
@@ -275,6 +276,38 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
     out.length[out.rows] = columns;
     ++out.rows;
     evidence += (columns + kAlignFloats - 1) / kAlignFloats * kAlignFloats;
+  }
+}
+
+SONAR_NN_KERNELS_EXPORT void apply(const Bayes& grid, const int* start, const int* length, int rows, const float* evidence) {
+  const float max_l = grid.max_log_odds, range = grid.range, per_unit = grid.per_unit;
+  for (int r = 0; r < rows; ++r) {
+    float* l = grid.log_odds + start[r];
+    signed char* cell = grid.cells + start[r];
+    const int count = length[r];
+    int t = 0;
+#if defined(__AVX512F__)
+    const __m512 vmax = _mm512_set1_ps(max_l), vrange = _mm512_set1_ps(range), vper = _mm512_set1_ps(per_unit);
+    const __m512 half_ = _mm512_set1_ps(0.5f), zero = _mm512_setzero_ps();
+    for (; t < count; t += 16) {
+      const __mmask16 lanes = count - t >= 16 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << (count - t)) - 1u);
+      const __m512 e = _mm512_maskz_loadu_ps(lanes, evidence + t);
+      const __m512 sum = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(_mm512_maskz_loadu_ps(lanes, l + t), e), _mm512_sub_ps(zero, vmax)), vmax);
+      _mm512_mask_storeu_ps(l + t, lanes, sum);
+      const __mmask16 changed = _mm512_mask_cmp_ps_mask(lanes, e, zero, _CMP_NEQ_UQ);
+      const __m512 at = _mm512_add_ps(_mm512_mul_ps(_mm512_add_ps(_mm512_min_ps(_mm512_max_ps(sum, _mm512_sub_ps(zero, vrange)), vrange), vrange), vper), half_);
+      const __m512i value = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), changed, _mm512_cvttps_epi32(at), grid.cell_value, 4);
+      _mm512_mask_cvtepi32_storeu_epi8(cell + t, changed, value);
+    }
+#endif
+    for (; t < count; ++t) {
+      const float sum = std::min(std::max(l[t] + evidence[t], -max_l), max_l);
+      l[t] = sum;
+      if (evidence[t] != 0.0f) {
+        cell[t] = static_cast<signed char>(grid.cell_value[static_cast<int>((std::min(std::max(sum, -range), range) + range) * per_unit + 0.5f)]);
+      }
+    }
+    evidence += (count + kAlignFloats - 1) / kAlignFloats * kAlignFloats;
   }
 }
 

@@ -50,19 +50,11 @@ void computeRingEvidence(kernels::Eq4 eq4, const SonarRing& ring, const LocalMap
                          RingEvidence& out) {
   const LocalMapGeometry& g = local.geometry;
   const int n = g.cells;
-  // The local map in single precision, and which 2 x 2 blocks of cells say anything: Eq. 4
-  // over a block whose four values are 0.5 gives 0.5, which leaves a cell unchanged.
+  // The local map in single precision.
   out.value.resize(local.p_occ.size());
   for (size_t k = 0; k < out.value.size(); ++k) out.value[k] = static_cast<float>(local.p_occ[k]);
-  out.informative.assign(static_cast<size_t>(n) * n, 0);
   const float* v = out.value.data();
-  for (int j = 0; j + 1 < n; ++j) {
-    for (int i = 0; i + 1 < n; ++i) {
-      const int k = g.index(i, j);
-      out.informative[k] = v[k] != 0.5f || v[k + 1] != 0.5f || v[k + n] != 0.5f || v[k + n + 1] != 0.5f;
-    }
-  }
-  kernels::Eq4Input in{v, out.informative.data(), n, g.cell_m, ring.pose.x, ring.pose.y, ring.pose.phi,
+  kernels::Eq4Input in{v, n, g.cell_m, ring.pose.x, ring.pose.y, ring.pose.phi,
                        grid.x_min, grid.y_min, grid.resolution, grid.size_x, grid.size_y};
   int rows = 0, columns = 0;
   kernels::eq4Bounds(in, rows, columns);
@@ -138,7 +130,7 @@ struct LocalMapInserter::Pipeline {
 };
 
 LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model)
-    : model_(std::move(model)), eq4_(kernels::bestKernels().eq4), local_(model_->geometry()) {}
+    : model_(std::move(model)), eq4_(kernels::bestKernels().eq4), apply_(kernels::bestKernels().apply), local_(model_->geometry()) {}
 
 LocalMapInserter::~LocalMapInserter() = default;
 
@@ -200,18 +192,8 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   p.work.notify_one();
 }
 
-void LocalMapInserter::applyEvidence(const RingEvidence& e, SonarGridMap& grid) {
-  float* layer = grid.exactLayer();
-  const float max_l = static_cast<float>(grid.sonarOptions.max_log_odds);
-  const float* evidence = e.evidence.data();
-  for (int r = 0; r < e.rows; ++r) {
-    const int length = e.length[r];
-    Eigen::Map<Eigen::ArrayXf> l(layer + e.start[r], length);
-    const Eigen::Map<const Eigen::ArrayXf> add(evidence, length);
-    l = (l + add).max(-max_l).min(max_l);
-    grid.writeChangedCells(e.start[r], evidence, length);
-    evidence += (length + kernels::kAlignFloats - 1) / kernels::kAlignFloats * kernels::kAlignFloats;
-  }
+void LocalMapInserter::applyEvidence(const RingEvidence& e, SonarGridMap& grid) const {
+  grid.applyEvidenceRows(apply_, e.start.data(), e.length.data(), e.rows, e.evidence.data());
 }
 
 void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
@@ -361,12 +343,15 @@ class CellValueTable {
  public:
   static constexpr float kRange = 20.0f;  // beyond it P(free) rounds to 0 or 1 in float
   static constexpr int kPerUnit = 256;
-  CellValueTable() : table_(static_cast<size_t>(2 * kRange * kPerUnit) + 1) {
+  CellValueTable() : table_(static_cast<size_t>(2 * kRange * kPerUnit) + 1), wide_(table_.size()) {
     for (size_t i = 0; i < table_.size(); ++i) {
       const double l = static_cast<double>(i) / kPerUnit - kRange;
       table_[i] = mrpt::maps::COccupancyGridMap2D::p2l(static_cast<float>(1.0 - fromLogOdds(l)));
+      wide_[i] = table_[i];
     }
   }
+  /// The same values as ints, for the kernels' gathers.
+  const int* wide() const { return wide_.data(); }
   mrpt::maps::COccupancyGridMap2D::cellType operator()(float l) const {
     const float x = (std::clamp(l, -kRange, kRange) + kRange) * kPerUnit + 0.5f;
     return table_[static_cast<size_t>(x)];
@@ -374,6 +359,7 @@ class CellValueTable {
 
  private:
   std::vector<mrpt::maps::COccupancyGridMap2D::cellType> table_;
+  std::vector<int> wide_;
 };
 
 const CellValueTable& cellValueTable() {
@@ -392,11 +378,14 @@ void SonarGridMap::flushToCells() {
   touched_.clear();
 }
 
-void SonarGridMap::writeChangedCells(int start, const float* evidence, int count) {
-  const CellValueTable& value = cellValueTable();
-  for (int i = 0; i < count; ++i) {
-    if (evidence[i] != 0.0f) m_map[start + i] = value(log_odds_[start + i]);
-  }
+void SonarGridMap::applyEvidenceRows(kernels::Apply apply, const int* start, const int* length, int rows, const float* evidence) {
+  static_assert(sizeof(cellType) == 1, "the Bayes kernel writes MRPT's 8-bit cells");
+  if (log_odds_.size() != static_cast<size_t>(getSizeX()) * getSizeY()) ensureLayer();
+  const CellValueTable& table = cellValueTable();
+  const kernels::Bayes bayes{log_odds_.data(), reinterpret_cast<signed char*>(m_map.data()), table.wide(),
+                             CellValueTable::kRange, static_cast<float>(CellValueTable::kPerUnit),
+                             static_cast<float>(sonarOptions.max_log_odds)};
+  apply(bayes, start, length, rows, evidence);
 }
 
 double SonarGridMap::occupancyLogOdds(int ix, int iy) const {

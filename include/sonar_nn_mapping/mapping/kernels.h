@@ -70,7 +70,6 @@ using Forward = void (*)(const FirstLayer& first, const Net& net, int n, float* 
 /// Eq. 4 of one ring's local map at the global cells under it.
 struct Eq4Input {
   const float* value;      ///< the local map, n x n, cell (i, j) at j * n + i
-  const int* informative;  ///< per 2 x 2 block, by its first cell: 1 when a value is not 0.5
   int n;
   double cell_m;
   double pose_x, pose_y, pose_phi;  ///< the ring's pose in the grid's frame
@@ -93,11 +92,24 @@ using Eq4 = void (*)(const Eq4Input& in, Eq4Output& out);
 /// The most rows and cells per row a ring's output can have.
 void eq4Bounds(const Eq4Input& in, int& bound_rows, int& bound_columns);
 
+/// Bayes' rule for one ring's evidence (Eq4Output's rows): each cell's log-odds plus its
+/// evidence, clamped to +-max_log_odds, and MRPT's 8-bit cell rewritten where the evidence
+/// is not 0.
+struct Bayes {
+  float* log_odds;         ///< the exact layer, row-major as the grid
+  signed char* cells;      ///< MRPT's cells, the same order
+  const int* cell_value;   ///< MRPT's cell of log-odds l: cell_value[(clamp(l, -range, range) + range) * per_unit + 0.5]
+  float range, per_unit;
+  float max_log_odds;
+};
+using Apply = void (*)(const Bayes& grid, const int* start, const int* length, int rows, const float* evidence);
+
 /// The fastest kernels this CPU runs, and their name ("avx512", "avx2-fma" or "baseline").
 /// SONAR_NN_KERNELS=baseline or avx2-fma in the environment caps the choice there.
 struct Kernels {
   Forward forward;
   Eq4 eq4;
+  Apply apply;
   std::string name;
 };
 Kernels bestKernels();

@@ -44,7 +44,6 @@ struct RingEvidence {
   std::vector<int> start, length;
   kernels::AlignedFloats evidence;
   kernels::AlignedFloats value, scratch;  ///< scratch: the local map in single precision, a row
-  std::vector<int> informative;       ///< scratch: per 2 x 2 block (by its first cell), a value is not 0.5
 };
 
 /// Fuses an inverse model's local map into the grid: Eq. 4 per global cell under the local
@@ -70,9 +69,10 @@ class LocalMapInserter : public RingInserter {
  private:
   struct Pipeline;
   void applyOldest(SonarGridMap& grid, bool wait);
-  static void applyEvidence(const RingEvidence& evidence, SonarGridMap& grid);
+  void applyEvidence(const RingEvidence& evidence, SonarGridMap& grid) const;
   std::shared_ptr<const InverseSensorModel> model_;
   kernels::Eq4 eq4_;  ///< the Eq. 4 kernel chosen for this CPU
+  kernels::Apply apply_;  ///< the Bayes kernel chosen for this CPU
   bool pipelined_ = false;
   std::unique_ptr<Pipeline> pipeline_;  ///< started by the first ring once pipelined
   LocalMap local_;
@@ -178,16 +178,11 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   void fuseOccupancy(int ix, int iy, double p_occ);
   /// Writes the exact layer's touched cells into MRPT's cells.
   void flushToCells();
-  /// For inserters' hot loops: the exact occupancy log-odds layer, one float per cell in
-  /// MRPT's row-major order (valid until the grid is resized). A cell changed through it
-  /// reaches MRPT's cells with writeCells().
-  float* exactLayer() {
-    if (log_odds_.size() != static_cast<size_t>(getSizeX()) * getSizeY()) ensureLayer();
-    return log_odds_.data();
-  }
-  /// Writes `count` cells of the exact layer from row-major index `start` into MRPT's cells,
-  /// those whose `evidence` is not 0.
-  void writeChangedCells(int start, const float* evidence, int count);
+  /// Bayes' rule for one ring's evidence, by the kernel given: row r adds `evidence` (its
+  /// rows each from a multiple of kernels::kAlignFloats) to `length[r]` cells of the exact
+  /// layer from row-major index `start[r]`, clamped to +-max_log_odds, and rewrites MRPT's
+  /// cells whose evidence is not 0.
+  void applyEvidenceRows(kernels::Apply apply, const int* start, const int* length, int rows, const float* evidence);
   /// The exact log-odds of occupancy of a cell (0 = unknown).
   double occupancyLogOdds(int ix, int iy) const;
   /// The exact layer as it stands, row-major (empty until a local-map model wrote to it).
