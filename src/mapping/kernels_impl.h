@@ -14,6 +14,59 @@
 
 namespace sonar_nn::kernels::SONAR_NN_KERNELS_NS {
 
+#if defined(__AVX512F__)
+// The common shape, tanh with one hidden layer after the first (rows multiples of 16, at most
+// 64): four cells at a time through the whole network, their activations kept in L1 and the
+// hidden layer's weights loaded once for the four. Writes each cell's output logit.
+template <int kHiddenBlocks>
+void forwardTanhFused(const FirstLayer& first, const Layer& hidden, const Layer& output, int n, float* logits) {
+  using Eigen::internal::ptanh;
+  constexpr int kCells = 4, kHidden = 16 * kHiddenBlocks;
+  const int rows = first.rows, blocks = rows / 16, sonars = first.sonars;
+  alignas(64) float h[kCells][64];
+  __m512 bias[kHiddenBlocks], out_w[kHiddenBlocks];
+  for (int b = 0; b < kHiddenBlocks; ++b) {
+    bias[b] = _mm512_loadu_ps(hidden.bias + 16 * b);
+    out_w[b] = _mm512_loadu_ps(output.weights + 16 * b);  // one row: its columns are contiguous
+  }
+  const float out_bias = output.bias[0];
+  for (int c0 = 0; c0 < n; c0 += kCells) {
+    // The first layer of each cell: its fixed part plus its four sonars' range parts.
+    for (int q = 0; q < kCells; ++q) {
+      const int c = std::min(c0 + q, n - 1);  // past the end: the last cell again, not stored
+      const int* s = first.sensors + 4 * c;
+      const float* f = first.fixed + static_cast<size_t>(c) * rows;
+      const float* r0 = first.range_part + static_cast<size_t>(s[0]) * rows;
+      const float* r1 = first.range_part + static_cast<size_t>(sonars + s[1]) * rows;
+      const float* r2 = first.range_part + static_cast<size_t>(2 * sonars + s[2]) * rows;
+      const float* r3 = first.range_part + static_cast<size_t>(3 * sonars + s[3]) * rows;
+      for (int b = 0; b < blocks; ++b) {
+        const __m512 x = _mm512_add_ps(_mm512_add_ps(_mm512_add_ps(_mm512_loadu_ps(f + 16 * b), _mm512_loadu_ps(r0 + 16 * b)),
+                                                     _mm512_add_ps(_mm512_loadu_ps(r1 + 16 * b), _mm512_loadu_ps(r2 + 16 * b))),
+                                       _mm512_loadu_ps(r3 + 16 * b));
+        _mm512_store_ps(h[q] + 16 * b, ptanh(x));
+      }
+    }
+    __m512 acc[kCells][kHiddenBlocks];
+    for (int q = 0; q < kCells; ++q)
+      for (int b = 0; b < kHiddenBlocks; ++b) acc[q][b] = bias[b];
+    for (int k = 0; k < rows; ++k) {
+      __m512 w[kHiddenBlocks];
+      for (int b = 0; b < kHiddenBlocks; ++b) w[b] = _mm512_loadu_ps(hidden.weights + static_cast<size_t>(k) * kHidden + 16 * b);
+      for (int q = 0; q < kCells; ++q) {
+        const __m512 x = _mm512_set1_ps(h[q][k]);
+        for (int b = 0; b < kHiddenBlocks; ++b) acc[q][b] = _mm512_fmadd_ps(w[b], x, acc[q][b]);
+      }
+    }
+    for (int q = 0; q < kCells && c0 + q < n; ++q) {
+      __m512 sum = _mm512_mul_ps(out_w[0], ptanh(acc[q][0]));
+      for (int b = 1; b < kHiddenBlocks; ++b) sum = _mm512_fmadd_ps(out_w[b], ptanh(acc[q][b]), sum);
+      logits[c0 + q] = _mm512_reduce_add_ps(sum) + out_bias;
+    }
+  }
+}
+#endif
+
 SONAR_NN_KERNELS_EXPORT void forward(const FirstLayer& first, const Net& net, int n, float* hidden, float* scratch_a,
                                         float* scratch_b, float* probabilities) {
   float* logits = probabilities;
@@ -22,11 +75,6 @@ SONAR_NN_KERNELS_EXPORT void forward(const FirstLayer& first, const Net& net, in
   const int rows = first.rows, sonars = first.sonars;
   Eigen::Map<Matrix> in(hidden, rows, n);
   const Eigen::Map<const Matrix> fixed(first.fixed, rows, n), ranges(first.range_part, rows, 4 * sonars);
-  for (int c = 0; c < n; ++c) {
-    const int* s = first.sensors + 4 * c;
-    in.col(c) = fixed.col(c) + ranges.col(s[0]) + ranges.col(sonars + s[1]) + ranges.col(2 * sonars + s[2]) +
-                ranges.col(3 * sonars + s[3]);
-  }
   // The output: P(occupied) = sigmoid(logit), within the dead zone of 0.5 exactly 0.5,
   // beyond it moved that much towards 0.5.
   auto output = [&] {
@@ -35,6 +83,24 @@ SONAR_NN_KERNELS_EXPORT void forward(const FirstLayer& first, const Net& net, in
     const Eigen::ArrayXf p = (1.0f + (-z).exp()).inverse();
     z = (z.abs() <= bound).select(Eigen::ArrayXf::Constant(n, 0.5f), (p > 0.5f).select(p - dz, p + dz));
   };
+#if defined(__AVX512F__)
+  if (act == Activation::kTanh && net.count == 2 && first.rows % 16 == 0 && first.rows <= 64 && net.layers[0].cols == first.rows &&
+      net.layers[1].rows == 1 && net.layers[1].cols == net.layers[0].rows && n > 0) {
+    const Layer& h = net.layers[0];
+    auto fused = h.rows == 16 ? &forwardTanhFused<1> : h.rows == 32 ? &forwardTanhFused<2> : h.rows == 48 ? &forwardTanhFused<3>
+               : h.rows == 64 ? &forwardTanhFused<4> : nullptr;
+    if (fused) {
+      fused(first, h, net.layers[1], n, logits);
+      output();
+      return;
+    }
+  }
+#endif
+  for (int c = 0; c < n; ++c) {
+    const int* s = first.sensors + 4 * c;
+    in.col(c) = fixed.col(c) + ranges.col(s[0]) + ranges.col(sonars + s[1]) + ranges.col(2 * sonars + s[2]) +
+                ranges.col(3 * sonars + s[3]);
+  }
   if (net.count == 0) {  // no hidden layer: the first layer was the output
     Eigen::Map<Eigen::RowVectorXf>(logits, n) = in.row(0);
     output();
