@@ -213,6 +213,8 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
       const __m512d vsx = _mm512_set1_pd(step_fxd), vsy = _mm512_set1_pd(step_fyd);
       const __m512d zero_d = _mm512_setzero_pd(), vinside = _mm512_set1_pd(last_inside);
       const __m512i vn = _mm512_set1_epi32(n);
+      const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+      const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
       // 1 / sqrt: the hardware estimate (14 bits) and one Newton step.
       auto inverse_sqrt = [&](__m512 d2) {
         d2 = _mm512_max_ps(d2, eps);
@@ -243,8 +245,15 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
         const __m512 uu = _mm512_mul_ps(u, u), vv = _mm512_mul_ps(v, v), uu1 = _mm512_mul_ps(u1, u1), vv1 = _mm512_mul_ps(v1, v1);
         const __m512 w0 = inverse_sqrt(_mm512_add_ps(uu, vv)), w1 = inverse_sqrt(_mm512_add_ps(uu1, vv));
         const __m512 w2 = inverse_sqrt(_mm512_add_ps(uu, vv1)), w3 = inverse_sqrt(_mm512_add_ps(uu1, vv1));
-        const __m512 a0 = _mm512_i32gather_ps(k0, value, 4), a1 = _mm512_i32gather_ps(k0, value + 1, 4);
-        const __m512 a2 = _mm512_i32gather_ps(k0, value + n, 4), a3 = _mm512_i32gather_ps(k0, value + n + 1, 4);
+        // Each centre with its right-hand neighbour as one 64-bit pair (half the gathered
+        // elements of four float gathers), then split into the four values.
+        const __m256i k_lo = _mm512_castsi512_si256(k0), k_hi = _mm512_extracti64x4_epi64(k0, 1);
+        const __m512 top_lo = _mm512_castpd_ps(_mm512_i32gather_pd(k_lo, value, 4));
+        const __m512 top_hi = _mm512_castpd_ps(_mm512_i32gather_pd(k_hi, value, 4));
+        const __m512 bottom_lo = _mm512_castpd_ps(_mm512_i32gather_pd(k_lo, value + n, 4));
+        const __m512 bottom_hi = _mm512_castpd_ps(_mm512_i32gather_pd(k_hi, value + n, 4));
+        const __m512 a0 = _mm512_permutex2var_ps(top_lo, even, top_hi), a1 = _mm512_permutex2var_ps(top_lo, odd, top_hi);
+        const __m512 a2 = _mm512_permutex2var_ps(bottom_lo, even, bottom_hi), a3 = _mm512_permutex2var_ps(bottom_lo, odd, bottom_hi);
         const __m512 num = _mm512_fmadd_ps(w0, a0, _mm512_fmadd_ps(w1, a1, _mm512_fmadd_ps(w2, a2, _mm512_mul_ps(w3, a3))));
         const __m512 p = _mm512_div_ps(num, _mm512_add_ps(_mm512_add_ps(w0, w1), _mm512_add_ps(w2, w3)));
         const __m512i ti = _mm512_add_epi32(_mm512_set1_epi32(t), lane_i);
