@@ -149,24 +149,30 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
   float* evidence = out.evidence;
   float* keep = out.scratch;
   out.rows = 0;
+  // The per-row bounds below carry a cell's margin each side, so they may multiply by
+  // reciprocals; only the decisions of which cells are inside divide as the definition does.
+  const double inv_res = 1.0 / res, inv_c = std::abs(c) < 1e-12 ? 0.0 : 1.0 / c, inv_ms = std::abs(s) < 1e-12 ? 0.0 : -1.0 / s;
+  const double inv_step_x = std::abs(step_fxd) < 1e-12 ? 0.0 : 1.0 / step_fxd;
+  const double inv_step_y = std::abs(step_fyd) < 1e-12 ? 0.0 : 1.0 / step_fyd;
   for (int iy = iy0; iy <= iy1; ++iy) {
     const double dy = idx2y(iy) - in.pose_y;
     // The columns of this row inside the rotated square: |c dx + s dy| <= half and
     // |-s dx + c dy| <= half bound dx to an interval.
     double lo = -reach - res, hi = reach + res;
-    auto clip = [&](double a, double b) {  // |a dx + b| <= half
-      if (std::abs(a) < 1e-12) {
+    auto clip = [&](double inv_a, double b) {  // |a dx + b| <= half
+      if (inv_a == 0.0) {
         if (std::abs(b) > half) hi = lo - 1;
         return;
       }
-      const double x1 = (-half - b) / a, x2 = (half - b) / a;
+      const double x1 = (-half - b) * inv_a, x2 = (half - b) * inv_a;
       lo = std::max(lo, std::min(x1, x2));
       hi = std::min(hi, std::max(x1, x2));
     };
-    clip(c, s * dy);
-    clip(-s, c * dy);
+    clip(inv_c, s * dy);
+    clip(inv_ms, c * dy);
     if (hi < lo) continue;
-    const int jx0 = std::max(ix0, x2idx(in.pose_x + lo) - 1), jx1 = std::min(ix1, x2idx(in.pose_x + hi) + 1);
+    auto column = [&](double x) { return static_cast<int>((x - in.x_min) * inv_res); };
+    const int jx0 = std::max(ix0, column(in.pose_x + lo) - 1), jx1 = std::min(ix1, column(in.pose_x + hi) + 1);
     const int columns = jx1 - jx0 + 1;
     if (columns <= 0) continue;
     const double dx0 = idx2x(jx0) - in.pose_x;
@@ -184,9 +190,9 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
       return x >= 0.0 && y >= 0.0 && x < lastd && y < lastd;
     };
     double t_lo = 0.0, t_hi = columns - 1.0;
-    for (const auto& [f0, step] : {std::pair<double, double>{fx0d, step_fxd}, std::pair<double, double>{fy0d, step_fyd}}) {
-      if (std::abs(step) < 1e-12) continue;  // constant along the row: inside_at decides
-      const double a = (0.0 - f0) / step, b = (lastd - f0) / step;
+    for (const auto& [f0, inv_step] : {std::pair<double, double>{fx0d, inv_step_x}, std::pair<double, double>{fy0d, inv_step_y}}) {
+      if (inv_step == 0.0) continue;  // constant along the row: inside_at decides
+      const double a = (0.0 - f0) * inv_step, b = (lastd - f0) * inv_step;
       t_lo = std::max(t_lo, std::floor(std::min(a, b)) - 1.0);
       t_hi = std::min(t_hi, std::ceil(std::max(a, b)) + 1.0);
     }
