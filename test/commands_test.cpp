@@ -207,6 +207,11 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
                 noisy ? "0.03" : "0", rms[noisy], j["max_position_error_m"].get<double>(), j["rms_heading_error_deg"].get<double>(),
                 j["trajectory_poses"].get<size_t>());
     EXPECT_EQ(j["trajectory_poses"].get<size_t>(), poses.size());
+    // plant.yaml beside the truth names plant2's three doorways; the map leaves them open.
+    ASSERT_EQ(j["doorways"].size(), 3u);
+    if (!noisy) {
+      EXPECT_GE(j["doorways_passable"].get<double>(), 0.66);
+    }
   }
   EXPECT_LT(rms[0], 1e-4);  // exact odometry: the rings sit on the true path
   EXPECT_GT(rms[1], 0.02);  // 3% odometry noise drifts by centimetres over the run

@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include "sonar_nn_mapping/eval/map_score.h"
 #include "sonar_nn_mapping/io/map_server.h"
+#include "sonar_nn_mapping/world/presets.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
 #include "test_util.h"
 
@@ -68,6 +70,65 @@ TEST(GroundTruth, TruthSurvivesMapServerRoundTrip) {
   EXPECT_NEAR(back.origin.x(), g.origin.x(), 1e-9);
   EXPECT_NEAR(back.origin.y(), g.origin.y(), 1e-9);
   EXPECT_TRUE(back.cells == g.cells);
+}
+
+// The truth as a map: occupied 1, free 0, outside 0.5.
+Raster<double> truthMap(const TruthGrid& truth) {
+  return truth.transformed<double>([](TruthCell c) { return c == TruthCell::kOcc ? 1.0 : c == TruthCell::kFree ? 0.0 : 0.5; });
+}
+
+// Paints the cells within `half_width_m` of the segment [a, b] with p.
+void paint(Raster<double>& map, const Vec2& a, const Vec2& b, double half_width_m, double p) {
+  for (int iy = 0; iy < map.height; ++iy)
+    for (int ix = 0; ix < map.width; ++ix)
+      if (distanceToSegment(map.cellCentre(ix, iy), a, b) <= half_width_m) map.at(ix, iy) = p;
+}
+
+constexpr double kB21Radius_m = 0.265;
+
+// Every doorway the presets and random plants name is an opening in their walls that the
+// B21 can cross on the exact map; a wall drawn across it, or unknown cells in it, close it.
+TEST(Doorways, EveryNamedDoorwayIsPassableOnTheTruthAndClosedByAWallOrUnknownCells) {
+  std::vector<Plant> plants;
+  for (const auto& info : listPresets()) plants.push_back(makePreset(info.name));
+  for (std::uint64_t seed = 0; seed < 12; ++seed) plants.push_back(makeRandomPlant(seed, SurfaceMix::kMixed));
+  size_t doorways = 0, random_doorways = 0;
+  for (const Plant& plant : plants) {
+    SCOPED_TRACE(plant.name);
+    const Raster<double> map = truthMap(rasteriseTruth(plant, RasterOptions{0.05, 0.5}));
+    const std::vector<DoorwayScore> scored = scoreDoorways(map, plant, kB21Radius_m, kMapFreeThreshold);
+    for (const DoorwayScore& d : scored) EXPECT_TRUE(d.passable) << d.name << ", " << d.width_m << " m";
+    EXPECT_EQ(scored.size(), plant.doorways.size()) << "every named doorway is wider than the B21";
+    doorways += scored.size();
+    if (plant.name.rfind("random", 0) == 0) random_doorways += scored.size();
+    for (const Doorway& d : plant.doorways) {
+      Raster<double> walled = map;
+      paint(walled, d.a, d.b, 0.03, 1.0);  // a thin wall across the opening
+      EXPECT_FALSE(doorwayPassable(walled, d, kB21Radius_m, kMapFreeThreshold)) << d.name;
+      Raster<double> unknown = map;
+      paint(unknown, d.a, d.b, 0.1, 0.5);  // a band the map knows nothing of
+      EXPECT_FALSE(doorwayPassable(unknown, d, kB21Radius_m, kMapFreeThreshold)) << d.name;
+      // Jambs grown along the doorway's line: an opening a little narrower than the footprint
+      // is closed, one 10 cm wider is open.
+      const Vec2 along = (d.b - d.a) / d.width();
+      for (const auto& [opening, open] : {std::pair<double, bool>{2 * kB21Radius_m - 0.05, false}, {2 * kB21Radius_m + 0.1, true}}) {
+        const double jamb = (d.width() - opening) / 2;
+        if (jamb <= 0.0) continue;
+        Raster<double> narrowed = map;
+        paint(narrowed, d.a, d.a + along * jamb, 0.03, 1.0);
+        paint(narrowed, d.b, d.b - along * jamb, 0.03, 1.0);
+        EXPECT_EQ(doorwayPassable(narrowed, d, kB21Radius_m, kMapFreeThreshold), open) << d.name << ", opening " << opening << " m";
+      }
+    }
+  }
+  std::printf("[ figures  ] %zu doorways checked, %zu of them in random plants\n", doorways, random_doorways);
+  EXPECT_GT(random_doorways, 20u);
+  EXPECT_GT(doorways, random_doorways + 8);
+}
+
+TEST(Doorways, ShareIsNaNWithoutDoorways) {
+  EXPECT_TRUE(std::isnan(passableShare({})));
+  EXPECT_DOUBLE_EQ(passableShare({DoorwayScore{"a", 1.0, true}, DoorwayScore{"b", 1.0, false}}), 0.5);
 }
 
 }  // namespace

@@ -30,6 +30,12 @@ void expectSamePlant(const Plant& a, const Plant& b) {
     EXPECT_EQ(a.polygons[i].vertices, b.polygons[i].vertices);
     EXPECT_EQ(a.polygons[i].surface.roughness, b.polygons[i].surface.roughness);
   }
+  ASSERT_EQ(a.doorways.size(), b.doorways.size());
+  for (size_t i = 0; i < a.doorways.size(); ++i) {
+    EXPECT_EQ(a.doorways[i].name, b.doorways[i].name);
+    EXPECT_EQ(a.doorways[i].a, b.doorways[i].a);
+    EXPECT_EQ(a.doorways[i].b, b.doorways[i].b);
+  }
   ASSERT_EQ(a.start.has_value(), b.start.has_value());
   if (a.start) {
     EXPECT_EQ(a.start->x, b.start->x);
@@ -43,6 +49,7 @@ TEST(PlantIo, RoundTripIsExactForPresetsAndRandomPlants) {
   std::vector<Plant> plants;
   for (const auto& p : listPresets()) plants.push_back(makePreset(p.name));
   plants.push_back(makeRandomPlant(7, SurfaceMix::kMixed));  // non-round roughness values
+  EXPECT_FALSE(plants.back().doorways.empty());
   for (const auto& plant : plants) {
     SCOPED_TRACE(plant.name);
     expectSamePlant(plant, parsePlantYaml(plantToYaml(plant), "roundtrip.yaml"));
@@ -92,6 +99,12 @@ TEST(PlantIo, MalformedInputNamesFileLineAndField) {
       {"name: x\ncylinders:\n  - {centre: [0, 0], radius: -1}\n", "bad.yaml:3: cylinders[0].radius: must be > 0"},
       {"name: x\nwalls:\n  - {from: [0, 0]}\n", "bad.yaml:3: walls[0]: missing required key 'to'"},
       {"name: x\nwalls: [\n", "bad.yaml"},
+      {"name: x\nwalls:\n  - {from: [0, 0], to: [1, 0]}\ndoorways:\n  - {name: d, from: [0, 0]}\n",
+       "bad.yaml:5: doorways[0]: missing required key 'to'"},
+      {"name: x\nwalls:\n  - {from: [0, 0], to: [1, 0]}\ndoorways:\n  - {from: [0, 0], to: [0, 0]}\n",
+       "bad.yaml:5: doorways[0]: zero-width doorway"},
+      {"name: x\nwalls:\n  - {from: [0, 0], to: [1, 0]}\ndoorways:\n  - {name: d, from: [0, 0], to: [1, 0]}\n  - {name: d, from: [0, 1], to: [1, 1]}\n",
+       "bad.yaml:6: doorways[1].name: 'd' names two doorways"},
   };
   for (const auto& c : cases) {
     SCOPED_TRACE(c.yaml);

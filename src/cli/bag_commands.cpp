@@ -21,7 +21,7 @@
 namespace sonar_nn::cli {
 namespace {
 
-[[noreturn]] void noBagSupport() {
+[[noreturn, maybe_unused]] void noBagSupport() {
   throw InputError("--bag: this sonar_nn was built without ROS (SONAR_NN_WITH_ROS=OFF); reading and writing ROS bags needs the ROS build");
 }
 

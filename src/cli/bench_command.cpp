@@ -192,35 +192,39 @@ void runBench(const BenchOptions& o) {
   for (const auto& file : o.nn_models) {
     timed.emplace_back("mlp:" + std::filesystem::path(file).stem().string(), makeInserter("mlp", robot, file, LocalMapGeometry{}));
   }
-  for (const auto& [model, inserter] : timed) {
-    std::vector<double> ms;
-    for (int rep = 0; rep < o.repetitions; ++rep) {
+  // Repetitions outermost, every model once in each: a change in the machine's load between
+  // repetitions then falls on all models alike, and the ratios stay fair.
+  std::vector<std::vector<double>> ms(timed.size() + 1);
+  const bool with_correction = models.empty() || std::find(models.begin(), models.end(), "mlp+correction") != models.end();
+  for (int rep = 0; rep < o.repetitions; ++rep) {
+    for (size_t m = 0; m < timed.size(); ++m) {
       SonarGridMap map(-3, 10, -3, 8, 0.05f);
-      map.configure(robot, inserter);
+      map.configure(robot, timed[m].second);
       for (const auto& ring : rings) {
         const auto t0 = Clock::now();
         map.insertRing(ring);
-        ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        ms[m].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       }
     }
-    medians[model] = percentile(ms, 0.5);
-    all.emplace_back(model, ms);
-  }
-  // The learned model with pose correction on (the default settings): match, then insertion.
-  if (models.empty() || std::find(models.begin(), models.end(), "mlp+correction") != models.end()) {
-    std::vector<double> ms;
-    for (int rep = 0; rep < o.repetitions; ++rep) {
+    // The learned model with pose correction on (the default settings): match, then insertion.
+    if (with_correction) {
       SonarGridMap map(-3, 10, -3, 8, 0.05f);
       map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
       map.setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, "")));
       for (const auto& ring : rings) {
         const auto t0 = Clock::now();
         map.insertRing(ring);
-        ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+        ms.back().push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       }
     }
-    medians["mlp+correction"] = percentile(ms, 0.5);
-    all.emplace_back("mlp+correction", ms);
+  }
+  for (size_t m = 0; m < timed.size(); ++m) {
+    medians[timed[m].first] = percentile(ms[m], 0.5);
+    all.emplace_back(timed[m].first, ms[m]);
+  }
+  if (with_correction) {
+    medians["mlp+correction"] = percentile(ms.back(), 0.5);
+    all.emplace_back("mlp+correction", ms.back());
   }
   nlohmann::json js;
   js["robot"] = robot.name;

@@ -2,6 +2,7 @@
 // sonar_nn tune-mrpt: grid-search MRPT's stock insertion options on training plants.
 
 #include <algorithm>
+#include <cmath>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -106,18 +107,22 @@ void runCompare(const CompareOptions& o) {
   j["cells_scored"] = runs.empty() ? 0 : runs.front().score.cells_scored;
   std::ostringstream md;
   md << "Comparison on " << s.name << " (" << (runs.empty() ? 0 : runs.front().rings) << " rings; cells within 1.44 m of the true path)\n\n"
-     << "| model | wall_recall | wall_precision | free_recall | false_free_rate | balanced_accuracy | auc | brier | seconds |\n"
-     << "|---|---|---|---|---|---|---|---|---|\n";
+     << "| model | wall_recall | wall_precision | free_recall | false_free_rate | balanced_accuracy | auc | brier | doorways_passable | seconds |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|\n";
   std::vector<cv::Mat> pictures{mapPicture(truthAsProbability(s.truth), s.truth, s.path, "ground truth")};
   for (const auto& r : runs) {
     const MapScore& c = r.score;
+    const std::vector<DoorwayScore> doors = scoreDoorways(r.p_occ, *s.plant, robot.robot_radius_m, kMapFreeThreshold);
+    const double passable = passableShare(doors);
     j["models"][r.model] = {{"wall_recall", c.wall_recall}, {"wall_precision", c.wall_precision}, {"free_recall", c.free_recall},
                             {"false_free_rate", c.false_free_rate}, {"balanced_accuracy", c.balanced_accuracy},
                             {"auc", c.auc}, {"brier", c.brier}, {"cells_scored", c.cells_scored}, {"seconds", r.seconds},
-                            {"rings", r.rings}};
+                            {"rings", r.rings},
+                            {"doorways_passable", std::isnan(passable) ? nlohmann::json() : nlohmann::json(passable)},
+                            {"doorways", doors.size()}};
     md << "| " << r.model << " | " << f3(c.wall_recall) << " | " << f3(c.wall_precision) << " | " << f3(c.free_recall) << " | "
        << f3(c.false_free_rate) << " | " << f3(c.balanced_accuracy) << " | " << f3(c.auc) << " | " << f3(c.brier) << " | "
-       << f3(r.seconds) << " |\n";
+       << (std::isnan(passable) ? std::string("-") : f3(passable)) << " | " << f3(r.seconds) << " |\n";
     pictures.push_back(mapPicture(r.p_occ, s.truth, s.path,
                                   r.model + "  bal.acc " + f3(c.balanced_accuracy) + "  false-free " + f3(c.false_free_rate)));
   }

@@ -1,5 +1,6 @@
 // sonar_nn eval: score a map against ground truth; sonar_nn montage: pictures side by side.
 #include <cmath>
+#include <filesystem>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -13,6 +14,9 @@
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/io/map_server.h"
 #include "sonar_nn_mapping/common/picture.h"
+#include "sonar_nn_mapping/common/params_path.h"
+#include "sonar_nn_mapping/sensor/robot_config.h"
+#include "sonar_nn_mapping/world/plant_io.h"
 
 namespace sonar_nn::cli {
 namespace {
@@ -26,6 +30,8 @@ struct EvalOptions {
   std::string title;
   std::string reference_map;
   std::string estimated_trajectory;
+  std::string plant;  ///< the plant's doorways; empty: plant.yaml beside the truth, if there is one
+  std::string robot;  ///< its footprint radius
 };
 
 void runEval(const EvalOptions& o) {
@@ -44,6 +50,22 @@ void runEval(const EvalOptions& o) {
   j["auc"] = s.auc;
   j["brier"] = s.brier;
   j["cells_scored"] = s.cells_scored;
+  // Doorways: from the plant given, else from plant.yaml beside the truth (as `sonar_nn plant` writes them).
+  std::string plant_file = o.plant;
+  if (plant_file.empty()) {
+    const std::filesystem::path beside = std::filesystem::path(o.truth).parent_path() / "plant.yaml";
+    if (std::filesystem::exists(beside)) plant_file = beside.string();
+  }
+  std::vector<DoorwayScore> doorways;
+  if (!plant_file.empty()) {
+    const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
+    doorways = scoreDoorways(map.occupancy_probability, loadPlant(plant_file), robot.robot_radius_m, o.score.free_threshold);
+    j["doorways_plant"] = plant_file;
+  }
+  const double passable = passableShare(doorways);
+  j["doorways_passable"] = std::isnan(passable) ? nlohmann::json() : nlohmann::json(passable);
+  j["doorways"] = nlohmann::json::array();
+  for (const DoorwayScore& d : doorways) j["doorways"].push_back({{"name", d.name}, {"width_m", d.width_m}, {"passable", d.passable}});
   if (!o.estimated_trajectory.empty()) {
     const TrajectoryError t = trajectoryError(loadTimedTrajectory(o.estimated_trajectory), loadTimedTrajectory(o.trajectory));
     if (t.poses == 0) {
@@ -69,6 +91,15 @@ void runEval(const EvalOptions& o) {
             << "\n  free recall       " << s.free_recall << "\n  false-free rate   " << s.false_free_rate
             << "\n  balanced accuracy " << s.balanced_accuracy << "\n  AUC               " << s.auc
             << "\n  Brier             " << s.brier << "\n  cells scored      " << s.cells_scored << std::endl;
+  if (!doorways.empty()) {
+    size_t open = 0;
+    for (const DoorwayScore& d : doorways) open += d.passable;
+    std::cerr << "  doorways passable " << open << " of " << doorways.size();
+    for (const DoorwayScore& d : doorways) {
+      if (!d.passable) std::cerr << "\n    closed: " << d.name;
+    }
+    std::cerr << std::endl;
+  }
   if (!o.picture.empty()) {
     std::ostringstream title;
     title << (o.title.empty() ? o.map : o.title) << std::fixed << std::setprecision(2) << "  bal.acc " << s.balanced_accuracy
@@ -110,6 +141,9 @@ void addEvalCommand(CLI::App& app, Action& action) {
   cmd->add_option("--occupied-threshold", o->score.occupied_threshold, "P(occ) at or above: occupied")->capture_default_str();
   cmd->add_option("--free-threshold", o->score.free_threshold, "P(occ) at or below: free")->capture_default_str();
   cmd->add_option("--wall-tolerance", o->score.wall_tolerance_m, "Wall match tolerance in metres (default: one truth cell)");
+  cmd->add_option("--plant", o->plant,
+                  "Plant file whose doorways are checked (default: plant.yaml beside --truth, if there is one)");
+  cmd->add_option("--robot", o->robot, "Robot config for the footprint radius (default: the shipped params/b21.yaml)");
   cmd->add_option("--picture", o->picture, "Also write a PNG of the map on the truth's frame (missed walls in red)");
   cmd->add_option("--title", o->title, "Title for --picture");
   cmd->add_option("--estimated-trajectory", o->estimated_trajectory,

@@ -1,6 +1,8 @@
 #include "sonar_nn_mapping/eval/map_score.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -190,6 +192,89 @@ TrajectoryError trajectoryError(const std::vector<TimedPose>& estimated, const s
     e.rms_heading_deg = std::sqrt(sum_h2 / e.poses);
   }
   return e;
+}
+
+bool doorwayPassable(const Raster<double>& p_occ, const Doorway& doorway, double radius_m, double free_threshold) {
+  const double res = p_occ.resolution_m, width = doorway.width();
+  if (!(width > 0.0) || !(res > 0.0)) return false;
+  const Vec2 along = (doorway.b - doorway.a) / width, across(-along.y(), along.x());
+  const double depth = radius_m + 2.0 * res;
+  // The map's cells whose centres lie within the footprint of a centre at the origin.
+  const int reach = static_cast<int>(std::ceil(radius_m / res)) + 1;
+  std::vector<std::pair<int, int>> footprint;
+  for (int dy = -reach; dy <= reach; ++dy)
+    for (int dx = -reach; dx <= reach; ++dx)
+      if (std::hypot(dx * res, dy * res) <= radius_m) footprint.emplace_back(dx, dy);
+  auto free_cell = [&](int ix, int iy) { return p_occ.contains(ix, iy) && p_occ.at(ix, iy) <= free_threshold; };
+  // Candidate centres: the map's cell centres in the rectangle along x across, |across| <= depth.
+  const Vec2 corners[4] = {doorway.a - across * depth, doorway.a + across * depth, doorway.b - across * depth, doorway.b + across * depth};
+  int ix0 = p_occ.width, ix1 = -1, iy0 = p_occ.height, iy1 = -1;
+  for (const Vec2& c : corners) {
+    ix0 = std::min(ix0, p_occ.xToIndex(c.x()) - 1);
+    ix1 = std::max(ix1, p_occ.xToIndex(c.x()) + 1);
+    iy0 = std::min(iy0, p_occ.yToIndex(c.y()) - 1);
+    iy1 = std::max(iy1, p_occ.yToIndex(c.y()) + 1);
+  }
+  const int w = ix1 - ix0 + 1, h = iy1 - iy0 + 1;
+  if (w <= 0 || h <= 0) return false;
+  // 0: not a usable centre; 1: usable; 2: reached.
+  std::vector<unsigned char> state(static_cast<size_t>(w) * h, 0);
+  std::vector<int> queue;
+  std::vector<double> side(static_cast<size_t>(w) * h, 0.0);
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const Vec2 c = p_occ.cellCentre(ix0 + u, iy0 + v) - doorway.a;
+      const double s_along = c.dot(along), t_across = c.dot(across);
+      if (s_along < 0.0 || s_along > width || std::abs(t_across) > depth) continue;
+      bool clear = true;
+      for (const auto& [dx, dy] : footprint) {
+        if (!free_cell(ix0 + u + dx, iy0 + v + dy)) {
+          clear = false;
+          break;
+        }
+      }
+      if (!clear) continue;
+      const int k = v * w + u;
+      state[k] = 1;
+      side[k] = t_across;
+      if (t_across <= -depth + res) {
+        state[k] = 2;
+        queue.push_back(k);
+      }
+    }
+  }
+  // Breadth-first over usable centres (8-neighbours) from the near side to the far side.
+  for (size_t q = 0; q < queue.size(); ++q) {
+    const int k = queue[q], u = k % w, v = k / w;
+    if (side[k] >= depth - res) return true;
+    for (int dv = -1; dv <= 1; ++dv) {
+      for (int du = -1; du <= 1; ++du) {
+        const int uu = u + du, vv = v + dv;
+        if (uu < 0 || vv < 0 || uu >= w || vv >= h) continue;
+        const int kk = vv * w + uu;
+        if (state[kk] != 1) continue;
+        state[kk] = 2;
+        queue.push_back(kk);
+      }
+    }
+  }
+  return false;
+}
+
+std::vector<DoorwayScore> scoreDoorways(const Raster<double>& p_occ, const Plant& plant, double radius_m, double free_threshold) {
+  std::vector<DoorwayScore> out;
+  for (const Doorway& d : plant.doorways) {
+    if (d.width() <= 2.0 * radius_m) continue;
+    out.push_back(DoorwayScore{d.name, d.width(), doorwayPassable(p_occ, d, radius_m, free_threshold)});
+  }
+  return out;
+}
+
+double passableShare(const std::vector<DoorwayScore>& doorways) {
+  if (doorways.empty()) return std::numeric_limits<double>::quiet_NaN();
+  size_t passable = 0;
+  for (const auto& d : doorways) passable += d.passable;
+  return static_cast<double>(passable) / doorways.size();
 }
 
 }  // namespace sonar_nn

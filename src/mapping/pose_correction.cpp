@@ -64,7 +64,6 @@ void PoseCorrector::loadWindow(const SonarGridMap& grid, const Pose2& centre, do
       const int ix = ix0 + u;
       if (ix < 0 || ix >= nx) continue;
       // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown.
-      // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown.
       row[u] = exact ? std::tanh(0.5f * layer[static_cast<size_t>(iy) * nx + ix]) : 2.0f * grid.getCell(ix, iy) - 1.0f;
     }
   }

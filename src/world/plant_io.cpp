@@ -163,7 +163,7 @@ std::string surfaceToString(const Surface& surface) {
 Plant parsePlantYaml(const std::string& yaml_text, const std::string& source_name) {
   const Context ctx(source_name);
   const YAML::Node root = ctx.loadRoot(yaml_text);
-  ctx.checkKeys(root, "", {"name", "description", "walls", "cylinders", "polygons", "solids", "start", "waypoints"});
+  ctx.checkKeys(root, "", {"name", "description", "walls", "cylinders", "polygons", "solids", "start", "waypoints", "doorways"});
 
   Plant plant;
   if (root["name"]) plant.name = ctx.text(root["name"], "name");
@@ -182,6 +182,22 @@ Plant parsePlantYaml(const std::string& yaml_text, const std::string& source_nam
   if (const YAML::Node wp = root["waypoints"]) {
     if (!wp.IsSequence()) ctx.fail(wp, "waypoints", "expected a list of points");
     for (size_t k = 0; k < wp.size(); ++k) plant.waypoints.push_back(ctx.point(wp[k], indexed("waypoints", k)));
+  }
+  if (const YAML::Node list = root["doorways"]) {
+    if (!list.IsSequence()) ctx.fail(list, "doorways", "expected a list");
+    std::set<std::string> names;
+    for (size_t i = 0; i < list.size(); ++i) {
+      const YAML::Node d = list[i];
+      const std::string field = indexed("doorways", i);
+      ctx.checkKeys(d, field, {"name", "from", "to"});
+      Doorway door;
+      door.name = d["name"] ? ctx.text(d["name"], field + ".name") : "doorway " + std::to_string(i + 1);
+      door.a = ctx.point(ctx.required(d, "from", field), field + ".from");
+      door.b = ctx.point(ctx.required(d, "to", field), field + ".to");
+      if (door.width() < kMinWallLength_m) ctx.fail(d, field, "zero-width doorway (its two ends coincide)");
+      if (!names.insert(door.name).second) ctx.fail(d, field + ".name", "'" + door.name + "' names two doorways");
+      plant.doorways.push_back(door);
+    }
   }
   return plant;
 }
@@ -230,6 +246,14 @@ std::string plantToYaml(const Plant& plant) {
     root["start"] = s;
   }
   for (const auto& p : plant.waypoints) root["waypoints"].push_back(flowPoint(p));
+  for (const auto& d : plant.doorways) {
+    YAML::Node n;
+    n.SetStyle(YAML::EmitterStyle::Flow);
+    n["name"] = d.name;
+    n["from"] = flowPoint(d.a);
+    n["to"] = flowPoint(d.b);
+    root["doorways"].push_back(n);
+  }
 
   YAML::Emitter out;
   out.SetDoublePrecision(17);

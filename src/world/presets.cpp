@@ -33,6 +33,8 @@ Plant plant1() {
   p.cylinders.push_back(Cylinder{Vec2(1.4, 2.5), 0.15, Surface{kSmooth}});
   p.start = Pose2{1.2, 1.2, 0.0};
   p.waypoints = {Vec2(1.2, 1.2), Vec2(3.6, 1.2), Vec2(2.4, 1.8)};
+  p.doorways = {Doorway{"pillar to north wall", Vec2(1.4, 2.65), Vec2(1.4, 3.6)},
+                Doorway{"pillar to cabinet", Vec2(1.55, 2.75), Vec2(3.3, 2.75)}};
   return p;
 }
 
@@ -49,6 +51,9 @@ Plant lRoom(const std::string& name, const std::string& description, double roug
   p.cylinders.push_back(Cylinder{Vec2(2.9, 2.0), 0.2, Surface{roughness}});
   p.polygons.push_back(PolygonObstacle{box(4.8, 0.0 + 0.9, 5.4, 1.4), Surface{roughness}});
   p.start = Pose2{1.0, 1.0, 0.0};
+  p.doorways = {Doorway{"mouth of the north wing", Vec2(0.0, 3.0), Vec2(4.0, 3.0)},
+                Doorway{"pillar to south wall", Vec2(2.9, 0.0), Vec2(2.9, 1.8)},
+                Doorway{"box to south wall", Vec2(5.1, 0.0), Vec2(5.1, 0.9)}};
   return p;
 }
 
@@ -68,6 +73,7 @@ Plant corridor1() {
   p.walls.push_back(Wall{Vec2(5.0, 1.8), Vec2(0.0, 1.8), Surface{kTiled}});
   p.walls.push_back(Wall{Vec2(0.0, 1.8), Vec2(0.0, 0.0), Surface{kPainted}});
   p.start = Pose2{0.7, 0.9, 0.0};
+  p.doorways = {Doorway{"west part", Vec2(2.5, 0.0), Vec2(2.5, 1.8)}, Doorway{"east part", Vec2(8.0, 0.0), Vec2(8.0, 1.8)}};
   return p;
 }
 
@@ -80,6 +86,7 @@ Plant corridor2() {
            Vec2(0.0, 1.6)},
           kSmooth);
   p.start = Pose2{0.7, 0.8, 0.0};
+  p.doorways = {Doorway{"long leg", Vec2(4.0, 0.0), Vec2(4.0, 1.6)}, Doorway{"short leg", Vec2(6.4, 3.3), Vec2(8.0, 3.3)}};
   return p;
 }
 
@@ -138,8 +145,8 @@ struct GridLayout {
   int rows() const { return static_cast<int>(ys.size()) - 1; }
 };
 
-// A wall piece along a grid edge from p to q, optionally with a doorway.
-void addEdgeWall(std::vector<Wall>& walls, const Vec2& p, const Vec2& q, bool doorway, Uniform& u,
+// A wall piece along a grid edge from p to q, optionally with a doorway (recorded in `doors`).
+void addEdgeWall(std::vector<Wall>& walls, std::vector<Doorway>& doors, const Vec2& p, const Vec2& q, bool doorway, Uniform& u,
                  double roughness) {
   if (!doorway) {
     walls.push_back(Wall{p, q, Surface{roughness}});
@@ -151,6 +158,7 @@ void addEdgeWall(std::vector<Wall>& walls, const Vec2& p, const Vec2& q, bool do
   const Vec2 dir = (q - p) / len;
   walls.push_back(Wall{p, p + dir * start, Surface{roughness}});
   walls.push_back(Wall{p + dir * (start + width), q, Surface{roughness}});
+  doors.push_back(Doorway{"door " + std::to_string(doors.size() + 1), p + dir * start, p + dir * (start + width)});
 }
 
 }  // namespace
@@ -287,7 +295,7 @@ RoomSet growRooms(Uniform& u, const GridLayout& grid) {
 // Walls along every grid edge that has a room on at least one side: between two rooms a
 // tree edge may vanish (the rooms merge) or gets a doorway, another edge sometimes gets one.
 // Each grid line keeps one surface so that straight runs merge into single walls.
-std::vector<Wall> roomWalls(Uniform& u, SurfaceMix mix, const GridLayout& grid, const RoomSet& rooms) {
+std::vector<Wall> roomWalls(Uniform& u, SurfaceMix mix, const GridLayout& grid, const RoomSet& rooms, std::vector<Doorway>& doors) {
   const int cols = grid.cols(), rows = grid.rows();
   std::map<std::pair<int, int>, double> line_roughness;  // (axis, index) -> roughness
   auto roughnessOf = [&](int axis, int index) {
@@ -299,10 +307,13 @@ std::vector<Wall> roomWalls(Uniform& u, SurfaceMix mix, const GridLayout& grid, 
   auto edge = [&](const Vec2& p, const Vec2& q, bool side_a, bool side_b, int cell_a, int cell_b, double rough) {
     if (side_a && side_b) {
       const bool tree = rooms.isTreeEdge(cell_a, cell_b);
-      if (tree && u.chance(kMergeChance)) return;  // merged into one larger room
-      addEdgeWall(walls, p, q, tree || u.chance(kExtraDoorChance), u, rough);
+      if (tree && u.chance(kMergeChance)) {  // merged into one larger room: the whole edge is open
+        doors.push_back(Doorway{"opening " + std::to_string(doors.size() + 1), p, q});
+        return;
+      }
+      addEdgeWall(walls, doors, p, q, tree || u.chance(kExtraDoorChance), u, rough);
     } else {
-      addEdgeWall(walls, p, q, false, u, rough);
+      addEdgeWall(walls, doors, p, q, false, u, rough);
     }
   };
   for (int cy = 0; cy < rows; ++cy) {
@@ -359,13 +370,15 @@ Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix) {
   Uniform u(seed * 0x9E3779B97F4A7C15ULL + 0x5EED);
   const GridLayout grid = drawGrid(u);
   const RoomSet rooms = growRooms(u, grid);
-  const std::vector<Wall> walls = roomWalls(u, mix, grid, rooms);
+  std::vector<Doorway> doors;
+  const std::vector<Wall> walls = roomWalls(u, mix, grid, rooms, doors);
 
   Plant plant;
   plant.name = "random-" + std::to_string(seed) + "-" + surfaceMixName(mix);
   plant.description = "Random plant, seed " + std::to_string(seed) + ", " + surfaceMixName(mix) + " surfaces, " +
                       std::to_string(rooms.order.size()) + " rooms";
   plant.walls = mergeCollinearWalls(walls);
+  plant.doorways = std::move(doors);
   // The start: the centre of the first room.
   const int first = rooms.order[0], cols = grid.cols();
   const Vec2 start((grid.xs[first % cols] + grid.xs[first % cols + 1]) / 2.0,

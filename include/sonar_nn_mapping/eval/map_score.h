@@ -40,6 +40,23 @@ MapScore scoreMap(const Raster<double>& p_occ, const TruthGrid& truth, const std
 /// P(occ) of the map at a world point (0.5 outside).
 double sampleOccupancy(const Raster<double>& p_occ, const Vec2& p);
 
+/// Whether a robot of footprint radius `radius_m` can cross a doorway on the map: its centre
+/// must go from `radius_m` plus two cells before the doorway's line to as far past it, within
+/// the opening's width, through positions whose whole footprint lies on cells the map calls
+/// free (P(occ) <= free_threshold; unknown and outside the map are not free).
+bool doorwayPassable(const Raster<double>& p_occ, const Doorway& doorway, double radius_m, double free_threshold);
+
+/// Each doorway of the plant, passable or not; doorways narrower than the footprint are left
+/// out (no map could pass them).
+struct DoorwayScore {
+  std::string name;
+  double width_m = 0.0;
+  bool passable = false;
+};
+std::vector<DoorwayScore> scoreDoorways(const Raster<double>& p_occ, const Plant& plant, double radius_m, double free_threshold);
+/// The share of `doorways` that are passable (NaN when there are none).
+double passableShare(const std::vector<DoorwayScore>& doorways);
+
 /// A timed trajectory: `t x y phi` per line ('#' comments), t in seconds.
 struct TimedPose {
   double t = 0.0;

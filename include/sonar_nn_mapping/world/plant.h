@@ -49,6 +49,16 @@ struct SolidRegion {
   bool contains(const Vec2& p) const;
 };
 
+/// A doorway or passage the robot is meant to drive through: the segment across the opening,
+/// from one jamb (or wall) to the other. It is not geometry (the sonar sees the jambs, not
+/// this line); the map is asked whether the robot's footprint can cross it.
+struct Doorway {
+  std::string name;
+  Vec2 a = Vec2::Zero();
+  Vec2 b = Vec2::Zero();
+  double width() const { return (b - a).norm(); }
+};
+
 /// The whole plant. Walls, cylinders and polygons are the reflecting geometry; corners
 /// and edges are derived from it (see targets.h), never stored. Solid regions only mark
 /// the material between reflecting faces (see SolidRegion).
@@ -61,6 +71,7 @@ struct Plant {
   std::vector<SolidRegion> solids;
   std::optional<Pose2> start;
   std::vector<Vec2> waypoints;
+  std::vector<Doorway> doorways;  ///< openings the map must leave passable (scored by eval)
 
   /// Every reflecting straight segment: the walls and the polygon obstacles' sides.
   std::vector<Wall> allSegments() const;

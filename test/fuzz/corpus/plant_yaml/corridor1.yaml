@@ -12,3 +12,6 @@ walls:
   - {from: [5, 1.8], to: [0, 1.8], surface: smooth}
   - {from: [0, 1.8], to: [0, 0], surface: rough}
 start: [0.69999999999999996, 0.90000000000000002, 0]
+doorways:
+  - {name: west part, from: [2.5, 0], to: [2.5, 1.8]}
+  - {name: east part, from: [8, 0], to: [8, 1.8]}
