@@ -42,17 +42,25 @@ done
 /usr/bin/python3 - "$OUT" > "$OUT/scores.md" <<'PY'
 import json, sys, os
 out = sys.argv[1]
-keys = ["wall_recall", "wall_precision", "free_recall", "false_free_rate", "balanced_accuracy", "auc", "brier", "cells_scored"]
+keys = ["wall_recall", "wall_precision", "free_recall", "false_free_rate", "balanced_accuracy", "auc", "brier",
+        "doorways_passable", "cells_scored"]
+def cell(s, k):
+    if k == "cells_scored":
+        return str(s[k])
+    if k == "doorways_passable":  # the share of the plant's named doorways the footprint crosses
+        return "-" if s[k] is None else "%d of %d" % (sum(d["passable"] for d in s["doorways"]), len(s["doorways"]))
+    return "%.3f" % s[k]
 print("| plant | model | " + " | ".join(keys) + " |")
 print("|---|---|" + "---|" * len(keys))
 for plant in ["plant2", "plant3"]:
     for model in ["mrpt", "mlp"]:
         s = json.load(open(os.path.join(out, plant, "map_" + model, "score.json")))
-        cells = [str(s[k]) if k == "cells_scored" else "%.3f" % s[k] for k in keys]
+        cells = [cell(s, k) for k in keys]
         print("| %s | %s | %s |" % (plant, "MRPT stock" if model == "mrpt" else "MLP", " | ".join(cells)))
 PY
 echo
-echo "demo: scores (cells within 1.44 m of the true path; thresholds 0.65 / 0.35)"
+echo "demo: scores (cells within 1.44 m of the true path; thresholds 0.65 / 0.35; doorways: the B21's footprint"
+echo "      crosses the plant's named doorway on cells the map calls free)"
 cat "$OUT/scores.md"
 echo
 echo "demo: pictures $OUT/plant2.png, $OUT/plant3.png; maps in $OUT/<plant>/map_<model>/ ($(( $(date +%s) - start )) s after set-up)"

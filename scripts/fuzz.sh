@@ -12,7 +12,7 @@ the ones named, for SECONDS each (default 60) from its seed corpus test/fuzz/cor
 Prints one line per harness: name, executions, crashes. SONAR_NN_FUZZ_SEED=N fixes
 libFuzzer's random seed (the test suite's short run uses 1). New inputs found go to
 build-fuzz/corpus/NAME; a crashing input is saved as build-fuzz/crash-NAME-*. Exit status 1
-when any harness crashed.
+when any harness crashed in this run (inputs saved by earlier runs are not counted again).
 Harnesses: plant_yaml robot_yaml model_yaml map_server rawlog map_ini
 EOF2
 }
@@ -52,6 +52,11 @@ for h in $HARNESSES; do
   # 4 GiB before the read fails with a clear error: allow that much for the rawlog harness.
   limits=(-rss_limit_mb=2048)
   [ "$h" = rawlog ] && limits=(-rss_limit_mb=6144 -malloc_limit_mb=4608)
+  # Findings are counted from this run only: inputs saved by earlier runs (fixed since, or
+  # kept for study) are older than this stamp.
+  stamp="$BUILD/.fuzz_start_$h"
+  touch "$stamp"
+  sleep 1  # file times have a resolution of a second on some filesystems
   set +e
   (cd "$BUILD" && ./"fuzz_$h" "$corpus" "$ROOT/test/fuzz/corpus/$h" -max_total_time="$SECONDS_EACH" -timeout=30 \
      "${limits[@]}" -max_len=200000 -print_final_stats=1 -artifact_prefix="$BUILD/crash-$h-" "${seed[@]}" "${dict[@]}" > "$log" 2>&1)
@@ -60,8 +65,8 @@ for h in $HARNESSES; do
   execs=$(grep -oE "stat::number_of_executed_units: [0-9]+" "$log" | grep -oE "[0-9]+$" | tail -1 || true)
   [ -n "$execs" ] || execs=$(grep -oE "^#[0-9]+" "$log" | tail -1 | tr -d '#' || true)
   # libFuzzer's findings: crash-, leak-, timeout- and oom- inputs (a slow-unit- input is only slow).
-  crashes=$(find "$BUILD" -maxdepth 1 \( -name "crash-$h-crash-*" -o -name "crash-$h-leak-*" -o -name "crash-$h-timeout-*" \
-    -o -name "crash-$h-oom-*" \) | wc -l)
+  crashes=$(find "$BUILD" -maxdepth 1 -newer "$stamp" \( -name "crash-$h-crash-*" -o -name "crash-$h-leak-*" \
+    -o -name "crash-$h-timeout-*" -o -name "crash-$h-oom-*" \) | wc -l)
   if [ "$status" -ne 0 ] && [ "$crashes" -eq 0 ]; then crashes=1; fi
   printf "%-12s %12s %8s\n" "$h" "${execs:-0}" "$crashes"
   if [ "$crashes" -ne 0 ]; then

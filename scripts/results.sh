@@ -6,18 +6,23 @@ set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() {
   cat <<EOF
-Usage: scripts/results.sh [WORK_DIR]
+Usage: scripts/results.sh [--reuse] [WORK_DIR]
 Regenerates docs/RESULTS.md: every sensor model on the presets and on held-out random plants
 (evaluation seeds 1000-1003, smooth, rough and mixed), the P3-DX front array, the ROS bag paths
 and a one-hour bag, plus the benchmark.
+  --reuse   keep the stages whose outputs WORK_DIR already holds (delete one to redo it)
   WORK_DIR  where the runs and maps go (default: out/results)
 It REWRITES the tracked docs/RESULTS.md and docs/img/{compare,scan}_*.png (git shows the
 difference). Takes about 4 minutes on 2 cores after set-up.
 EOF
 }
+REUSE=""
+[ "${1:-}" = "--reuse" ] && { REUSE=1; shift; }
 case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "results.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
 [ $# -le 1 ] || { echo "results.sh: at most one argument" >&2; usage >&2; exit 2; }
 WORK="${1:-$ROOT/out/results}"
+# With --reuse, a stage whose output is already in WORK is not run again.
+have() { [ -n "$REUSE" ] && [ -f "$1" ] && echo "results: reusing $1" >&2; }
 echo "results.sh: working in $WORK; will rewrite $ROOT/docs/RESULTS.md and docs/img/" >&2
 "$ROOT/scripts/setup.sh"
 SONAR_NN="$ROOT/scripts/sonar_nn"
@@ -26,6 +31,7 @@ SEEDS="1000 1001 1002 1003"
 
 compare_plant() {  # name, plant arguments
   local name="$1"; shift
+  have "$WORK/$name/compare/compare.json" && return
   "$SONAR_NN" plant "$@" --out "$WORK/$name/plant" > /dev/null
   "$SONAR_NN" compare --plant "$WORK/$name/plant/plant.yaml" --robot "$ROOT/params/b21.yaml" --seed 1 \
     --out "$WORK/$name/compare" > "$WORK/$name/compare.log"
@@ -38,6 +44,7 @@ for seed in $SEEDS; do
 done
 for pic in plant2 plant3 corridor1; do cp "$WORK/$pic/compare/compare.png" "$ROOT/docs/img/compare_$pic.png"; done
 for pic in plant2 plant3; do
+  have "$WORK/$pic/scan/scan.png" || \
   "$SONAR_NN" simulate --scan --plant "$WORK/$pic/plant/plant.yaml" --pose 2.0,1.5,0 --out "$WORK/$pic/scan" > /dev/null
   cp "$WORK/$pic/scan/scan.png" "$ROOT/docs/img/scan_$pic.png"
 done
@@ -45,6 +52,7 @@ done
 # The Pioneer 3-DX with its front array only, on the plants the issue names.
 p3dx_plant() {  # name, plant arguments
   local name="$1"; shift
+  have "$WORK/p3dx/$name/compare/compare.json" && return
   "$SONAR_NN" plant "$@" --out "$WORK/p3dx/$name/plant" > /dev/null
   "$SONAR_NN" compare --plant "$WORK/p3dx/$name/plant/plant.yaml" --robot "$ROOT/params/p3dx_front.yaml" --seed 1 \
     --models mlp,mrpt,rsl,cone,oracle --out "$WORK/p3dx/$name/compare" > "$WORK/p3dx/$name/compare.log"
@@ -60,6 +68,7 @@ p3dx_plant random-1002-mixed --random 1002 --surface mixed
 BAGS="$WORK/bags"
 mkdir -p "$BAGS"
 for driver in range rflex rosaria; do
+  have "$BAGS/$driver/map_converted.json" && continue
   "$SONAR_NN" simulate --plant "$WORK/plant2/plant/plant.yaml" --out "$BAGS/$driver" --bag "$BAGS/$driver.bag" --driver "$driver" > /dev/null
   "$SONAR_NN" map --rawlog "$BAGS/$driver/run.rawlog" --out "$BAGS/$driver/map_rawlog" > /dev/null
   "$SONAR_NN" map --bag "$BAGS/$driver.bag" --out "$BAGS/$driver/map_bag" > /dev/null
@@ -73,6 +82,7 @@ for driver in range rflex rosaria; do
   echo "results: bag $driver" >&2
 done
 # A one-hour P3-DX RosAria bag: plant2's automatic path driven back and forth for an hour.
+if ! have "$BAGS/hour/map/summary.json"; then
 "$SONAR_NN" simulate --plant "$WORK/plant2/plant/plant.yaml" --robot "$ROOT/params/p3dx_front.yaml" --out "$BAGS/short" > /dev/null
 /usr/bin/python3 - "$BAGS" <<'PY'
 import sys
@@ -89,18 +99,19 @@ PY
   --trajectory "$BAGS/hour_waypoints.txt" --out "$BAGS/hour" --bag "$BAGS/hour.bag" --driver rosaria > /dev/null
 "$SONAR_NN" map --bag "$BAGS/hour.bag" --robot "$ROOT/params/p3dx_front.yaml" --out "$BAGS/hour/map" > /dev/null
 echo "results: one-hour bag" >&2
+fi
 
 echo "results: output dead zone ablation (validation plants)" >&2
-"$ROOT/scripts/ablate_dead_zone.sh" "$WORK/dead_zone" "$WORK/dead_zone.md" > /dev/null
+have "$WORK/dead_zone.md" || "$ROOT/scripts/ablate_dead_zone.sh" "$WORK/dead_zone" "$WORK/dead_zone.md" > /dev/null
 
 echo "results: network size ablation (validation plants)" >&2
-"$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
+have "$WORK/network_size.md" || "$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
 
 echo "results: pose correction (held-out plants)" >&2
-"$ROOT/scripts/evaluate_pose_correction.sh" "$WORK/pose_correction" > /dev/null
+have "$WORK/pose_correction/pose_correction.md" || "$ROOT/scripts/evaluate_pose_correction.sh" "$WORK/pose_correction" > /dev/null
 
 echo "results: benchmark" >&2
-"$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" --json "$WORK/bench.json" > /dev/null
+have "$WORK/bench.md" || "$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" --json "$WORK/bench.json" > /dev/null
 
 /usr/bin/python3 - "$WORK" "$ROOT" > "$ROOT/docs/RESULTS.md" <<'PY'
 import json, os, statistics, sys, re
@@ -138,11 +149,14 @@ print("| range_sensor_layer | the analytic model of ROS costmap's range_sensor_l
 print("| classic cone | Elfes / Moravec (Probabilistic Robotics Table 9.2), on the local map |")
 print("| oracle | ideal ray-cast ranges in the true geometry from the same poses: the practical upper limit |\n")
 
+def doors(s):  # the share of the plant's doorways the B21's footprint crosses, "-" without any
+    return "-" if s.get("doorways_passable") is None else "%.3f" % s["doorways_passable"]
+
 def table(rows):
-    print("| plant | model | " + " | ".join(keys) + " |")
-    print("|---|---|" + "---|" * len(keys))
+    print("| plant | model | " + " | ".join(keys) + " | doorways_passable |")
+    print("|---|---|" + "---|" * len(keys) + "---|")
     for plant, m, s in rows:
-        print("| %s | %s | %s |" % (plant, names[m], " | ".join("%.3f" % s[k] for k in keys)))
+        print("| %s | %s | %s | %s |" % (plant, names[m], " | ".join("%.3f" % s[k] for k in keys), doors(s)))
 
 print("## Presets\n")
 table([(p, m, load(p)[m]) for p in presets for m in models])
@@ -152,9 +166,10 @@ print("![corridor1 (one smooth, one rough wall)](img/compare_corridor1.png)\n")
 print("Pictures: ground truth, then each model's map (grey = P(free)); true walls a map misses are red; the path is green.\n")
 
 print("## Held-out random plants (seeds 1000-1003)\n")
-print("Mean over the plants of each surface (spread: min-max).\n")
-print("| surface | model | plants | " + " | ".join(keys) + " |")
-print("|---|---|---|" + "---|" * len(keys))
+print("Mean over the plants of each surface (spread: min-max). Doorways: of all the plants' doorways and openings,")
+print("the share the B21's footprint crosses on cells the map calls free (then the worst plant's share).\n")
+print("| surface | model | plants | " + " | ".join(keys) + " | doorways passable |")
+print("|---|---|---|" + "---|" * len(keys) + "---|")
 for surface in ["smooth", "rough", "mixed"]:
     sel = [r for r in randoms if r.endswith(surface)]
     for m in models:
@@ -163,6 +178,10 @@ for surface in ["smooth", "rough", "mixed"]:
         for k in keys:
             xs = [v[k] for v in vals]
             cells.append("%.3f (%.3f-%.3f)" % (statistics.mean(xs), min(xs), max(xs)))
+        counted = [v for v in vals if v.get("doorways_passable") is not None]
+        total = sum(v["doorways"] for v in counted)
+        passed = sum(round(v["doorways_passable"] * v["doorways"]) for v in counted)
+        cells.append("%d of %d (worst %.2f)" % (passed, total, min(v["doorways_passable"] for v in counted)) if counted else "-")
         print("| %s | %s | %d | %s |" % (surface, names[m], len(sel), " | ".join(cells)))
 print("\nEvery plant:\n")
 table([(r, m, load(r)[m]) for r in randoms for m in models])
