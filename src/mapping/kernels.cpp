@@ -14,12 +14,14 @@ void forward(const FirstLayer& first, const Net& net, int n, float* hidden, floa
              float* logits);
 void eq4(const Eq4Input& in, Eq4Output& out);
 void apply(const Bayes& grid, const int* start, const int* length, int rows, const float* evidence);
+void match(const MatchInput& in, double* scores);
 }  // namespace sonar_nn::kernels::avx2
 namespace sonar_nn::kernels::avx512 {
 void forward(const FirstLayer& first, const Net& net, int n, float* hidden, float* scratch_a, float* scratch_b,
              float* logits);
 void eq4(const Eq4Input& in, Eq4Output& out);
 void apply(const Bayes& grid, const int* start, const int* length, int rows, const float* evidence);
+void match(const MatchInput& in, double* scores);
 }  // namespace sonar_nn::kernels::avx512
 #endif
 
@@ -40,12 +42,12 @@ Kernels bestKernels() {
   const bool no_avx512 = baseline_only || (cap && std::strcmp(cap, "avx2-fma") == 0);
 #ifdef SONAR_NN_HAVE_SIMD_KERNELS
   const bool avx2 = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  if (!no_avx512 && avx2 && __builtin_cpu_supports("avx512f")) return Kernels{&avx512::forward, &avx512::eq4, &avx512::apply, "avx512"};
-  if (!baseline_only && avx2) return Kernels{&avx2::forward, &avx2::eq4, &avx2::apply, "avx2-fma"};
+  if (!no_avx512 && avx2 && __builtin_cpu_supports("avx512f")) return Kernels{&avx512::forward, &avx512::eq4, &avx512::apply, &avx512::match, "avx512"};
+  if (!baseline_only && avx2) return Kernels{&avx2::forward, &avx2::eq4, &avx2::apply, &avx2::match, "avx2-fma"};
 #endif
   (void)baseline_only;
   (void)no_avx512;
-  return Kernels{&baseline::forward, &baseline::eq4, &baseline::apply, "baseline"};
+  return Kernels{&baseline::forward, &baseline::eq4, &baseline::apply, &baseline::match, "baseline"};
 }
 
 }  // namespace sonar_nn::kernels

@@ -392,4 +392,62 @@ SONAR_NN_KERNELS_EXPORT void apply(const Bayes& grid, const int* start, const in
   }
 }
 
+SONAR_NN_KERNELS_EXPORT void match(const MatchInput& in, double* scores) {
+  const int wx = in.wx, last_i = in.wx - 2, last_j = in.wy - 2;
+  auto bilinear = [&](float fx, float fy, float& out) {
+    const float fi = std::floor(fx), fj = std::floor(fy);
+    if (!(fi >= 0.0f && fj >= 0.0f && fi <= static_cast<float>(last_i) && fj <= static_cast<float>(last_j))) return false;
+    const int i = static_cast<int>(fi), j = static_cast<int>(fj);
+    const float u = fx - fi, v = fy - fj;
+    const float* r0 = in.window + static_cast<size_t>(j) * wx + i;
+    const float* r1 = r0 + wx;
+    out = (1 - v) * ((1 - u) * r0[0] + u * r0[1]) + v * ((1 - u) * r1[0] + u * r1[1]);
+    return true;
+  };
+  for (int k = 0; k < in.candidates; ++k) {
+    const float ox = in.dx[k], oy = in.dy[k];
+    double total = 0.0;
+    int t = 0;
+#if defined(__AVX512F__)
+    {
+      const __m512 vox = _mm512_set1_ps(ox), voy = _mm512_set1_ps(oy), zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
+      const __m512 max_i = _mm512_set1_ps(static_cast<float>(last_i)), max_j = _mm512_set1_ps(static_cast<float>(last_j));
+      const __m512i vwx = _mm512_set1_epi32(wx);
+      const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+      const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+      __m512 acc = zero;
+      for (; t + 16 <= in.n; t += 16) {
+        const __m512 fx = _mm512_add_ps(_mm512_loadu_ps(in.x + t), vox), fy = _mm512_add_ps(_mm512_loadu_ps(in.y + t), voy);
+        const __m512 fi = _mm512_roundscale_ps(fx, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+        const __m512 fj = _mm512_roundscale_ps(fy, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC);
+        const __mmask16 inside = _mm512_cmp_ps_mask(fi, zero, _CMP_GE_OQ) & _mm512_cmp_ps_mask(fj, zero, _CMP_GE_OQ) &
+                                 _mm512_cmp_ps_mask(fi, max_i, _CMP_LE_OQ) & _mm512_cmp_ps_mask(fj, max_j, _CMP_LE_OQ);
+        // Outside lanes read cell (0, 0) and are masked out of the sum.
+        const __m512i i = _mm512_cvttps_epi32(_mm512_maskz_mov_ps(inside, fi)), j = _mm512_cvttps_epi32(_mm512_maskz_mov_ps(inside, fj));
+        const __m512 u = _mm512_sub_ps(fx, fi), v = _mm512_sub_ps(fy, fj);
+        const __m512i k0 = _mm512_add_epi32(_mm512_mullo_epi32(j, vwx), i);
+        const __m256i k_lo = _mm512_castsi512_si256(k0), k_hi = _mm512_extracti64x4_epi64(k0, 1);
+        const __m512 top_lo = _mm512_castpd_ps(_mm512_i32gather_pd(k_lo, in.window, 4));
+        const __m512 top_hi = _mm512_castpd_ps(_mm512_i32gather_pd(k_hi, in.window, 4));
+        const __m512 bottom_lo = _mm512_castpd_ps(_mm512_i32gather_pd(k_lo, in.window + wx, 4));
+        const __m512 bottom_hi = _mm512_castpd_ps(_mm512_i32gather_pd(k_hi, in.window + wx, 4));
+        const __m512 a0 = _mm512_permutex2var_ps(top_lo, even, top_hi), a1 = _mm512_permutex2var_ps(top_lo, odd, top_hi);
+        const __m512 a2 = _mm512_permutex2var_ps(bottom_lo, even, bottom_hi), a3 = _mm512_permutex2var_ps(bottom_lo, odd, bottom_hi);
+        const __m512 u1 = _mm512_sub_ps(one, u), v1 = _mm512_sub_ps(one, v);
+        const __m512 top = _mm512_add_ps(_mm512_mul_ps(u1, a0), _mm512_mul_ps(u, a1));
+        const __m512 bottom = _mm512_add_ps(_mm512_mul_ps(u1, a2), _mm512_mul_ps(u, a3));
+        const __m512 m = _mm512_add_ps(_mm512_mul_ps(v1, top), _mm512_mul_ps(v, bottom));
+        acc = _mm512_mask3_fmadd_ps(_mm512_loadu_ps(in.w + t), m, acc, inside);
+      }
+      total = _mm512_reduce_add_ps(acc);
+    }
+#endif
+    for (; t < in.n; ++t) {
+      float m = 0.0f;
+      if (bilinear(in.x[t] + ox, in.y[t] + oy, m)) total += in.w[t] * m;
+    }
+    scores[k] = total;
+  }
+}
+
 }  // namespace sonar_nn::kernels::SONAR_NN_KERNELS_NS

@@ -9,7 +9,10 @@
 namespace sonar_nn {
 
 PoseCorrector::PoseCorrector(std::shared_ptr<const InverseSensorModel> model, PoseCorrectionOptions options)
-    : model_(std::move(model)), options_(options), local_(model_ ? model_->geometry() : LocalMapGeometry{}) {
+    : match_kernel_(kernels::bestKernels().match),
+      model_(std::move(model)),
+      options_(options),
+      local_(model_ ? model_->geometry() : LocalMapGeometry{}) {
   if (!model_) throw std::invalid_argument("PoseCorrector: no sensor model");
   if (options_.search_steps < 1) throw std::invalid_argument("PoseCorrector: search_steps must be >= 1");
 }
@@ -56,33 +59,19 @@ void PoseCorrector::loadWindow(const SonarGridMap& grid, const Pose2& centre, do
   window_.assign(static_cast<size_t>(wx_) * wy_, 0.0f);
   const std::vector<float>& layer = grid.exactLayerValues();
   const bool exact = layer.size() == static_cast<size_t>(nx) * ny;
+  const int u0 = std::max(0, -ix0), u1 = std::min(wx_, nx - ix0);  // the window's columns inside the grid
   for (int v = 0; v < wy_; ++v) {
     const int iy = iy0 + v;
-    if (iy < 0 || iy >= ny) continue;
+    if (iy < 0 || iy >= ny || u0 >= u1) continue;
     float* row = &window_[static_cast<size_t>(v) * wx_];
-    for (int u = 0; u < wx_; ++u) {
-      const int ix = ix0 + u;
-      if (ix < 0 || ix >= nx) continue;
-      // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown.
-      row[u] = exact ? std::tanh(0.5f * layer[static_cast<size_t>(iy) * nx + ix]) : 2.0f * grid.getCell(ix, iy) - 1.0f;
+    if (exact) {
+      // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown (vectorised over the row).
+      const float* l = &layer[static_cast<size_t>(iy) * nx + ix0];
+      Eigen::Map<Eigen::ArrayXf>(row + u0, u1 - u0) = (0.5f * Eigen::Map<const Eigen::ArrayXf>(l + u0, u1 - u0)).tanh();
+    } else {
+      for (int u = u0; u < u1; ++u) row[u] = 2.0f * grid.getCell(ix0 + u, iy) - 1.0f;
     }
   }
-}
-
-double PoseCorrector::score(double c, double s, double tx, double ty) const {
-  double sum = 0.0;
-  for (const Point& pt : points_) {
-    const double fx = (c * pt.p.x() - s * pt.p.y() + tx - wx0_) * inv_res_;
-    const double fy = (s * pt.p.x() + c * pt.p.y() + ty - wy0_) * inv_res_;
-    const int i = static_cast<int>(std::floor(fx)), j = static_cast<int>(std::floor(fy));
-    if (i < 0 || j < 0 || i + 1 >= wx_ || j + 1 >= wy_) continue;
-    const float u = static_cast<float>(fx - i), v = static_cast<float>(fy - j);
-    const float* r0 = &window_[static_cast<size_t>(j) * wx_ + i];
-    const float* r1 = r0 + wx_;
-    const float m = (1 - v) * ((1 - u) * r0[0] + u * r0[1]) + v * ((1 - u) * r1[0] + u * r1[1]);
-    sum += pt.w * m;
-  }
-  return sum;
 }
 
 const PoseCorrection& PoseCorrector::correct(const SonarRing& ring, const SonarGridMap& grid) {
@@ -169,13 +158,36 @@ PoseCorrection PoseCorrector::match(const SonarRing& ring, const Pose2& predicte
   const int n = 2 * K + 1;
   std::vector<double> log_post(static_cast<size_t>(n) * n * n);
   double best = -1e300;
+  // Per heading the points are placed once, in window cells; the kernel then scores every
+  // translation of the grid (b, e) as an offset of them.
+  const size_t count = points_.size();
+  xs_.resize(count);
+  ys_.resize(count);
+  ws_.resize(count);
+  for (size_t i = 0; i < count; ++i) ws_[i] = points_[i].w;
+  offset_x_.clear();
+  offset_y_.clear();
+  for (int b = -K; b <= K; ++b) {
+    for (int e = -K; e <= K; ++e) {
+      offset_x_.push_back(static_cast<float>(b * sigma_t * inv_res_));
+      offset_y_.push_back(static_cast<float>(e * sigma_t * inv_res_));
+    }
+  }
+  scores_.resize(offset_x_.size());
   for (int a = -K; a <= K; ++a) {
     const double phi = predicted.phi + a * sigma_r;
     const double c = std::cos(phi), s = std::sin(phi);
+    for (size_t i = 0; i < count; ++i) {
+      const Vec2& p = points_[i].p;
+      xs_[i] = static_cast<float>((c * p.x() - s * p.y() + predicted.x - wx0_) * inv_res_);
+      ys_[i] = static_cast<float>((s * p.x() + c * p.y() + predicted.y - wy0_) * inv_res_);
+    }
+    const kernels::MatchInput in{xs_.data(), ys_.data(), ws_.data(), static_cast<int>(count), window_.data(), wx_, wy_,
+                                 offset_x_.data(), offset_y_.data(), static_cast<int>(offset_x_.size())};
+    match_kernel_(in, scores_.data());
     for (int b = -K; b <= K; ++b) {
       for (int e = -K; e <= K; ++e) {
-        const double lp = o.score_weight * score(c, s, predicted.x + b * sigma_t, predicted.y + e * sigma_t) -
-                          0.5 * (a * a + b * b + e * e);
+        const double lp = o.score_weight * scores_[static_cast<size_t>(b + K) * n + (e + K)] - 0.5 * (a * a + b * b + e * e);
         const size_t k = (static_cast<size_t>(a + K) * n + (b + K)) * n + (e + K);
         log_post[k] = lp;
         best = std::max(best, lp);

@@ -104,12 +104,30 @@ struct Bayes {
 };
 using Apply = void (*)(const Bayes& grid, const int* start, const int* length, int rows, const float* evidence);
 
+/// Pose correction's match: for each candidate offset (dx[k], dy[k]), the sum over the points
+/// of w times the window's bilinear value at the point moved by the offset. Coordinates are
+/// window cells, the centre of the window's cell (0, 0) at (0, 0); the window is row-major,
+/// wx x wy. A point whose four window cells are not all inside adds nothing.
+struct MatchInput {
+  const float* x;
+  const float* y;
+  const float* w;
+  int n;
+  const float* window;
+  int wx, wy;
+  const float* dx;
+  const float* dy;
+  int candidates;
+};
+using Match = void (*)(const MatchInput& in, double* scores);
+
 /// The fastest kernels this CPU runs, and their name ("avx512", "avx2-fma" or "baseline").
 /// SONAR_NN_KERNELS=baseline or avx2-fma in the environment caps the choice there.
 struct Kernels {
   Forward forward;
   Eq4 eq4;
   Apply apply;
+  Match match;
   std::string name;
 };
 Kernels bestKernels();

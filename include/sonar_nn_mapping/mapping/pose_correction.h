@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "sonar_nn_mapping/mapping/inverse_model.h"
+#include "sonar_nn_mapping/mapping/kernels.h"
 
 namespace sonar_nn {
 
@@ -97,7 +98,9 @@ class PoseCorrector {
   };
   std::vector<Fused> fused_;
   void loadWindow(const SonarGridMap& grid, const Pose2& centre, double reach_m);
-  double score(double cos_phi, double sin_phi, double tx, double ty) const;
+  kernels::Match match_kernel_;  // the match kernel chosen for this CPU
+  std::vector<float> xs_, ys_, ws_, offset_x_, offset_y_;  // scratch for the kernel
+  std::vector<double> scores_;
 
   std::shared_ptr<const InverseSensorModel> model_;
   PoseCorrectionOptions options_;
