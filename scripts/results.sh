@@ -107,6 +107,9 @@ have "$WORK/dead_zone.md" || "$ROOT/scripts/ablate_dead_zone.sh" "$WORK/dead_zon
 echo "results: network size ablation (validation plants)" >&2
 have "$WORK/network_size.md" || "$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
 
+echo "results: local map cell size (validation plants)" >&2
+have "$WORK/local_map.md" || "$ROOT/scripts/ablate_local_map.sh" "$WORK/local_map" "$WORK/local_map.md" > /dev/null
+
 echo "results: pose correction (held-out plants)" >&2
 have "$WORK/pose_correction/pose_correction.md" || "$ROOT/scripts/evaluate_pose_correction.sh" "$WORK/pose_correction" > /dev/null
 
@@ -238,6 +241,17 @@ print("The B21 network trained with other hidden layers, all else as the shipped
 print("means over validation plants (random seeds 500-506), and the per-ring insertion time of each in one bench run.")
 print("The shipped 32,32 tanh network is kept: the smaller ones are faster but lose wall precision.\n")
 print(open(os.path.join(work, "network_size.md")).read())
+print("The insertion times above were measured before the fused forward kernel; `bench --nn-model FILE` times a network")
+print("beside the shipped one with today's kernels.\n")
+
+print("## Local map cell size (validation plants)\n")
+print("The same network asked on a finer grid of the same 2.88 m local map (`map --local-map-cell-size`; it takes polar")
+print("coordinates, so any cell centre is a valid query), by `scripts/ablate_local_map.sh`: means over validation plants")
+print("(random seeds 500-506). Finer cells thin the walls a little (Eq. 4 over 12 cm cells smears each wall over two to")
+print("three 5 cm cells) but let a little more free space through on smooth walls, and cost the network 4 x (6 cm) or")
+print("9 x (4 cm) the cells: the shipped default stays at the seed paper's 12 cm. The cell size is one cause of the thick")
+print("walls, not the main one.\n")
+print(open(os.path.join(work, "local_map.md")).read())
 
 print("## Pose correction (held-out plants)\n")
 print("`map --correct-poses` with its defaults against raw odometry, by `scripts/evaluate_pose_correction.sh`: the B21 with")

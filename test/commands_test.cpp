@@ -215,6 +215,21 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
   }
   EXPECT_LT(rms[0], 1e-4);  // exact odometry: the rings sit on the true path
   EXPECT_GT(rms[1], 0.02);  // 3% odometry noise drifts by centimetres over the run
+
+  // The network asked on a finer local grid (6 cm, 48 x 48, the footprint still 48 cm) maps
+  // the same plant as well, with walls at least as thin; a cell size out of range is refused.
+  const std::string run = dir + "/run0";
+  ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--local-map-cell-size", "0.06", "--out", run + "/map_fine"}), 0);
+  const auto coarse = evalJson({"eval", "--map", run + "/map/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
+                                run + "/truth_path.txt"});
+  const auto fine = evalJson({"eval", "--map", run + "/map_fine/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
+                              run + "/truth_path.txt"});
+  std::printf("[ figures  ] plant2, local map 12 cm / 6 cm: balanced accuracy %.3f / %.3f, wall precision %.3f / %.3f\n",
+              coarse["balanced_accuracy"].get<double>(), fine["balanced_accuracy"].get<double>(),
+              coarse["wall_precision"].get<double>(), fine["wall_precision"].get<double>());
+  EXPECT_NEAR(fine["balanced_accuracy"].get<double>(), coarse["balanced_accuracy"].get<double>(), 0.02);
+  EXPECT_GE(fine["wall_precision"].get<double>(), coarse["wall_precision"].get<double>() - 0.005);
+  EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--local-map-cell-size", "0", "--out", run + "/map_bad"}), 0);
 }
 
 

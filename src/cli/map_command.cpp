@@ -1,6 +1,8 @@
 // sonar_nn map: replay a rawlog into an occupancy grid with a chosen sensor model.
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -48,6 +50,8 @@ struct MapOptions {
   double resolution_m = 0.05;
   double margin_m = 3.0;
   double dead_zone = -1.0;
+  int local_map_cells = 0;       ///< 0: LocalMapGeometry's (24, the seed paper's)
+  double local_map_cell_m = 0.0;  ///< 0: LocalMapGeometry's (0.12 m)
   bool keep_partial = false;
   bool correct_poses = false;
   std::string correction_noise;  ///< a1,a2,a3,a4; empty: PoseCorrectionOptions' defaults
@@ -245,7 +249,20 @@ void runMap(const MapOptions& o) {
   } else {
     const PoseExtent& e = first.extent;
     map = std::make_shared<SonarGridMap>(e.lo.x(), e.hi.x(), e.lo.y(), e.hi.y(), o.resolution_m);
-    map->configure(robot, makeInserter(o.model, robot, o.nn_model, LocalMapGeometry{}, plant.get(), o.dead_zone));
+    // The local map: the same square (and the same footprint in metres) at another cell size
+    // when only that is given, so that a finer grid asks the network at more points.
+    LocalMapGeometry geometry;
+    const double side = geometry.cells * geometry.cell_m, footprint = geometry.footprint_cells * geometry.cell_m;
+    if (o.local_map_cell_m > 0.0) {
+      geometry.cell_m = o.local_map_cell_m;
+      geometry.cells = o.local_map_cells > 0 ? o.local_map_cells : static_cast<int>(std::lround(side / geometry.cell_m));
+    } else if (o.local_map_cells > 0) {
+      geometry.cells = o.local_map_cells;
+    }
+    geometry.footprint_cells = std::max(1, static_cast<int>(std::lround(footprint / geometry.cell_m)));
+    if ((geometry.cells - geometry.footprint_cells) % 2 != 0) ++geometry.footprint_cells;  // centred
+    if (geometry.cells < 4 || geometry.cells > 400) throw InputError("--local-map-cells: the local map must have 4 to 400 cells a side");
+    map->configure(robot, makeInserter(o.model, robot, o.nn_model, geometry, plant.get(), o.dead_zone));
   }
   if (o.correct_poses) {
     PoseCorrectionOptions c;
@@ -295,6 +312,11 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--dead-zone", o->dead_zone,
                   "Replace the network's output dead zone (0: the seed paper's configuration; default: the model file's)")
       ->check(CLI::Range(0.0, 0.49));
+  cmd->add_option("--local-map-cell-size", o->local_map_cell_m,
+                  "Local map cell size in metres (default 0.12, the seed paper's); alone it keeps the 2.88 m square")
+      ->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--local-map-cells", o->local_map_cells, "Local map cells a side (default 24, the seed paper's)")
+      ->check(CLI::Range(4, 400));
   cmd->add_option("--nn-model", o->nn_model, "Learned model file (default: the shipped params/<robot name>_mlp.yaml, else b21_mlp.yaml)");
   cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
   cmd->add_option("--config", o->config,
