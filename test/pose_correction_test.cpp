@@ -5,11 +5,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <map>
+#include <random>
 #include <memory>
 #include <vector>
 
 #include "sonar_nn_mapping/eval/map_score.h"
+#include "sonar_nn_mapping/mapping/kernels.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
 #include "sonar_nn_mapping/mapping/oracle_model.h"
 #include "sonar_nn_mapping/mapping/pose_correction.h"
@@ -199,6 +202,58 @@ TEST(PoseCorrection, MappingKeepsExactRunsAndDoesNotAddDrift) {
   EXPECT_GT(ba_corrected, ba_raw - 0.005);
   EXPECT_LT(corrected.rms_error_m, 0.05);
   EXPECT_LT(drift_corrected.rms_error_m, 1.05 * drift_raw.rms_error_m);
+}
+
+// The match kernel of every instruction set against its definition computed in double: the
+// weighted sum of the window's bilinear values at the moved points, points whose four cells
+// are not all inside left out (some of the random points fall outside on purpose).
+TEST(PoseCorrection, MatchKernelsAgreeWithTheDefinition) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<float> unit(-1.0f, 1.0f);
+  const int wx = 37, wy = 29, n = 203;
+  std::vector<float> window(static_cast<size_t>(wx) * wy), x(n), y(n), w(n), dx, dy;
+  for (auto& v : window) v = unit(rng);
+  for (int i = 0; i < n; ++i) {
+    x[i] = 18.0f + 20.0f * unit(rng);
+    y[i] = 14.0f + 16.0f * unit(rng);
+    w[i] = 4.0f * unit(rng);
+  }
+  for (int b = -3; b <= 3; ++b)
+    for (int e = -3; e <= 3; ++e) {
+      dx.push_back(0.37f * b);
+      dy.push_back(0.29f * e);
+    }
+  const int candidates = static_cast<int>(dx.size());
+  std::vector<double> want(candidates, 0.0);
+  int outside = 0;
+  for (int k = 0; k < candidates; ++k) {
+    for (int i = 0; i < n; ++i) {
+      const double fx = x[i] + dx[k], fy = y[i] + dy[k];
+      const int ix = static_cast<int>(std::floor(fx)), iy = static_cast<int>(std::floor(fy));
+      if (ix < 0 || iy < 0 || ix + 1 >= wx || iy + 1 >= wy) {
+        ++outside;
+        continue;
+      }
+      const double u = fx - ix, v = fy - iy;
+      const float* r0 = &window[static_cast<size_t>(iy) * wx + ix];
+      const float* r1 = r0 + wx;
+      want[k] += w[i] * ((1 - v) * ((1 - u) * r0[0] + u * r0[1]) + v * ((1 - u) * r1[0] + u * r1[1]));
+    }
+  }
+  EXPECT_GT(outside, 100);
+  for (const char* cap : {"", "avx2-fma", "baseline"}) {
+    if (*cap) setenv("SONAR_NN_KERNELS", cap, 1);
+    const kernels::Kernels best = kernels::bestKernels();
+    unsetenv("SONAR_NN_KERNELS");
+    std::vector<double> got(candidates);
+    best.match(kernels::MatchInput{x.data(), y.data(), w.data(), n, window.data(), wx, wy, dx.data(), dy.data(), candidates},
+               got.data());
+    double worst = 0.0;
+    for (int k = 0; k < candidates; ++k) worst = std::max(worst, std::abs(got[k] - want[k]));
+    std::printf("[ figures  ] match kernel %s: max |score - definition| %.2e over %d candidates\n", best.name.c_str(), worst,
+                candidates);
+    EXPECT_LT(worst, 1e-3);
+  }
 }
 
 }  // namespace

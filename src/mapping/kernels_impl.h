@@ -15,6 +15,19 @@
 namespace sonar_nn::kernels::SONAR_NN_KERNELS_NS {
 
 #if defined(__AVX512F__)
+// The values at sixteen indices of `base` and their right-hand neighbours, gathered as 64-bit
+// pairs (half the gathered elements of two float gathers) and split into `at` and `right`.
+inline void gatherPairs(__m512i index, const float* base, __m512& at, __m512& right) {
+  const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
+  const __m512 lo = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_castsi512_si256(index), base, 4));
+  const __m512 hi = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_extracti64x4_epi64(index, 1), base, 4));
+  at = _mm512_permutex2var_ps(lo, even, hi);
+  right = _mm512_permutex2var_ps(lo, odd, hi);
+}
+#endif
+
+#if defined(__AVX512F__)
 // The common shape, tanh with one hidden layer after the first (rows multiples of 16, at most
 // 64): four cells at a time through the whole network, their activations kept in L1 and the
 // hidden layer's weights loaded once for the four. Writes each cell's output logit.
@@ -219,8 +232,6 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
       const __m512d vsx = _mm512_set1_pd(step_fxd), vsy = _mm512_set1_pd(step_fyd);
       const __m512d zero_d = _mm512_setzero_pd(), vinside = _mm512_set1_pd(last_inside);
       const __m512i vn = _mm512_set1_epi32(n);
-      const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-      const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
       // 1 / sqrt: the hardware estimate (14 bits) and one Newton step.
       auto inverse_sqrt = [&](__m512 d2) {
         d2 = _mm512_max_ps(d2, eps);
@@ -251,15 +262,9 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
         const __m512 uu = _mm512_mul_ps(u, u), vv = _mm512_mul_ps(v, v), uu1 = _mm512_mul_ps(u1, u1), vv1 = _mm512_mul_ps(v1, v1);
         const __m512 w0 = inverse_sqrt(_mm512_add_ps(uu, vv)), w1 = inverse_sqrt(_mm512_add_ps(uu1, vv));
         const __m512 w2 = inverse_sqrt(_mm512_add_ps(uu, vv1)), w3 = inverse_sqrt(_mm512_add_ps(uu1, vv1));
-        // Each centre with its right-hand neighbour as one 64-bit pair (half the gathered
-        // elements of four float gathers), then split into the four values.
-        const __m256i k_lo = _mm512_castsi512_si256(k0), k_hi = _mm512_extracti64x4_epi64(k0, 1);
-        const __m512 top_lo = _mm512_castpd_ps(_mm512_i32gather_pd(k_lo, value, 4));
-        const __m512 top_hi = _mm512_castpd_ps(_mm512_i32gather_pd(k_hi, value, 4));
-        const __m512 bottom_lo = _mm512_castpd_ps(_mm512_i32gather_pd(k_lo, value + n, 4));
-        const __m512 bottom_hi = _mm512_castpd_ps(_mm512_i32gather_pd(k_hi, value + n, 4));
-        const __m512 a0 = _mm512_permutex2var_ps(top_lo, even, top_hi), a1 = _mm512_permutex2var_ps(top_lo, odd, top_hi);
-        const __m512 a2 = _mm512_permutex2var_ps(bottom_lo, even, bottom_hi), a3 = _mm512_permutex2var_ps(bottom_lo, odd, bottom_hi);
+        __m512 a0, a1, a2, a3;
+        gatherPairs(k0, value, a0, a1);
+        gatherPairs(k0, value + n, a2, a3);
         const __m512 num = _mm512_fmadd_ps(w0, a0, _mm512_fmadd_ps(w1, a1, _mm512_fmadd_ps(w2, a2, _mm512_mul_ps(w3, a3))));
         const __m512 p = _mm512_div_ps(num, _mm512_add_ps(_mm512_add_ps(w0, w1), _mm512_add_ps(w2, w3)));
         const __m512i ti = _mm512_add_epi32(_mm512_set1_epi32(t), lane_i);
@@ -413,8 +418,6 @@ SONAR_NN_KERNELS_EXPORT void match(const MatchInput& in, double* scores) {
       const __m512 vox = _mm512_set1_ps(ox), voy = _mm512_set1_ps(oy), zero = _mm512_setzero_ps(), one = _mm512_set1_ps(1.0f);
       const __m512 max_i = _mm512_set1_ps(static_cast<float>(last_i)), max_j = _mm512_set1_ps(static_cast<float>(last_j));
       const __m512i vwx = _mm512_set1_epi32(wx);
-      const __m512i even = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
-      const __m512i odd = _mm512_setr_epi32(1, 3, 5, 7, 9, 11, 13, 15, 17, 19, 21, 23, 25, 27, 29, 31);
       __m512 acc = zero;
       for (; t + 16 <= in.n; t += 16) {
         const __m512 fx = _mm512_add_ps(_mm512_loadu_ps(in.x + t), vox), fy = _mm512_add_ps(_mm512_loadu_ps(in.y + t), voy);
@@ -426,13 +429,9 @@ SONAR_NN_KERNELS_EXPORT void match(const MatchInput& in, double* scores) {
         const __m512i i = _mm512_cvttps_epi32(_mm512_maskz_mov_ps(inside, fi)), j = _mm512_cvttps_epi32(_mm512_maskz_mov_ps(inside, fj));
         const __m512 u = _mm512_sub_ps(fx, fi), v = _mm512_sub_ps(fy, fj);
         const __m512i k0 = _mm512_add_epi32(_mm512_mullo_epi32(j, vwx), i);
-        const __m256i k_lo = _mm512_castsi512_si256(k0), k_hi = _mm512_extracti64x4_epi64(k0, 1);
-        const __m512 top_lo = _mm512_castpd_ps(_mm512_i32gather_pd(k_lo, in.window, 4));
-        const __m512 top_hi = _mm512_castpd_ps(_mm512_i32gather_pd(k_hi, in.window, 4));
-        const __m512 bottom_lo = _mm512_castpd_ps(_mm512_i32gather_pd(k_lo, in.window + wx, 4));
-        const __m512 bottom_hi = _mm512_castpd_ps(_mm512_i32gather_pd(k_hi, in.window + wx, 4));
-        const __m512 a0 = _mm512_permutex2var_ps(top_lo, even, top_hi), a1 = _mm512_permutex2var_ps(top_lo, odd, top_hi);
-        const __m512 a2 = _mm512_permutex2var_ps(bottom_lo, even, bottom_hi), a3 = _mm512_permutex2var_ps(bottom_lo, odd, bottom_hi);
+        __m512 a0, a1, a2, a3;
+        gatherPairs(k0, in.window, a0, a1);
+        gatherPairs(k0, in.window + wx, a2, a3);
         const __m512 u1 = _mm512_sub_ps(one, u), v1 = _mm512_sub_ps(one, v);
         const __m512 top = _mm512_add_ps(_mm512_mul_ps(u1, a0), _mm512_mul_ps(u, a1));
         const __m512 bottom = _mm512_add_ps(_mm512_mul_ps(u1, a2), _mm512_mul_ps(u, a3));
