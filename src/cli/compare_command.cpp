@@ -124,7 +124,7 @@ void runCompare(const CompareOptions& o) {
        << f3(c.false_free_rate) << " | " << f3(c.balanced_accuracy) << " | " << f3(c.auc) << " | " << f3(c.brier) << " | "
        << (std::isnan(passable) ? std::string("-") : f3(passable)) << " | " << f3(r.seconds) << " |\n";
     pictures.push_back(mapPicture(r.p_occ, s.truth, s.path,
-                                  r.model + "  bal.acc " + f3(c.balanced_accuracy) + "  false-free " + f3(c.false_free_rate)));
+                                  r.model + "  bal.acc " + f3(c.balanced_accuracy) + "  false-free " + f3(c.false_free_rate), doors));
   }
   makeDirectories(o.out);
   writeFileAtomically(o.out + "/compare.json", j.dump(2) + "\n");

@@ -104,7 +104,12 @@ void runEval(const EvalOptions& o) {
     std::ostringstream title;
     title << (o.title.empty() ? o.map : o.title) << std::fixed << std::setprecision(2) << "  bal.acc " << s.balanced_accuracy
           << "  false-free " << s.false_free_rate;
-    writePng(o.picture, mapPicture(map.occupancy_probability, truth, path, title.str()));
+    if (!doorways.empty()) {
+      size_t open = 0;
+      for (const DoorwayScore& d : doorways) open += d.passable;
+      title << "  doorways " << open << "/" << doorways.size();
+    }
+    writePng(o.picture, mapPicture(map.occupancy_probability, truth, path, title.str(), doorways));
   }
 }
 

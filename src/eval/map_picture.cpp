@@ -10,7 +10,7 @@
 namespace sonar_nn {
 
 cv::Mat mapPicture(const Raster<double>& p_occ, const TruthGrid& truth, const std::vector<Vec2>& path,
-                   const std::string& title) {
+                   const std::string& title, const std::vector<DoorwayScore>& doorways) {
   const double span = std::max(truth.width, truth.height) * truth.resolution_m;
   const double ppm = std::clamp(600.0 / span, 20.0, 200.0);
   const Vec2 lo = truth.origin;
@@ -31,6 +31,9 @@ cv::Mat mapPicture(const Raster<double>& p_occ, const TruthGrid& truth, const st
     }
   }
   canvas.polyline(path, cv::Scalar(0, 170, 0), 1);
+  for (const DoorwayScore& d : doorways) {
+    canvas.polyline({d.a, d.b}, d.passable ? cv::Scalar(220, 120, 0) : cv::Scalar(0, 0, 230), d.passable ? 1 : 3);
+  }
   canvas.textAt(cv::Point(6, 20), title, cv::Scalar(0, 0, 0), 0.55);
   return img;
 }

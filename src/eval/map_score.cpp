@@ -265,7 +265,7 @@ std::vector<DoorwayScore> scoreDoorways(const Raster<double>& p_occ, const Plant
   std::vector<DoorwayScore> out;
   for (const Doorway& d : plant.doorways) {
     if (d.width() <= 2.0 * radius_m) continue;
-    out.push_back(DoorwayScore{d.name, d.width(), doorwayPassable(p_occ, d, radius_m, free_threshold)});
+    out.push_back(DoorwayScore{d.name, d.width(), doorwayPassable(p_occ, d, radius_m, free_threshold), d.a, d.b});
   }
   return out;
 }

@@ -52,6 +52,7 @@ struct DoorwayScore {
   std::string name;
   double width_m = 0.0;
   bool passable = false;
+  Vec2 a = Vec2::Zero(), b = Vec2::Zero();  ///< the doorway's line, jamb to jamb
 };
 std::vector<DoorwayScore> scoreDoorways(const Raster<double>& p_occ, const Plant& plant, double radius_m, double free_threshold);
 /// The share of `doorways` that are passable (NaN when there are none).
