@@ -60,7 +60,7 @@ for plant in ["plant2", "plant3"]:
 PY
 echo
 echo "demo: scores (cells within 1.44 m of the true path; thresholds 0.65 / 0.35; doorways: the B21's footprint"
-echo "      crosses the plant's named doorway on cells the map calls free)"
+echo "      crosses the plant's named doorways on cells the map calls free)"
 cat "$OUT/scores.md"
 echo
 echo "demo: pictures $OUT/plant2.png, $OUT/plant3.png; maps in $OUT/<plant>/map_<model>/ ($(( $(date +%s) - start )) s after set-up)"
