@@ -165,6 +165,9 @@ void runBench(const BenchOptions& o) {
   for (const auto& m : models) {
     if (std::find(known.begin(), known.end(), m) == known.end()) throw InputError("--models: unknown model '" + m + "'");
   }
+  auto wanted = [&](const std::string& m) {  // mrpt always: the ratios' reference
+    return models.empty() || m == "mrpt" || std::find(models.begin(), models.end(), m) != models.end();
+  };
   const RobotConfig robot = loadRobotConfig(givenOrShipped(o.robot, kShippedRobotFile));
   makeDirectories(o.work);
   std::ostringstream md;
@@ -180,14 +183,12 @@ void runBench(const BenchOptions& o) {
   md << "## Per-ring insertion time\n\n" << rings.size() << " rings of a simulated B21 run in plant2 (24 sonars), each model on the same rings, "
      << o.repetitions << " repetitions; a fresh 5 cm grid each time. `mlp+correction`: the learned model with pose correction on (default settings), its match included.\n\n"
      << "| model | median (ms) | p95 (ms) | median / MRPT stock |\n|---|---|---|---|\n";
-  // (mlp+correction: the learned model with pose correction on, the match included.)
   std::map<std::string, double> medians;
   std::vector<std::pair<std::string, std::vector<double>>> all;
   // Every compared model, then each extra network as "mlp:<file stem>".
   std::vector<std::pair<std::string, std::shared_ptr<RingInserter>>> timed;
   for (const auto& model : comparedModels()) {
-    const bool wanted = models.empty() || model == "mrpt" || std::find(models.begin(), models.end(), model) != models.end();
-    if (wanted) timed.emplace_back(model, makeInserter(model, robot, "", LocalMapGeometry{}, &plant));
+    if (wanted(model)) timed.emplace_back(model, makeInserter(model, robot, "", LocalMapGeometry{}, &plant));
   }
   for (const auto& file : o.nn_models) {
     timed.emplace_back("mlp:" + std::filesystem::path(file).stem().string(), makeInserter("mlp", robot, file, LocalMapGeometry{}));
@@ -195,7 +196,7 @@ void runBench(const BenchOptions& o) {
   // Repetitions outermost, every model once in each: a change in the machine's load between
   // repetitions then falls on all models alike, and the ratios stay fair.
   std::vector<std::vector<double>> ms(timed.size() + 1);
-  const bool with_correction = models.empty() || std::find(models.begin(), models.end(), "mlp+correction") != models.end();
+  const bool with_correction = wanted("mlp+correction");
   for (int rep = 0; rep < o.repetitions; ++rep) {
     for (size_t m = 0; m < timed.size(); ++m) {
       SonarGridMap map(-3, 10, -3, 8, 0.05f);

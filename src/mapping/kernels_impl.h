@@ -25,9 +25,7 @@ inline void gatherPairs(__m512i index, const float* base, __m512& at, __m512& ri
   at = _mm512_permutex2var_ps(lo, even, hi);
   right = _mm512_permutex2var_ps(lo, odd, hi);
 }
-#endif
 
-#if defined(__AVX512F__)
 // The common shape, tanh with one hidden layer after the first (rows multiples of 16, at most
 // 64): four cells at a time through the whole network, their activations kept in L1 and the
 // hidden layer's weights loaded once for the four. Writes each cell's output logit.
@@ -373,15 +371,16 @@ SONAR_NN_KERNELS_EXPORT void apply(const Bayes& grid, const int* start, const in
     const int count = length[r];
     int t = 0;
 #if defined(__AVX512F__)
-    const __m512 vmax = _mm512_set1_ps(max_l), vrange = _mm512_set1_ps(range), vper = _mm512_set1_ps(per_unit);
+    const __m512 vmax = _mm512_set1_ps(max_l), vmin = _mm512_set1_ps(-max_l), vper = _mm512_set1_ps(per_unit);
+    const __m512 vrange = _mm512_set1_ps(range), vlow = _mm512_set1_ps(-range);
     const __m512 half_ = _mm512_set1_ps(0.5f), zero = _mm512_setzero_ps();
     for (; t < count; t += 16) {
       const __mmask16 lanes = count - t >= 16 ? static_cast<__mmask16>(0xffff) : static_cast<__mmask16>((1u << (count - t)) - 1u);
       const __m512 e = _mm512_maskz_loadu_ps(lanes, evidence + t);
-      const __m512 sum = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(_mm512_maskz_loadu_ps(lanes, l + t), e), _mm512_sub_ps(zero, vmax)), vmax);
+      const __m512 sum = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(_mm512_maskz_loadu_ps(lanes, l + t), e), vmin), vmax);
       _mm512_mask_storeu_ps(l + t, lanes, sum);
       const __mmask16 changed = _mm512_mask_cmp_ps_mask(lanes, e, zero, _CMP_NEQ_UQ);
-      const __m512 at = _mm512_add_ps(_mm512_mul_ps(_mm512_add_ps(_mm512_min_ps(_mm512_max_ps(sum, _mm512_sub_ps(zero, vrange)), vrange), vrange), vper), half_);
+      const __m512 at = _mm512_add_ps(_mm512_mul_ps(_mm512_add_ps(_mm512_min_ps(_mm512_max_ps(sum, vlow), vrange), vrange), vper), half_);
       const __m512i value = _mm512_mask_i32gather_epi32(_mm512_setzero_si512(), changed, _mm512_cvttps_epi32(at), grid.cell_value, 4);
       _mm512_mask_cvtepi32_storeu_epi8(cell + t, changed, value);
     }

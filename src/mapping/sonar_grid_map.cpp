@@ -130,7 +130,7 @@ struct LocalMapInserter::Pipeline {
 };
 
 LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model)
-    : model_(std::move(model)), eq4_(kernels::bestKernels().eq4), apply_(kernels::bestKernels().apply), local_(model_->geometry()) {}
+    : model_(std::move(model)), kernels_(kernels::bestKernels()), local_(model_->geometry()) {}
 
 LocalMapInserter::~LocalMapInserter() = default;
 
@@ -164,13 +164,13 @@ void LocalMapInserter::finish(SonarGridMap& grid) {
 void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   if (!pipelined_) {
     model_->fillLocalMap(ring, local_);
-    computeRingEvidence(eq4_, ring, local_, GridFrame(grid), evidence_);
+    computeRingEvidence(kernels_.eq4, ring, local_, GridFrame(grid), evidence_);
     applyEvidence(evidence_, grid);
     return;
   }
   if (!pipeline_) {
     const int workers = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
-    pipeline_ = std::make_unique<Pipeline>(model_, eq4_, GridFrame(grid), workers);
+    pipeline_ = std::make_unique<Pipeline>(model_, kernels_.eq4, GridFrame(grid), workers);
   }
   Pipeline& p = *pipeline_;
   // Apply what the workers have finished, in order; when every slot is taken, wait for the oldest.
@@ -193,7 +193,7 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
 }
 
 void LocalMapInserter::applyEvidence(const RingEvidence& e, SonarGridMap& grid) const {
-  grid.applyEvidenceRows(apply_, e.start.data(), e.length.data(), e.rows, e.evidence.data());
+  grid.applyEvidenceRows(kernels_.apply, e.start.data(), e.length.data(), e.rows, e.evidence.data());
 }
 
 void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
@@ -343,23 +343,21 @@ class CellValueTable {
  public:
   static constexpr float kRange = 20.0f;  // beyond it P(free) rounds to 0 or 1 in float
   static constexpr int kPerUnit = 256;
-  CellValueTable() : table_(static_cast<size_t>(2 * kRange * kPerUnit) + 1), wide_(table_.size()) {
+  CellValueTable() : table_(static_cast<size_t>(2 * kRange * kPerUnit) + 1) {
     for (size_t i = 0; i < table_.size(); ++i) {
       const double l = static_cast<double>(i) / kPerUnit - kRange;
       table_[i] = mrpt::maps::COccupancyGridMap2D::p2l(static_cast<float>(1.0 - fromLogOdds(l)));
-      wide_[i] = table_[i];
     }
   }
-  /// The same values as ints, for the kernels' gathers.
-  const int* wide() const { return wide_.data(); }
+  /// The values as ints (the kernels gather them).
+  const int* values() const { return table_.data(); }
   mrpt::maps::COccupancyGridMap2D::cellType operator()(float l) const {
     const float x = (std::clamp(l, -kRange, kRange) + kRange) * kPerUnit + 0.5f;
-    return table_[static_cast<size_t>(x)];
+    return static_cast<mrpt::maps::COccupancyGridMap2D::cellType>(table_[static_cast<size_t>(x)]);
   }
 
  private:
-  std::vector<mrpt::maps::COccupancyGridMap2D::cellType> table_;
-  std::vector<int> wide_;
+  std::vector<int> table_;
 };
 
 const CellValueTable& cellValueTable() {
@@ -382,7 +380,7 @@ void SonarGridMap::applyEvidenceRows(kernels::Apply apply, const int* start, con
   static_assert(sizeof(cellType) == 1, "the Bayes kernel writes MRPT's 8-bit cells");
   if (log_odds_.size() != static_cast<size_t>(getSizeX()) * getSizeY()) ensureLayer();
   const CellValueTable& table = cellValueTable();
-  const kernels::Bayes bayes{log_odds_.data(), reinterpret_cast<signed char*>(m_map.data()), table.wide(),
+  const kernels::Bayes bayes{log_odds_.data(), reinterpret_cast<signed char*>(m_map.data()), table.values(),
                              CellValueTable::kRange, static_cast<float>(CellValueTable::kPerUnit),
                              static_cast<float>(sonarOptions.max_log_odds)};
   apply(bayes, start, length, rows, evidence);

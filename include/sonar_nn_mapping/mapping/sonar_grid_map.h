@@ -71,8 +71,7 @@ class LocalMapInserter : public RingInserter {
   void applyOldest(SonarGridMap& grid, bool wait);
   void applyEvidence(const RingEvidence& evidence, SonarGridMap& grid) const;
   std::shared_ptr<const InverseSensorModel> model_;
-  kernels::Eq4 eq4_;  ///< the Eq. 4 kernel chosen for this CPU
-  kernels::Apply apply_;  ///< the Bayes kernel chosen for this CPU
+  kernels::Kernels kernels_;  ///< the Eq. 4 and Bayes kernels chosen for this CPU
   bool pipelined_ = false;
   std::unique_ptr<Pipeline> pipeline_;  ///< started by the first ring once pipelined
   LocalMap local_;
