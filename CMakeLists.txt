@@ -180,6 +180,47 @@ if(SONAR_NN_FUZZ)
                                                        SONAR_NN_FUZZ_HARNESS="${harness}")
     target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
   endforeach()
+  # What reaches the package from ROS (sonar messages, bags): our conversion and bag reading
+  # built with the sanitizers, against Debian's ROS libraries (no catkin needed).
+  # Debian puts some of rosbag's headers one directory down (pluginlib/pluginlib/...).
+  find_path(SONAR_NN_FUZZ_ROSBAG_INCLUDE rosbag/bag.h)
+  set(SONAR_NN_FUZZ_ROS_INCLUDES ${SONAR_NN_FUZZ_ROSBAG_INCLUDE})
+  foreach(header pluginlib/class_loader.hpp class_loader/multi_library_class_loader.hpp rcpputils/shared_library.hpp
+                 rcutils/types.h ament_index_cpp/get_resource.hpp)
+    get_filename_component(dir ${header} DIRECTORY)
+    find_path(SONAR_NN_FUZZ_${dir}_INCLUDE ${header} PATH_SUFFIXES ${dir})
+    list(APPEND SONAR_NN_FUZZ_ROS_INCLUDES ${SONAR_NN_FUZZ_${dir}_INCLUDE})
+  endforeach()
+  find_library(SONAR_NN_FUZZ_ROSBAG rosbag_storage)
+  find_library(SONAR_NN_FUZZ_TF2 tf2)
+  find_library(SONAR_NN_FUZZ_ROSTIME rostime)
+  find_library(SONAR_NN_FUZZ_ROSSER roscpp_serialization)
+  find_library(SONAR_NN_FUZZ_CPP_COMMON cpp_common)
+  find_library(SONAR_NN_FUZZ_CONSOLE console_bridge)
+  set(SONAR_NN_FUZZ_ROS_PARTS SONAR_NN_FUZZ_ROSBAG_INCLUDE SONAR_NN_FUZZ_pluginlib_INCLUDE SONAR_NN_FUZZ_class_loader_INCLUDE
+      SONAR_NN_FUZZ_rcpputils_INCLUDE SONAR_NN_FUZZ_rcutils_INCLUDE SONAR_NN_FUZZ_ament_index_cpp_INCLUDE SONAR_NN_FUZZ_ROSBAG SONAR_NN_FUZZ_TF2 SONAR_NN_FUZZ_ROSTIME SONAR_NN_FUZZ_ROSSER SONAR_NN_FUZZ_CPP_COMMON
+      SONAR_NN_FUZZ_CONSOLE)
+  set(SONAR_NN_FUZZ_ROS_FOUND TRUE)
+  foreach(part ${SONAR_NN_FUZZ_ROS_PARTS})
+    if(NOT ${part})
+      set(SONAR_NN_FUZZ_ROS_FOUND FALSE)
+    endif()
+  endforeach()
+  if(SONAR_NN_FUZZ_ROS_FOUND)
+    add_library(sonar_nn_fuzz_ros STATIC src/ros/bag/sonar_messages.cpp src/ros/bag/bag_reader.cpp)
+    target_include_directories(sonar_nn_fuzz_ros SYSTEM PUBLIC ${SONAR_NN_FUZZ_ROS_INCLUDES})
+    target_link_libraries(sonar_nn_fuzz_ros PUBLIC sonar_nn_io ${SONAR_NN_FUZZ_ROSBAG} ${SONAR_NN_FUZZ_TF2} ${SONAR_NN_FUZZ_ROSSER}
+                          ${SONAR_NN_FUZZ_ROSTIME} ${SONAR_NN_FUZZ_CPP_COMMON} ${SONAR_NN_FUZZ_CONSOLE} boost_filesystem)
+    foreach(harness sonar_messages ros_bag)
+      add_executable(fuzz_${harness} test/fuzz/fuzz_main.cpp)
+      target_link_libraries(fuzz_${harness} PRIVATE sonar_nn_fuzz_ros)
+      target_compile_definitions(fuzz_${harness} PRIVATE SONAR_NN_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                                         SONAR_NN_FUZZ_HARNESS="${harness}" SONAR_NN_FUZZ_ROS=1)
+      target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer)
+    endforeach()
+  else()
+    message(WARNING "ROS headers or libraries (rosbag_storage, tf2, rostime) not found: no sonar_messages and ros_bag fuzz harnesses")
+  endif()
 endif()
 
 if(NOT SONAR_NN_WITH_ROS)

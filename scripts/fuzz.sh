@@ -13,14 +13,15 @@ Prints one line per harness: name, executions, crashes. SONAR_NN_FUZZ_SEED=N fix
 libFuzzer's random seed (the test suite's short run uses 1). New inputs found go to
 build-fuzz/corpus/NAME; a crashing input is saved as build-fuzz/crash-NAME-*. Exit status 1
 when any harness crashed in this run (inputs saved by earlier runs are not counted again).
-Harnesses: plant_yaml robot_yaml model_yaml map_server rawlog map_ini
+Harnesses: plant_yaml robot_yaml model_yaml map_server rawlog map_ini, and with Debian's ROS
+libraries sonar_messages (Range, PointCloud and TF as the node converts them) and ros_bag.
 EOF2
 }
 case "${1:-}" in -h|--help) usage; exit 0 ;; esac
 SECONDS_EACH="${1:-60}"
 [[ "$SECONDS_EACH" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be a whole number, not '$SECONDS_EACH'" >&2; usage >&2; exit 2; }
 shift || true
-ALL="plant_yaml robot_yaml model_yaml map_server rawlog map_ini"
+ALL="plant_yaml robot_yaml model_yaml map_server rawlog map_ini sonar_messages ros_bag"
 HARNESSES="${*:-$ALL}"
 for h in $HARNESSES; do
   [[ " $ALL " == *" $h "* ]] || { echo "fuzz.sh: unknown harness '$h' (known: $ALL)" >&2; exit 2; }
@@ -49,9 +50,10 @@ for h in $HARNESSES; do
   [ -f "$ROOT/test/fuzz/$h.dict" ] && dict=(-dict="$ROOT/test/fuzz/$h.dict")
   log="$BUILD/fuzz_$h.log"
   # A damaged rawlog's string length field (32 bits) makes MRPT's deserializer allocate up to
-  # 4 GiB before the read fails with a clear error: allow that much for the rawlog harness.
+  # 4 GiB before the read fails with a clear error: allow that much for the rawlog harness;
   limits=(-rss_limit_mb=2048)
-  [ "$h" = rawlog ] && limits=(-rss_limit_mb=6144 -malloc_limit_mb=4608)
+  # rosbag reads a record's header and data lengths (32 bits each) the same way.
+  case "$h" in rawlog|ros_bag) limits=(-rss_limit_mb=6144 -malloc_limit_mb=4608) ;; esac
   # Findings are counted from this run only: inputs saved by earlier runs (fixed since, or
   # kept for study) are older than this stamp.
   stamp="$BUILD/.fuzz_start_$h"

@@ -73,12 +73,13 @@ if [ "${SANITIZE:-0}" = 1 ]; then
 fi
 # The core without ROS must build and map on its own (skip with SONAR_NN_SKIP_CORE_BUILD=1).
 if [ "${SONAR_NN_SKIP_CORE_BUILD:-0}" != 1 ]; then "$ROOT/scripts/check_core_build.sh"; fi
-# A short fuzzing run of the parsers, sanitizers on (skip with SONAR_NN_SKIP_FUZZ=1). The
-# rawlog harness is left to scripts/fuzz.sh: a damaged 32-bit length makes MRPT's
-# deserializer allocate and zero up to 4 GiB before it fails, seconds per input.
+# A short fuzzing run of the parsers and the sonar message conversion, sanitizers on (skip
+# with SONAR_NN_SKIP_FUZZ=1). The rawlog and ros_bag harnesses are left to scripts/fuzz.sh: a
+# damaged 32-bit length makes MRPT's deserializer (and rosbag's reader) allocate and zero up to
+# 4 GiB before it fails, seconds per input.
 if [ "${SONAR_NN_SKIP_FUZZ:-0}" != 1 ]; then
-  echo "test: fuzzing the parsers for 10 s each (scripts/fuzz.sh 10)"
-  SONAR_NN_FUZZ_SEED=1 "$ROOT/scripts/fuzz.sh" 10 plant_yaml robot_yaml model_yaml map_server map_ini || { echo "test: FAILED: a fuzz harness crashed (inputs in build-fuzz/crash-*)" >&2; exit 1; }
+  echo "test: fuzzing the parsers and the message conversion for 10 s each (scripts/fuzz.sh 10)"
+  SONAR_NN_FUZZ_SEED=1 "$ROOT/scripts/fuzz.sh" 10 plant_yaml robot_yaml model_yaml map_server map_ini sonar_messages || { echo "test: FAILED: a fuzz harness crashed (inputs in build-fuzz/crash-*)" >&2; exit 1; }
 fi
 echo "test: running the suite (colcon test)"
 run_suite build install test_output.txt ""

@@ -111,6 +111,58 @@ int runCapturing(const std::vector<std::string>& args, std::string& err) {
   return code;
 }
 
+// A bag whose TF holds, half way through, a transform stamped at the end of ros::Time, one
+// with NaN and one from before TF's cache: every sonar message after them still gets its pose, and the
+// three are counted in the summary.
+TEST(Bags, CorruptTransformsMidBagDoNotStopTheMapping) {
+  const std::string dir = test::scratchDir("bag_corrupt_tf");
+  const std::string path = dir + "/corrupt_tf.bag";
+  {
+    rosbag::Bag bag(path, rosbag::bagmode::Write);
+    auto transform = [](const ros::Time& stamp, double x) {
+      geometry_msgs::TransformStamped s;
+      s.header.stamp = stamp;
+      s.header.frame_id = "odom";
+      s.child_frame_id = "base_link";
+      s.transform.translation.x = x;
+      s.transform.rotation.w = 1.0;
+      return s;
+    };
+    for (int k = 0; k < 240; ++k) {
+      const ros::Time t(100.0 + 0.05 * k);
+      tf2_msgs::TFMessage tf;
+      tf.transforms.push_back(transform(t, 0.001 * k));
+      if (k == 120) {
+        geometry_msgs::TransformStamped end_of_time = transform(t, 0.0);
+        end_of_time.header.stamp.sec = 4294967000u;
+        tf.transforms.push_back(end_of_time);
+        tf.transforms.push_back(transform(t, std::numeric_limits<double>::quiet_NaN()));
+        tf.transforms.push_back(transform(ros::Time(t.toSec() - 50.0), 50.0));  // older than TF's cache
+      }
+      bag.write("/tf", t, tf);
+      sensor_msgs::Range r;
+      r.header.stamp = t;
+      r.header.frame_id = "sonar_" + std::to_string(k % 24);
+      r.min_range = 0.15f;
+      r.max_range = 6.0f;
+      r.range = 1.5f;
+      bag.write("/sonar", t, r);
+    }
+  }
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(cli::run({"map", "--bag", path, "--out", dir + "/map"}), 0);
+  const std::string out = testing::internal::GetCapturedStdout();
+  std::ifstream in(dir + "/map/summary.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  std::printf("[ figures  ] bag with corrupt TF half way: %zu readings used, %zu sonar messages without a pose, %zu transforms refused\n",
+              j["readings_used"].get<size_t>(), j["bag"]["messages_without_pose"].get<size_t>(),
+              j["bag"]["transforms_refused"].get<size_t>());
+  EXPECT_EQ(j["readings_used"].get<size_t>(), 240u);
+  EXPECT_EQ(j["bag"]["messages_without_pose"].get<size_t>(), 0u);
+  EXPECT_GE(j["bag"]["transforms_refused"].get<size_t>(), 2u);  // the end of time and NaN at least
+  EXPECT_NE(out.find("transforms not used"), std::string::npos) << out;
+}
+
 TEST(Bags, BadBagsAreRefusedWithAClearErrorAndNothingWritten) {
   const std::string dir = test::scratchDir("badbag");
   std::string err;

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <mrpt/config/CConfigFileMemory.h>
 #include <mrpt/io/CFileGZInputStream.h>
 #include <mrpt/io/CFileGZOutputStream.h>
@@ -356,6 +358,32 @@ TEST(Mapping, HeadingDoesNotChangeTheGlobalMap) {
   }
   // The wall is where the scene has it, at every heading.
   for (const auto& m : maps) EXPECT_GT(m.at(m.xToIndex(0.3), m.yToIndex(0.9)), 0.65);  // called occupied after one view
+}
+
+// A ring far outside the grid changes nothing, and a pose no robot can have (NaN, a
+// million kilometres out, as a corrupt transform gives) is counted and not used.
+TEST(Mapping, RingsFarOutsideTheGridAndUnusablePosesChangeNothing) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  SonarGridMap grid(-2, 2, -2, 2, 0.05f);
+  grid.configure(robot, std::make_shared<LocalMapInserter>(std::make_shared<SceneModel>()));
+  const Raster<double> before = occupancyRaster(grid);
+  SonarRing ring;
+  ring.range_m.assign(24, 1.0);
+  for (const Pose2& far : {Pose2{50.0, 0.0, 0.3}, Pose2{-9e4, 9e4, 1.0}}) {
+    ring.pose = far;
+    grid.insertRing(ring);
+  }
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (const Pose2& bad : {Pose2{nan, 0.0, 0.0}, Pose2{0.0, 0.0, nan}, Pose2{1e9, 0.0, 0.0}, Pose2{0.0, -2e5, 0.0}}) {
+    for (int i = 0; i < 24; ++i) grid.offerReading(i, 1.0, bad, 1.0);
+  }
+  EXPECT_EQ(grid.stats().skipped[SkipReason::kBadPose], 4u * 24u);
+  EXPECT_EQ(grid.stats().readings_used, 0u);
+  const Raster<double> after = occupancyRaster(grid);
+  int changed = 0;
+  for (int iy = 0; iy < after.height; ++iy)
+    for (int ix = 0; ix < after.width; ++ix) changed += after.at(ix, iy) != before.at(ix, iy);
+  EXPECT_EQ(changed, 0);
 }
 
 TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {

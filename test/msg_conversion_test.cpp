@@ -222,6 +222,72 @@ TEST(SonarCloud, FiringTrackerTellsNewReadingsFromRepeats) {
   EXPECT_GT(tracker.repeats(), 0u);
 }
 
+// A robot standing silent for minutes, then a bag looping back in time: the banks counted by
+// time fired within the last ring before the cloud, and time running back fires none.
+TEST(SonarCloud, FiringTrackerAfterALongSilenceAndWhenTimeRunsBack) {
+  const RobotConfig p3dx = loadRobotConfig(kParams + "p3dx_front.yaml");  // 8 banks of one, 40 ms apart
+  CloudFiringTracker tracker(p3dx);
+  std::vector<CloudReading> r(8);
+  for (int i = 0; i < 8; ++i) r[i] = CloudReading{i, 1.0 + 0.1 * i, true};
+  tracker.newReadings(r, 100.0);
+  auto ages = tracker.newReadings(r, 400.0);  // five minutes on, nothing changed
+  for (int i = 0; i < 8; ++i) {
+    ASSERT_TRUE(ages[i]) << i;
+    EXPECT_LE(*ages[i], 8 * 0.04 + 1e-9) << i;  // not five minutes old
+  }
+  ages = tracker.newReadings(r, 50.0);  // time ran back: nothing changed, nothing fired
+  for (int i = 0; i < 8; ++i) EXPECT_FALSE(ages[i]) << i;
+  r[2].range_m = 2.5;  // a new reading after the jump is new, at the cloud's time
+  ages = tracker.newReadings(r, 50.1);
+  ASSERT_TRUE(ages[2]);
+  EXPECT_NEAR(*ages[2], 0.0, 1e-9);
+}
+
+// Stamps at the ends of ros::Time: a nanosecond field of a second or more is refused as
+// malformed; a cloud stamped just after time zero gets no reading from before it; a
+// transform TF cannot store or interpolate gives no pose, with the reason.
+TEST(SonarCloud, ConverterRefusesBadStampsAndSurvivesTransformsAtTheEndOfTime) {
+  const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
+  SonarFrames frames;
+  frames.driver = SonarDriver::kRange;
+  SonarMessageConverter converter(b21, frames);
+  tf2::BufferCore tf(ros::Duration(10.0));
+  sensor_msgs::Range range;
+  range.header.frame_id = "sonar_3";
+  range.range = 1.0f;
+  range.header.stamp.sec = 5;
+  range.header.stamp.nsec = 1500000000u;
+  EXPECT_THROW(converter.range(range, tf), MalformedMessageError);
+
+  // A transform stamped near the end of ros::Time beside one at 5 s: tf2 throws
+  // std::runtime_error (not a TransformException) when asked between them.
+  tf.setTransform(odomTransform(mrpt::poses::CPose2D(1.0, 1.0, 0.0), ros::Time(5.0), "odom", "base_link"), "test");
+  geometry_msgs::TransformStamped late = odomTransform(mrpt::poses::CPose2D(1.0, 1.0, 0.0), ros::Time(5.0), "odom", "base_link");
+  late.header.stamp.sec = 4294967000u;
+  try {
+    tf.setTransform(late, "test");
+  } catch (const std::exception&) {  // tf2 may refuse to store it at all
+  }
+  range.header.stamp = ros::Time(2000000000.0);
+  ConvertedSonar c;
+  ASSERT_NO_THROW(c = converter.range(range, tf));
+  EXPECT_FALSE(c.pose);
+  EXPECT_FALSE(c.pose_error.empty());
+
+  frames.driver = SonarDriver::kRflex;
+  SonarMessageConverter rflex(b21, frames);
+  sensor_msgs::PointCloud cloud;
+  cloud.header.frame_id = "body";
+  cloud.header.stamp = ros::Time(0, 1000);  // a microsecond after time zero
+  for (const auto& m : b21.sonars) cloud.points.push_back(pointOnAxis(m, 1.25));
+  std::vector<ConvertedSonar> out;
+  ASSERT_NO_THROW(out = rflex.cloud("/sonar_cloud_body", cloud, tf));
+  for (auto& m : cloud.points) m.x *= 1.1f;  // every bank changed: several firing instants
+  cloud.header.stamp = ros::Time(0, 2000);
+  ASSERT_NO_THROW(out = rflex.cloud("/sonar_cloud_body", cloud, tf));
+  for (const auto& o : out) EXPECT_GE(o.stamp.toSec(), 0.0);
+}
+
 TEST(SonarCloud, ConverterTakesRosAriasUntransformedFrameAsTheBaseAndRefusesBadClouds) {
   const RobotConfig p3dx = loadRobotConfig(kParams + "p3dx.yaml");
   SonarFrames frames;

@@ -123,6 +123,10 @@ nlohmann::json streamBag(const BagInput& in, const RobotConfig& robot, const Bag
     }
     if (s.unfit_points) std::cout << "warning: " << s.unfit_points << " cloud points lay on no sonar's axis and were skipped" << std::endl;
     if (s.zero_stamps) std::cout << "note: " << s.zero_stamps << " unstamped sonar messages taken at their recording time" << std::endl;
+    if (s.transforms_refused) {
+      std::cout << "warning: " << s.transforms_refused << " transforms not used (NaN, empty frames, out of order, or stamped"
+                << " over a minute after they were recorded)" << std::endl;
+    }
   }
   nlohmann::json j;
   j["files"] = in.files;
@@ -136,6 +140,7 @@ nlohmann::json streamBag(const BagInput& in, const RobotConfig& robot, const Bag
   j["sonar_messages"] = s.messages;
   j["messages_without_pose"] = s.without_pose;
   j["unstamped_messages"] = s.zero_stamps;
+  j["transforms_refused"] = s.transforms_refused;
   j["cloud_points_unfit"] = s.unfit_points;
   j["cloud_points_duplicate"] = s.duplicate_points;
   j["cloud_readings_repeated"] = s.repeated_readings;

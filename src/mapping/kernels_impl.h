@@ -141,8 +141,11 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
   const double half = n * in.cell_m / 2.0;
   const double reach = half * std::sqrt(2.0);
   const double c = std::cos(in.pose_phi), s = std::sin(in.pose_phi);
-  auto x2idx = [&](double x) { return static_cast<int>((x - in.x_min) / in.resolution); };
-  auto y2idx = [&](double y) { return static_cast<int>((y - in.y_min) / in.resolution); };
+  // Cell indices are clamped to just outside the grid before they become ints: a ring far
+  // outside the grid touches nothing, and its index must still fit an int.
+  auto to_index = [](double f, int size) { return static_cast<int>(std::clamp(f, -2.0, size + 1.0)); };
+  auto x2idx = [&](double x) { return to_index((x - in.x_min) / in.resolution, in.size_x); };
+  auto y2idx = [&](double y) { return to_index((y - in.y_min) / in.resolution, in.size_y); };
   auto idx2x = [&](int i) { return in.x_min + (i + 0.5f) * in.resolution; };
   auto idx2y = [&](int i) { return in.y_min + (i + 0.5f) * in.resolution; };
   const int ix0 = std::max(0, x2idx(in.pose_x - reach)), ix1 = std::min(in.size_x - 1, x2idx(in.pose_x + reach));
@@ -182,7 +185,7 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
     clip(inv_c, s * dy);
     clip(inv_ms, c * dy);
     if (hi < lo) continue;
-    auto column = [&](double x) { return static_cast<int>((x - in.x_min) * inv_res); };
+    auto column = [&](double x) { return to_index((x - in.x_min) * inv_res, in.size_x); };
     const int jx0 = std::max(ix0, column(in.pose_x + lo) - 1), jx1 = std::min(ix1, column(in.pose_x + hi) + 1);
     const int columns = jx1 - jx0 + 1;
     if (columns <= 0) continue;
@@ -207,7 +210,8 @@ SONAR_NN_KERNELS_EXPORT void eq4(const Eq4Input& in, Eq4Output& out) {
       t_lo = std::max(t_lo, std::floor(std::min(a, b)) - 1.0);
       t_hi = std::min(t_hi, std::ceil(std::max(a, b)) + 1.0);
     }
-    int inside_lo = static_cast<int>(std::max(0.0, t_lo)), inside_hi = static_cast<int>(std::min(columns - 1.0, t_hi));
+    int inside_lo = static_cast<int>(std::clamp(t_lo, 0.0, static_cast<double>(columns))),
+        inside_hi = static_cast<int>(std::clamp(t_hi, -1.0, columns - 1.0));
     while (inside_lo <= inside_hi && !inside_at(inside_lo)) ++inside_lo;
     while (inside_hi >= inside_lo && !inside_at(inside_hi)) --inside_hi;
     // Within the row a cell's local indices are the row's first plus t steps (exact when the

@@ -15,6 +15,9 @@ PoseCorrector::PoseCorrector(std::shared_ptr<const InverseSensorModel> model, Po
       local_(model_ ? model_->geometry() : LocalMapGeometry{}) {
   if (!model_) throw std::invalid_argument("PoseCorrector: no sensor model");
   if (options_.search_steps < 1) throw std::invalid_argument("PoseCorrector: search_steps must be >= 1");
+  if (!(options_.max_search_xy_m > 0.0) || !(options_.max_search_phi_rad > 0.0)) {
+    throw std::invalid_argument("PoseCorrector: the search limits must be > 0");
+  }
 }
 
 std::unique_ptr<PoseCorrector> PoseCorrector::clone() const {
@@ -84,6 +87,8 @@ const PoseCorrection& PoseCorrector::correct(const SonarRing& ring, const SonarG
     const double d2 = motion.x * motion.x + motion.y * motion.y, r2 = motion.phi * motion.phi;
     sigma_t += std::sqrt(o.odometry_noise[2] * d2 + o.odometry_noise[3] * r2);
     sigma_r += std::sqrt(o.odometry_noise[0] * r2 + o.odometry_noise[1] * d2);
+    sigma_t = std::min(sigma_t, o.max_search_xy_m / o.search_steps);
+    sigma_r = std::min(sigma_r, o.max_search_phi_rad / o.search_steps);
   }
   addToWindow(ring);
   last_ = match(ring, predicted, sigma_t, sigma_r, grid);

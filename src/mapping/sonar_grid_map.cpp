@@ -435,6 +435,10 @@ void SonarGridMap::offerReading(int sonar_index, double raw_range_m, const std::
     ++stats_.skipped[SkipReason::kNoPose];
     return;
   }
+  if (!usablePose(robot_pose->x, robot_pose->y, robot_pose->phi)) {
+    ++stats_.skipped[SkipReason::kBadPose];
+    return;
+  }
   if (r.kind == ReadingKind::kNoEcho) ++stats_.no_echo;
   if (r.kind == ReadingKind::kTooClose) ++stats_.too_close;
   addReading(sonar_index, r.range_m, *robot_pose, time_s);

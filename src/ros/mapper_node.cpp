@@ -5,11 +5,14 @@
 #include <nav_msgs/GetMap.h>
 #include <nav_msgs/MapMetaData.h>
 #include <nav_msgs/OccupancyGrid.h>
+#include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <tf2/utils.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
-#include <tf2_ros/transform_listener.h>
+
+#include <atomic>
 
 #include <cstdio>
 #include <map>
@@ -120,9 +123,70 @@ std::string join(const std::vector<std::string>& v) {
   return s.empty() ? "(none)" : s;
 }
 
+// TF as tf2_ros::TransformListener takes it (/tf and /tf_static on a thread of their own, the
+// buffer cleared when ROS time jumps back, as when a bag loops), except that no transform can
+// stop the node or the map:
+//  - tf2 throws std::runtime_error, which the listener lets through, for a stamp near the end
+//    of ros::Time;
+//  - a transform stamped far ahead of ROS time is refused (kMaxTransformLead_s says why).
+// Every transform refused is counted and warned about.
+class TfIntake {
+ public:
+  explicit TfIntake(tf2_ros::Buffer& buffer) : buffer_(buffer), spinner_(1, &queue_) {
+    nh_.setCallbackQueue(&queue_);
+    tf_sub_ = nh_.subscribe("/tf", 100, &TfIntake::onTf, this);
+    static_sub_ = nh_.subscribe("/tf_static", 100, &TfIntake::onTfStatic, this);
+    spinner_.start();
+  }
+  ~TfIntake() { spinner_.stop(); }
+  size_t refused() const { return refused_; }
+
+ private:
+  // Message events, not bare messages: the publisher's name is TF's authority.
+  void onTf(const ros::MessageEvent<const tf2_msgs::TFMessage>& event) { take(event, false); }
+  void onTfStatic(const ros::MessageEvent<const tf2_msgs::TFMessage>& event) { take(event, true); }
+  void take(const ros::MessageEvent<const tf2_msgs::TFMessage>& event, bool is_static) {
+    const ros::Time now = ros::Time::now();
+    if (now < last_update_) {
+      ROS_WARN("mapper_node: ROS time jumped back by %.3f s; clearing the TF buffer", (last_update_ - now).toSec());
+      buffer_.clear();
+    }
+    last_update_ = now;
+    const auto& header = event.getConnectionHeader();
+    const auto caller = header.find("callerid");
+    const std::string authority = caller == header.end() ? "unknown" : caller->second;
+    for (const auto& t : event.getConstMessage()->transforms) {
+      std::string why = "tf2 refused it";
+      bool stored = false;
+      if (!is_static && !now.isZero() && t.header.stamp.toSec() > now.toSec() + kMaxTransformLead_s) {
+        why = "stamped " + std::to_string(t.header.stamp.toSec() - now.toSec()) + " s ahead of ROS time";
+      } else {
+        try {
+          stored = buffer_.setTransform(t, authority, is_static);
+        } catch (const std::exception& e) {
+          why = e.what();
+        }
+      }
+      if (!stored) {
+        ++refused_;
+        ROS_WARN_THROTTLE(5.0, "mapper_node: transform %s -> %s at %u.%09u refused: %s (%zu so far)", t.header.frame_id.c_str(),
+                          t.child_frame_id.c_str(), t.header.stamp.sec, t.header.stamp.nsec, why.c_str(), refused_.load());
+      }
+    }
+  }
+
+  tf2_ros::Buffer& buffer_;
+  ros::NodeHandle nh_;
+  ros::CallbackQueue queue_;
+  ros::AsyncSpinner spinner_;
+  ros::Subscriber tf_sub_, static_sub_;
+  ros::Time last_update_;
+  std::atomic<size_t> refused_{0};
+};
+
 class MapperNode {
  public:
-  MapperNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh), p_(readParams(pnh)), tf_listener_(tf_) {
+  MapperNode(ros::NodeHandle& nh, ros::NodeHandle& pnh) : nh_(nh), pnh_(pnh), p_(readParams(pnh)), tf_intake_(tf_) {
     checkLiveSensorModel(p_.model, "~model");
     if (!(p_.resolution > 0) || !(p_.map_size > 0)) throw InputError("~resolution and ~map_size must be > 0");
     if (p_.queue_size < 1) throw InputError("~queue_size must be >= 1");
@@ -199,8 +263,8 @@ class MapperNode {
   /// The counts at the end (the node stops on SIGINT): what was used and what was refused.
   void logFinalStats() const {
     // stdout: ROS logging is shut down with the node.
-    std::printf("mapper_node: at shutdown: %s; %zu messages without a pose (no TF), %zu messages refused\n",
-                describeStats(map_->stats()).c_str(), dropped_no_tf_, callback_errors_);
+    std::printf("mapper_node: at shutdown: %s; %zu messages without a pose (no TF), %zu messages refused, %zu transforms refused\n",
+                describeStats(map_->stats()).c_str(), dropped_no_tf_, callback_errors_, tf_intake_.refused());
     std::fflush(stdout);
   }
 
@@ -224,12 +288,10 @@ class MapperNode {
 
   // Gives TF a moment (~tf_timeout, wall time) for the transforms a message at `stamp` needs.
   void waitForTf(const std::string& frame_id, const ros::Time& stamp) {
-    const std::string base = converter_->frames().driver == SonarDriver::kRange ? converter_->baseFrameFor("")
-                                                                               : converter_->baseFrameFor(frame_id);
     // A wall-clock bound: on a bag's clock (use_sim_time) time stands still when the bag
     // ends, and a wait measured in ROS time would never end.
     const ros::WallTime deadline = ros::WallTime::now() + ros::WallDuration(p_.tf_timeout);
-    while (!tf_.canTransform(p_.odom_frame, base, stamp) && ros::WallTime::now() < deadline) ros::WallDuration(0.002).sleep();
+    while (!converter_->posesReady(tf_, frame_id, stamp) && ros::WallTime::now() < deadline) ros::WallDuration(0.002).sleep();
   }
 
   // Offers a converted message's readings to the map: the same interpretation as a
@@ -377,7 +439,7 @@ class MapperNode {
   std::unique_ptr<SonarGridMap> map_;
   std::unique_ptr<SonarMessageConverter> converter_;
   tf2_ros::Buffer tf_;
-  tf2_ros::TransformListener tf_listener_;
+  TfIntake tf_intake_;
   std::vector<ros::Subscriber> subs_;
   ros::Publisher map_pub_, meta_pub_, local_pub_;
   ros::ServiceServer get_map_srv_, save_map_srv_;

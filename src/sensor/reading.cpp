@@ -20,9 +20,15 @@ const char* skipReasonName(SkipReason reason) {
     case SkipReason::kNaNRange: return "nan_range";
     case SkipReason::kNegativeRange: return "negative_range";
     case SkipReason::kNoPose: return "no_pose";
+    case SkipReason::kBadPose: return "bad_pose";
     case SkipReason::kCount: break;
   }
   return "?";
+}
+
+bool usablePose(double x, double y, double phi) {
+  return std::isfinite(x) && std::isfinite(y) && std::isfinite(phi) && std::abs(x) <= kMaxPoseDistance_m &&
+         std::abs(y) <= kMaxPoseDistance_m;
 }
 
 std::size_t SkipCounts::total() const {

@@ -140,17 +140,24 @@ std::vector<std::optional<double>> CloudFiringTracker::newReadings(const std::ve
     steps = 0;
   }
   const bool by_change = latest >= 0;
+  // Nothing changed: time says how many banks fired (all silent, or saw the same). Time
+  // running backwards (a bag looping) says none did; a whole ring or more, that every bank
+  // fired in the ring before the cloud.
+  const double gap = time_s - phase_time_s_;
+  const double banks_by_time = std::isfinite(gap) ? std::floor(gap / bank_interval_s_ + 0.5) : 0.0;
+  const bool whole_ring = banks_by_time >= n;
   if (phase_ >= 0 && latest < 0) {
-    // Nothing changed: time says how many banks fired (all silent, or saw the same).
-    steps = std::min(n, static_cast<int>(std::floor((time_s - phase_time_s_) / bank_interval_s_ + 0.5)));
+    steps = whole_ring ? n : static_cast<int>(std::max(0.0, banks_by_time));
     if (steps > 0) latest = (phase_ + steps) % n;
   }
   // Each fired bank's age (time before the cloud): a bank seen to change fired, as far as the
   // cloud tells, at the cloud's time; banks counted by time fired a bank interval after the
-  // last one known; those before the latest, a bank interval apart.
+  // last one known (the last ring before the cloud after a longer silence); those before the
+  // latest, a bank interval apart.
   std::vector<std::optional<double>> fired(n);
   if (latest >= 0) {
-    const double latest_time = by_change ? time_s : std::min(time_s, phase_time_s_ + steps * bank_interval_s_);
+    const double latest_time =
+        by_change || whole_ring ? time_s : std::min(time_s, phase_time_s_ + steps * bank_interval_s_);
     if (phase_ >= 0) {
       for (int s = 0; s < std::min(steps, n); ++s) {
         fired[((latest - s) % n + n) % n] = (time_s - latest_time) + s * bank_interval_s_;

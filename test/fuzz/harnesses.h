@@ -122,12 +122,3 @@ inline bool runHarness(const std::string& name, const std::string& input) {
 }
 
 }  // namespace sonar_nn::fuzz
-
-/// One libFuzzer entry point per executable: SONAR_NN_FUZZ_HARNESS names the harness.
-#ifdef SONAR_NN_FUZZ_HARNESS
-#include <cstdlib>
-extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  if (!sonar_nn::fuzz::runHarness(SONAR_NN_FUZZ_HARNESS, std::string(reinterpret_cast<const char*>(data), size))) std::abort();
-  return 0;
-}
-#endif

@@ -109,6 +109,73 @@ class Robustness(unittest.TestCase):
             node.terminate()
             node.wait(10)
 
+    def test_corrupt_transforms_do_not_stop_the_mapping(self):
+        """TF stamped at the end of ros::Time, with NaN, and an hour back, between two places the
+        robot maps: the node stays up and maps the second place too."""
+        import tf2_ros
+        from geometry_msgs.msg import TransformStamped
+        from nav_msgs.msg import OccupancyGrid
+        if not rospy.core.is_initialized():
+            rospy.init_node("robustness_check")
+        node = subprocess.Popen([helpers.executable("mapper_node"), "__name:=tf_mapper", "_range_topics:=[tf_sonar]",
+                                 "_odom_frame:=odom_t", "_base_frame:=base_t", "_map_update_interval:=0.5",
+                                 "map:=tf_map", "map_metadata:=tf_map_metadata", "dynamic_map:=tf_dynamic_map"])
+        try:
+            broadcaster = tf2_ros.TransformBroadcaster()
+            maps = []
+            rospy.Subscriber("/tf_map", OccupancyGrid, lambda m: maps.append(m))
+            pub = rospy.Publisher("/tf_sonar", Range, queue_size=1000)
+            helpers.wait_for(lambda: pub.get_num_connections() > 0 and maps, 30, "the TF test's mapper")
+
+            def transform(stamp, x):
+                t = TransformStamped()
+                t.header.stamp = stamp
+                t.header.frame_id = "odom_t"
+                t.child_frame_id = "base_t"
+                t.transform.translation.x = x
+                t.transform.rotation.w = 1.0
+                return t
+
+            def rings_at(x, n):  # a wall all round, 1 m from every transducer
+                for _ in range(n):
+                    stamp = rospy.Time.now()
+                    broadcaster.sendTransform(transform(stamp, x))
+                    time.sleep(0.05)
+                    for i in range(24):
+                        r = Range()
+                        r.header.stamp = stamp
+                        r.header.frame_id = "sonar_%d" % i
+                        r.radiation_type = Range.ULTRASOUND
+                        r.min_range, r.max_range = 0.15, 6.0
+                        r.range = 1.0
+                        pub.publish(r)
+                    time.sleep(0.2)
+
+            rings_at(0.0, 6)
+            end_of_time = transform(rospy.Time.now(), 0.0)
+            end_of_time.header.stamp.secs = 4294967000
+            not_a_number = transform(rospy.Time.now(), float("nan"))
+            hour_back = transform(rospy.Time.now() - rospy.Duration(3600.0), 50.0)
+            for t in (end_of_time, not_a_number, hour_back):
+                broadcaster.sendTransform(t)
+            time.sleep(0.5)
+            rings_at(4.0, 6)
+            time.sleep(1.5)
+            self.assertIsNone(node.poll(), "the mapper died")
+            m = maps[-1]
+
+            def p_at(x, y):
+                ix = int((x - m.info.origin.position.x) / m.info.resolution)
+                iy = int((y - m.info.origin.position.y) / m.info.resolution)
+                return m.data[iy * m.info.width + ix]
+            print("[ figures  ] after corrupt TF: map value at the second place's wall %d, inside it %d (0-100, -1 unknown)"
+                  % (p_at(5.26, 0.0), p_at(4.6, 0.0)))
+            self.assertGreaterEqual(p_at(5.26, 0.0), 65)
+            self.assertTrue(0 <= p_at(4.6, 0.0) <= 35)
+        finally:
+            node.terminate()
+            node.wait(10)
+
     def test_bad_startup_files_are_fatal_errors(self):
         bad = helpers.scratch("bad")
         with open(bad + "/robot.yaml", "w") as f:

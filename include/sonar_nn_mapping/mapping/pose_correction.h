@@ -31,6 +31,10 @@ struct PoseCorrectionOptions {
   double max_abs_log_odds = 4.0;  ///< a local cell's weight is clamped here (P 0.018 .. 0.982)
   int min_cells = 20;             ///< fewer informative cells: no match, the prediction is used
   int search_steps = 3;           ///< candidates each side of the prediction, per axis, one prior sigma apart
+  /// The search reaches no further than this from the prediction (per axis), however far
+  /// odometry says the robot went since the last ring (a jump is a reset, not a motion).
+  double max_search_xy_m = 1.0;
+  double max_search_phi_rad = 0.5;
   /// Rings matched together: the ring's local map and those of the rings before it, placed by
   /// odometry's relative motion (short-range odometry is good; one ring of 24 readings is
   /// sparse) and fused cell by cell.

@@ -42,6 +42,9 @@ struct BagPassStats {
   size_t messages = 0;            ///< sonar messages converted
   size_t without_pose = 0;        ///< of which without a pose (TF had none at their stamp)
   size_t zero_stamps = 0;         ///< messages stamped 0 (old rflex): taken at their recording time
+  /// TF and odometry transforms not used: refused by tf2 (NaN, empty frames, older than its
+  /// cache) or stamped further ahead of their recording time than kMaxTransformLead_s.
+  size_t transforms_refused = 0;
   size_t unfit_points = 0, duplicate_points = 0, repeated_readings = 0;
   std::vector<std::string> frames_taken_as_base;
   std::string first_pose_error;

@@ -44,6 +44,13 @@ struct ConvertedSonar {
   std::vector<MessageReading> readings;
 };
 
+/// A transform stamped further ahead of the time it arrived (ROS time live, the recording
+/// time in a bag) is corrupt, and is refused: tf2 would keep it as its frame's latest and
+/// prune every real transform older than its cache time before it, then refuse the real ones
+/// as old data, so that one bad stamp would stop the mapping for good. Clocks of one robot
+/// agree far better than this.
+constexpr double kMaxTransformLead_s = 60.0;
+
 /// A malformed message: the text names what is wrong (the caller adds the topic and index).
 class MalformedMessageError : public std::runtime_error {
  public:

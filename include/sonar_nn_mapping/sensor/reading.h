@@ -32,10 +32,18 @@ enum class SkipReason : std::size_t {
   kNaNRange,       ///< NaN: invalid under REP 117
   kNegativeRange,  ///< a negative finite range
   kNoPose,         ///< no robot pose for it (before the first odometry, or no TF at its stamp)
+  kBadPose,        ///< a robot pose that is not finite or lies further than kMaxPoseDistance_m out
   kCount
 };
 
 const char* skipReasonName(SkipReason reason);
+
+/// Further from the odometry origin than this no indoor robot drives (100 km): a pose out
+/// there is a corrupt message or transform, and a grid stretched to it would not fit memory.
+constexpr double kMaxPoseDistance_m = 1e5;
+
+/// Whether a robot pose can be mapped at: finite, within kMaxPoseDistance_m of the origin.
+bool usablePose(double x, double y, double phi);
 
 /// Counts per skip reason.
 struct SkipCounts {

@@ -241,10 +241,23 @@ BagPassStats BagReader::forEachObservation(const std::function<void(const BagObs
   auto release = [&](const ros::Time& now, bool all) {
     while (!waiting.empty()) {
       const Waiting& w = waiting.front();
-      if (!all && (now - w.stamp).toSec() < impl_->options.tf_wait_s && !converter.posesReady(tf, w.frame_id, w.stamp)) break;
+      // In seconds, not ros::Duration: stamps decades apart are out of a Duration's range.
+      if (!all && now.toSec() - w.stamp.toSec() < impl_->options.tf_wait_s && !converter.posesReady(tf, w.frame_id, w.stamp)) break;
       emit(w);
       waiting.pop_front();
     }
+  };
+
+  // A transform into the buffer, or counted as refused (see BagPassStats::transforms_refused).
+  auto store = [&](const geometry_msgs::TransformStamped& t, const char* authority, bool is_static, const ros::Time& received) {
+    bool stored = false;
+    if (is_static || t.header.stamp.toSec() <= received.toSec() + kMaxTransformLead_s) {
+      try {
+        stored = tf.setTransform(t, authority, is_static);  // tf2 refuses NaN and empty frames, and says so
+      } catch (const std::exception&) {  // a stamp at the end of ros::Time
+      }
+    }
+    if (!stored) ++stats.transforms_refused;
   };
 
   size_t record = 0;
@@ -260,11 +273,7 @@ BagPassStats BagReader::forEachObservation(const std::function<void(const BagObs
           tf_frames.insert(t.header.frame_id);
           tf_frames.insert(t.child_frame_id);
           if (odometry_children.count(t.child_frame_id)) continue;
-          try {
-            tf.setTransform(t, "bag", isTfStaticTopic(topic));
-          } catch (const std::exception&) {
-            // tf2 refuses NaN or empty frames; it says so itself and the transform is not used.
-          }
+          store(t, "bag", isTfStaticTopic(topic), received);
         }
       } else if (topic == contents_.odom_topic) {
         const auto msg = m.instantiate<nav_msgs::Odometry>();
@@ -278,10 +287,7 @@ BagPassStats BagReader::forEachObservation(const std::function<void(const BagObs
         t.transform.translation.z = msg->pose.pose.position.z;
         t.transform.rotation = msg->pose.pose.orientation;
         odometry_children.insert(t.child_frame_id);
-        try {
-          tf.setTransform(t, "odometry", false);
-        } catch (const std::exception&) {
-        }
+        store(t, "odometry", false, received);
       } else {
         Waiting w;
         w.topic = topic;
