@@ -110,6 +110,9 @@ have "$WORK/network_size.md" || "$ROOT/scripts/ablate_network_size.sh" "$WORK/ne
 echo "results: local map cell size (validation plants)" >&2
 have "$WORK/local_map.md" || "$ROOT/scripts/ablate_local_map.sh" "$WORK/local_map" "$WORK/local_map.md" > /dev/null
 
+echo "results: rings taken while turning (validation plants)" >&2
+have "$WORK/ring_rotation.md" || "$ROOT/scripts/ablate_ring_rotation.sh" "$WORK/ring_rotation" "$WORK/ring_rotation.md" > /dev/null
+
 echo "results: pose correction (held-out plants)" >&2
 have "$WORK/pose_correction/pose_correction.md" || "$ROOT/scripts/evaluate_pose_correction.sh" "$WORK/pose_correction" > /dev/null
 
@@ -252,6 +255,16 @@ print("three 5 cm cells) but let a little more free space through on smooth wall
 print("9 x (4 cm) the cells: the shipped default stays at the seed paper's 12 cm. The cell size is one cause of the thick")
 print("walls, not the main one.\n")
 print(open(os.path.join(work, "local_map.md")).read())
+
+print("## Rings taken while turning (validation plants)\n")
+print("A ring's readings are taken bank by bank; those of the earlier banks are re-expressed along each sonar's axis at")
+print("the ring's pose, so a ring taken during a turn in place (0.8 rad/s: 11 degrees over a B21 ring, 15 over a P3-DX")
+print("cycle) puts part of its evidence several degrees off. Dropping rings that span more than a given rotation")
+print("(`map --max-ring-rotation`), by `scripts/ablate_ring_rotation.sh`: means over validation plants (random seeds")
+print("500-506, noise-free odometry). Dropping the turning rings (a quarter of them) sharpens the walls by 0.01-0.03 of")
+print("wall precision, and costs up to 0.003 of balanced accuracy: the turn is one cause of the thick walls, a small one.")
+print("The default stays at 20 degrees, which keeps every ring of these runs.\n")
+print(open(os.path.join(work, "ring_rotation.md")).read())
 
 print("## Pose correction (held-out plants)\n")
 print("`map --correct-poses` with its defaults against raw odometry, by `scripts/evaluate_pose_correction.sh`: the B21 with")

@@ -9,7 +9,7 @@ Usage: scripts/soak.sh [ROBOT_HOURS] [RATE] [WORK_DIR]
 Runs sim_node (plant2, looping, RATE times real time) into mapper_node for ROBOT_HOURS of robot
 time, twice: clean, and with a burst every 5 s of 300 malformed Range messages (NaN, +-Inf,
 negative and huge ranges, unknown, empty, huge and odd frame ids) and 20 TF messages (NaN
-translation, stamps an hour back as when a bag loops). Samples the node's resident memory every
+translation, stamps at the end of ros::Time, stamps an hour back as when a bag loops). Samples the node's resident memory every
 10 s, saves and scores its map at the end, and prints a table. Needs the build (scripts/setup.sh).
   ROBOT_HOURS  default 3
   RATE         time acceleration, default 40 (3 robot hours: 4.5 minutes a run)

@@ -187,6 +187,29 @@ nlohmann::json evalJson(const std::vector<std::string>& args) {
 
 // `map` writes the poses it inserted each ring at; `eval --estimated-trajectory` measures
 // them against the true path: nothing with exact odometry, centimetres with a noisy one.
+// --max-ring-rotation drops the rings taken while the robot turns in place (the automatic
+// path turns at every waypoint), and no others; with --config the .ini's key rules.
+TEST(Commands, MaxRingRotationDropsTheTurningRings) {
+  const SimulatedPlant r = simulatedPlant1();
+  const auto summary = [&](const std::string& dir) {
+    std::ifstream in(dir + "/summary.json");
+    return nlohmann::json::parse(in);
+  };
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--out", r.dir + "/all"}), 0);
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--max-ring-rotation", "5", "--out", r.dir + "/straight"}), 0);
+  const auto all = summary(r.dir + "/all"), straight = summary(r.dir + "/straight");
+  std::printf("[ figures  ] plant1: %zu rings, none dropped; with --max-ring-rotation 5: %zu rings, %zu dropped\n",
+              all["rings"].get<size_t>(), straight["rings"].get<size_t>(), straight["rings_dropped_for_motion"].get<size_t>());
+  EXPECT_EQ(all["rings_dropped_for_motion"].get<size_t>(), 0u);
+  EXPECT_GT(straight["rings_dropped_for_motion"].get<size_t>(), 0u);
+  EXPECT_EQ(straight["rings"].get<size_t>() + straight["rings_dropped_for_motion"].get<size_t>(), all["rings"].get<size_t>());
+  EXPECT_GT(straight["rings"].get<size_t>(), all["rings"].get<size_t>() / 2);  // the straight legs stay
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--max-ring-rotation", "5", "--config",
+                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
+            2);
+  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
+}
+
 TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
   const std::string dir = test::scratchDir("trajectory");
   ASSERT_EQ(cli::run({"plant", "--preset", "plant2", "--out", dir + "/plant"}), 0);

@@ -52,6 +52,7 @@ struct MapOptions {
   double dead_zone = -1.0;
   int local_map_cells = 0;       ///< 0: LocalMapGeometry's (24, the seed paper's)
   double local_map_cell_m = 0.0;  ///< 0: LocalMapGeometry's (0.12 m)
+  double max_ring_rotation_deg = 0.0;  ///< 0: RingPolicy's
   bool keep_partial = false;
   bool correct_poses = false;
   std::string correction_noise;  ///< a1,a2,a3,a4; empty: PoseCorrectionOptions' defaults
@@ -245,6 +246,7 @@ void runMap(const MapOptions& o) {
   const FirstPass first = scanRecording(o, robot);
   std::shared_ptr<SonarGridMap> map;
   if (!o.config.empty()) {
+    if (o.max_ring_rotation_deg > 0.0) throw InputError("--max-ring-rotation: with --config, set max_ring_rotation_deg in " + o.config);
     map = loadSonarMapDefinition(o.config);
   } else {
     const PoseExtent& e = first.extent;
@@ -262,6 +264,7 @@ void runMap(const MapOptions& o) {
     geometry.footprint_cells = std::max(1, static_cast<int>(std::lround(footprint / geometry.cell_m)));
     if ((geometry.cells - geometry.footprint_cells) % 2 != 0) ++geometry.footprint_cells;  // centred
     if (geometry.cells < 4 || geometry.cells > 400) throw InputError("--local-map-cells: the local map must have 4 to 400 cells a side");
+    if (o.max_ring_rotation_deg > 0.0) map->sonarOptions.ring.max_ring_rotation_rad = o.max_ring_rotation_deg * M_PI / 180.0;
     map->configure(robot, makeInserter(o.model, robot, o.nn_model, geometry, plant.get(), o.dead_zone));
   }
   if (o.correct_poses) {
@@ -315,6 +318,10 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--local-map-cell-size", o->local_map_cell_m,
                   "Local map cell size in metres (default 0.12, the seed paper's); alone it keeps the 2.88 m square")
       ->check(CLI::Range(0.01, 1.0));
+  cmd->add_option("--max-ring-rotation", o->max_ring_rotation_deg,
+                  "Rings whose readings span more robot rotation than this (degrees) are dropped, for every sensor model\n"
+                  "(default " + std::to_string(static_cast<int>(std::lround(RingPolicy{}.max_ring_rotation_rad * 180.0 / M_PI))) + ")")
+      ->check(CLI::Range(0.5, 180.0));
   cmd->add_option("--local-map-cells", o->local_map_cells, "Local map cells a side (default 24, the seed paper's)")
       ->check(CLI::Range(4, 400));
   cmd->add_option("--nn-model", o->nn_model, "Learned model file (default: the shipped params/<robot name>_mlp.yaml, else b21_mlp.yaml)");

@@ -74,13 +74,17 @@ def soak(robot_hours, rate, bad, env, work):
                     r.range = specials[i % len(specials)]
                     pub.publish(r)
                     sent_bad["range"] += 1
-                for i in range(20):  # TF with NaN, and with stamps an hour back (a bag looping)
+                for i in range(20):  # TF with NaN, stamped at the end of ros::Time, an hour back (a bag looping)
                     t = TransformStamped()
                     t.header.frame_id = "odom"
                     t.child_frame_id = "base_link"
-                    if i % 2:
+                    if i % 4 == 1:
                         t.header.stamp = rospy.Time.now()
                         t.transform.translation.x = float("nan")
+                        t.transform.rotation.w = 1.0
+                    elif i % 4 == 3:
+                        t.header.stamp = rospy.Time(4294967000, 0)
+                        t.transform.translation.x = 50.0
                         t.transform.rotation.w = 1.0
                     else:
                         t.header.stamp = rospy.Time.now() - rospy.Duration(3600.0)
