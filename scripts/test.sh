@@ -54,8 +54,9 @@ run_suite() {
   echo "test: $label$summary"
 }
 if [ "${SANITIZE:-0}" = 1 ]; then
-  # The same build with the sanitizers compiled in; the suite then runs on it. The rostests'
-  # scoring calls the regular install's sonar_nn; the nodes under test are the sanitized ones.
+  # The same build with the sanitizers compiled in; the suite then runs on it, the rostests'
+  # nodes and their sonar_nn calls included (test/ros/helpers.py picks install-asan's programs
+  # when its libraries are on the library path).
   flags="-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined -fno-sanitize-recover=all"
   echo "test: building with AddressSanitizer and UndefinedBehaviorSanitizer (build-asan/, install-asan/)"
   MAKEFLAGS="${MAKEFLAGS:--j2}" colcon build --base-paths "$ROOT" --build-base "$ROOT/build-asan" --install-base "$ROOT/install-asan" \

@@ -6,9 +6,13 @@
 #include <mrpt/maps/TMetricMapInitializer.h>
 #include <mrpt/serialization/CArchive.h>
 
+#include <cerrno>
+#include <cstdlib>
 #include <filesystem>
 #include <opencv2/core.hpp>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"
@@ -41,11 +45,37 @@ void writeMapFiles(const std::string& dir, const mrpt::maps::COccupancyGridMap2D
   });
 }
 
+namespace {
+
+// MRPT creates as many maps of a kind as its "<kind>_count" key says, one by one: a count of
+// billions (a damaged file) would run for hours. No map list needs more than this many.
+constexpr long kMaxMapsOfAKind = 100;
+
+void checkMapCounts(const mrpt::config::CConfigFile& ini, const std::string& section) {
+  std::vector<std::string> keys;
+  ini.getAllKeys(section, keys);
+  const std::string suffix = "_count";
+  for (const std::string& key : keys) {
+    if (key.size() <= suffix.size() || key.compare(key.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
+    const std::string value = ini.read_string(section, key, "");
+    char* end = nullptr;
+    errno = 0;
+    const long n = std::strtol(value.c_str(), &end, 10);
+    if (value.empty() || errno != 0 || *end != '\0' || n < 0 || n > kMaxMapsOfAKind) {
+      throw InputError("[" + section + "] " + key + " = '" + value.substr(0, 40) + "': must be a whole number from 0 to " +
+                       std::to_string(kMaxMapsOfAKind));
+    }
+  }
+}
+
+}  // namespace
+
 std::shared_ptr<SonarGridMap> loadSonarMapDefinition(const std::string& path) {
   if (!std::filesystem::is_regular_file(path)) throw InputError(path + ": no such file");
   std::shared_ptr<mrpt::maps::CMultiMetricMap> multi;
   try {
     mrpt::config::CConfigFile ini(path);
+    checkMapCounts(ini, "map");
     mrpt::maps::TSetOfMetricMapInitializers inits;
     inits.loadFromConfigFile(ini, "map");
     multi = std::make_shared<mrpt::maps::CMultiMetricMap>(inits);
