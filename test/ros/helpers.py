@@ -12,11 +12,13 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 
 def executable(name):
     """Path of one of the package's programs: the install space's, else the build space's. Under
-    the sanitized suite (install-asan's libraries on the library path) the sanitized install's:
-    a regular program would load the sanitized libraries without their runtime, and crash."""
+    the sanitized suite (the sanitized build's libraries on the library path) the sanitized
+    build's: a regular program would load the sanitized libraries without their runtime, and
+    crash."""
     dirs = ["install/sonar_nn_mapping/lib", "build/sonar_nn_mapping/devel/lib"]
-    if "install-asan" in os.environ.get("LD_LIBRARY_PATH", ""):
-        dirs.insert(0, "install-asan/sonar_nn_mapping/lib")
+    path = os.environ.get("LD_LIBRARY_PATH", "")
+    if "install-asan" in path or "build-asan" in path:
+        dirs = ["install-asan/sonar_nn_mapping/lib", "build-asan/sonar_nn_mapping/devel/lib"]
     for candidate in [os.path.join(ROOT, d, "sonar_nn_mapping", name) for d in dirs]:
         if os.access(candidate, os.X_OK):
             return candidate

@@ -28,6 +28,20 @@ def rss_kib(pid):
     return 0
 
 
+def start_mapper(prefix, *params):
+    """A mapper_node of its own, PREFIX_mapper, publishing PREFIX_map (and its metadata and service)."""
+    return subprocess.Popen([helpers.executable("mapper_node"), "__name:=%s_mapper" % prefix] + list(params) +
+                            ["_map_update_interval:=0.5", "map:=%s_map" % prefix, "map_metadata:=%s_map_metadata" % prefix,
+                             "dynamic_map:=%s_dynamic_map" % prefix])
+
+
+def map_value(m, x, y):
+    """An OccupancyGrid's value (0-100, -1 unknown) at the world point (x, y)."""
+    ix = int((x - m.info.origin.position.x) / m.info.resolution)
+    iy = int((y - m.info.origin.position.y) / m.info.resolution)
+    return m.data[iy * m.info.width + ix]
+
+
 def node_pid(name):
     uri = rosgraph.Master("/robustness_check").lookupNode(name)
     _, _, pid = xmlrpc.client.ServerProxy(uri).getPid("/robustness_check")
@@ -71,9 +85,7 @@ class Robustness(unittest.TestCase):
         from sensor_msgs.msg import PointCloud
         if not rospy.core.is_initialized():
             rospy.init_node("robustness_check")
-        node = subprocess.Popen([helpers.executable("mapper_node"), "__name:=rflex_mapper", "_sonar_cloud_topics:=[sonar_cloud_body]",
-                                 "_range_topics:=[]", "_base_frame:=base", "_map_update_interval:=0.5",
-                                 "map:=rflex_map", "map_metadata:=rflex_map_metadata", "dynamic_map:=rflex_dynamic_map"])
+        node = start_mapper("rflex", "_sonar_cloud_topics:=[sonar_cloud_body]", "_range_topics:=[]", "_base_frame:=base")
         try:
             broadcaster = tf2_ros.StaticTransformBroadcaster()
             t = TransformStamped()
@@ -98,13 +110,10 @@ class Robustness(unittest.TestCase):
                 time.sleep(0.05)
             time.sleep(2.0)
             m = maps[-1]
-            def p_at(x, y):
-                ix = int((x - m.info.origin.position.x) / m.info.resolution)
-                iy = int((y - m.info.origin.position.y) / m.info.resolution)
-                return m.data[iy * m.info.width + ix]
-            print("[ figures  ] rflex cloud: map value at the wall %d, half way %d (0-100, -1 unknown)" % (p_at(1.28, 0.0), p_at(0.7, 0.0)))
-            self.assertGreaterEqual(p_at(1.28, 0.0), 65)
-            self.assertTrue(0 <= p_at(0.7, 0.0) <= 35)
+            wall, half_way = map_value(m, 1.28, 0.0), map_value(m, 0.7, 0.0)
+            print("[ figures  ] rflex cloud: map value at the wall %d, half way %d (0-100, -1 unknown)" % (wall, half_way))
+            self.assertGreaterEqual(wall, 65)
+            self.assertTrue(0 <= half_way <= 35)
         finally:
             node.terminate()
             node.wait(10)
@@ -117,9 +126,7 @@ class Robustness(unittest.TestCase):
         from nav_msgs.msg import OccupancyGrid
         if not rospy.core.is_initialized():
             rospy.init_node("robustness_check")
-        node = subprocess.Popen([helpers.executable("mapper_node"), "__name:=tf_mapper", "_range_topics:=[tf_sonar]",
-                                 "_odom_frame:=odom_t", "_base_frame:=base_t", "_map_update_interval:=0.5",
-                                 "map:=tf_map", "map_metadata:=tf_map_metadata", "dynamic_map:=tf_dynamic_map"])
+        node = start_mapper("tf", "_range_topics:=[tf_sonar]", "_odom_frame:=odom_t", "_base_frame:=base_t")
         try:
             broadcaster = tf2_ros.TransformBroadcaster()
             maps = []
@@ -162,16 +169,11 @@ class Robustness(unittest.TestCase):
             rings_at(4.0, 6)
             time.sleep(1.5)
             self.assertIsNone(node.poll(), "the mapper died")
-            m = maps[-1]
-
-            def p_at(x, y):
-                ix = int((x - m.info.origin.position.x) / m.info.resolution)
-                iy = int((y - m.info.origin.position.y) / m.info.resolution)
-                return m.data[iy * m.info.width + ix]
+            wall, inside = map_value(maps[-1], 5.26, 0.0), map_value(maps[-1], 4.6, 0.0)
             print("[ figures  ] after corrupt TF: map value at the second place's wall %d, inside it %d (0-100, -1 unknown)"
-                  % (p_at(5.26, 0.0), p_at(4.6, 0.0)))
-            self.assertGreaterEqual(p_at(5.26, 0.0), 65)
-            self.assertTrue(0 <= p_at(4.6, 0.0) <= 35)
+                  % (wall, inside))
+            self.assertGreaterEqual(wall, 65)
+            self.assertTrue(0 <= inside <= 35)
         finally:
             node.terminate()
             node.wait(10)

@@ -11,8 +11,10 @@
 #include <cmath>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
+#include <vector>
 
 #include "sonar_nn_mapping/common/error.h"
 
@@ -37,6 +39,154 @@ std::string lower(std::string s) {
   return s;
 }
 
+// ROS's record header parser (ros::Header::parse, which rosbag calls for every record) copies
+// each field by the length the field claims without checking it against the header it is in,
+// and rosbag jumps to the positions the bag's index gives: a damaged length or position reads
+// past a buffer. So before rosbag opens a bag, the file is walked here: every record header (and
+// those in uncompressed chunks) must hold its fields, no record may run past the file's end,
+// and the index's positions (the index section, each chunk, each message in an uncompressed
+// chunk) must be records the walk found. A recording cut short before its index was written is
+// left to rosbag, which says the bag needs reindexing; what compressed chunks hold is rosbag's
+// to decompress and check.
+class RecordWalker {
+ public:
+  explicit RecordWalker(const std::string& file) : file_(file) {}
+
+  void walkFile() {
+    std::ifstream in(file_, std::ios::binary);
+    char magic[13];
+    if (!in.read(magic, sizeof magic) || std::string(magic, sizeof magic) != "#ROSBAG V2.0\n") return;  // rosbag's to refuse
+    in.seekg(0, std::ios::end);
+    const uint64_t size = static_cast<uint64_t>(in.tellg());
+    uint64_t at = sizeof magic, index_pos = 0;
+    bool have_index_pos = false, cut_short = false;
+    std::set<uint64_t> records, chunks;
+    std::set<uint32_t> chunk_records;  // inside the last uncompressed chunk
+    bool last_chunk_readable = false;
+    std::vector<std::pair<uint64_t, uint64_t>> chunk_positions;  // chunk info record, the chunk it names
+    std::string header;
+    while (at + 4 <= size) {
+      in.seekg(static_cast<std::streamoff>(at));
+      const uint32_t header_len = readLength(in);
+      if (at + 4 + header_len + 4 > size) {
+        cut_short = true;
+        break;
+      }
+      header.resize(header_len);
+      in.read(header.data(), header_len);
+      checkHeader(header, at);
+      const uint32_t data_len = readLength(in);
+      const uint64_t data_at = at + 4 + header_len + 4;
+      if (data_at + data_len > size) {
+        cut_short = true;
+        break;
+      }
+      records.insert(at);
+      const std::string op = field(header, "op");
+      std::string data;
+      if (op == "\x03") {  // the bag header
+        index_pos = number(field(header, "index_pos"), at, "index_pos");
+        have_index_pos = true;
+      } else if (op == "\x05") {  // a chunk
+        chunks.insert(at);
+        last_chunk_readable = field(header, "compression") == "none";
+        chunk_records.clear();
+        if (last_chunk_readable) {
+          data.assign(data_len, '\0');
+          in.read(data.data(), data_len);
+          walkChunk(data, data_at, chunk_records);
+        }
+      } else if (op == "\x04" && last_chunk_readable) {  // the index of the chunk before it
+        data.assign(data_len, '\0');
+        in.read(data.data(), data_len);
+        for (size_t k = 8; k + 4 <= data.size(); k += 12) {
+          if (!chunk_records.count(lengthAt(data, k))) damaged(at, "the index names a message where its chunk has none");
+        }
+      } else if (op == "\x06") {  // chunk info
+        chunk_positions.emplace_back(at, number(field(header, "chunk_pos"), at, "chunk_pos"));
+      }
+      at = data_at + data_len;
+    }
+    if (cut_short) {
+      // A recording cut short has no index yet (index_pos 0) or one past the file's end:
+      // rosbag says it needs reindexing. An index inside the file with a record running past
+      // the end is damage, and rosbag would read past its buffers.
+      if (have_index_pos && index_pos != 0 && index_pos < size) damaged(at, "it runs past the end of the file");
+      return;
+    }
+    if (have_index_pos && index_pos != 0 && !records.count(index_pos)) damaged(13, "its index_pos names no record");
+    for (const auto& [info, chunk] : chunk_positions) {
+      if (!chunks.count(chunk)) damaged(info, "chunk_pos names no chunk");
+    }
+  }
+
+ private:
+  static uint32_t readLength(std::istream& in) {
+    unsigned char b[4] = {0, 0, 0, 0};
+    in.read(reinterpret_cast<char*>(b), 4);
+    return static_cast<uint32_t>(b[0]) | static_cast<uint32_t>(b[1]) << 8 | static_cast<uint32_t>(b[2]) << 16 |
+           static_cast<uint32_t>(b[3]) << 24;
+  }
+  static uint32_t lengthAt(const std::string& s, size_t at) {
+    const auto* b = reinterpret_cast<const unsigned char*>(s.data() + at);
+    return static_cast<uint32_t>(b[0]) | static_cast<uint32_t>(b[1]) << 8 | static_cast<uint32_t>(b[2]) << 16 |
+           static_cast<uint32_t>(b[3]) << 24;
+  }
+  uint64_t number(const std::string& v, uint64_t record_at, const char* name) const {
+    if (v.size() != 8) damaged(record_at, std::string(name) + " is not 8 bytes");
+    uint64_t n = 0;
+    for (int k = 7; k >= 0; --k) n = n << 8 | static_cast<unsigned char>(v[k]);
+    return n;
+  }
+
+  // Every field of a record header fits it and is name=value.
+  void checkHeader(const std::string& h, uint64_t record_at) const {
+    size_t at = 0;
+    while (at < h.size()) {
+      if (at + 4 > h.size()) damaged(record_at, "a field length runs past the record header");
+      const uint32_t len = lengthAt(h, at);
+      if (len > h.size() - at - 4) {
+        damaged(record_at, "a header field claims " + std::to_string(len) + " bytes, its header has " +
+                               std::to_string(h.size() - at - 4) + " left");
+      }
+      if (h.find('=', at + 4) >= at + 4 + len) damaged(record_at, "a header field without '='");
+      at += 4 + len;
+    }
+  }
+
+  static std::string field(const std::string& h, const std::string& name) {
+    size_t at = 0;
+    while (at + 4 <= h.size()) {
+      const uint32_t len = lengthAt(h, at);
+      if (h.compare(at + 4, name.size() + 1, name + "=") == 0) return h.substr(at + 4 + name.size() + 1, len - name.size() - 1);
+      at += 4 + len;
+    }
+    return "";
+  }
+
+  // The records inside an uncompressed chunk (connections and messages), by their offsets.
+  void walkChunk(const std::string& data, uint64_t data_at, std::set<uint32_t>& starts) const {
+    size_t at = 0;
+    while (at + 4 <= data.size()) {
+      const uint32_t header_len = lengthAt(data, at);
+      if (header_len > data.size() - at - 4) damaged(data_at + at, "a record header runs past its chunk");
+      checkHeader(data.substr(at + 4, header_len), data_at + at);
+      const size_t data_len_at = at + 4 + header_len;
+      if (data_len_at + 4 > data.size()) damaged(data_at + at, "a record runs past its chunk");
+      const uint32_t data_len = lengthAt(data, data_len_at);
+      if (data_len > data.size() - data_len_at - 4) damaged(data_at + at, "a record's data runs past its chunk");
+      starts.insert(static_cast<uint32_t>(at));
+      at = data_len_at + 4 + data_len;
+    }
+  }
+
+  [[noreturn]] void damaged(uint64_t record_at, const std::string& what) const {
+    throw InputError(file_ + ": a damaged bag: the record at byte " + std::to_string(record_at) + ": " + what);
+  }
+
+  std::string file_;
+};
+
 }  // namespace
 
 struct BagReader::Impl {
@@ -54,6 +204,7 @@ BagReader::BagReader(const BagReadOptions& options, const RobotConfig& robot) : 
   for (const auto& f : options.files) {
     impl_->files += (impl_->files.empty() ? "" : ", ") + f;
     if (!std::filesystem::exists(f)) throw InputError(f + ": no such file");
+    RecordWalker(f).walkFile();
     auto bag = std::make_unique<rosbag::Bag>();
     try {
       bag->open(f, rosbag::bagmode::Read);
