@@ -156,18 +156,8 @@ class TfIntake {
     const auto caller = header.find("callerid");
     const std::string authority = caller == header.end() ? "unknown" : caller->second;
     for (const auto& t : event.getConstMessage()->transforms) {
-      std::string why = "tf2 refused it";
-      bool stored = false;
-      if (!is_static && !now.isZero() && t.header.stamp.toSec() > now.toSec() + kMaxTransformLead_s) {
-        why = "stamped " + std::to_string(t.header.stamp.toSec() - now.toSec()) + " s ahead of ROS time";
-      } else {
-        try {
-          stored = buffer_.setTransform(t, authority, is_static);
-        } catch (const std::exception& e) {
-          why = e.what();
-        }
-      }
-      if (!stored) {
+      const std::string why = storeTransform(buffer_, t, authority, is_static, now);
+      if (!why.empty()) {
         ++refused_;
         ROS_WARN_THROTTLE(5.0, "mapper_node: transform %s -> %s at %u.%09u refused: %s (%zu so far)", t.header.frame_id.c_str(),
                           t.child_frame_id.c_str(), t.header.stamp.sec, t.header.stamp.nsec, why.c_str(), refused_.load());

@@ -51,6 +51,14 @@ struct ConvertedSonar {
 /// agree far better than this.
 constexpr double kMaxTransformLead_s = 60.0;
 
+/// Puts a transform into `tf` as the node and the bag reader take them: refused when stamped
+/// more than kMaxTransformLead_s after `arrival` (ROS time live, the recording time in a bag;
+/// zero: not checked; static transforms are never checked), or when tf2 refuses it (NaN, empty
+/// frames, older than its cache) or throws (a stamp near the end of ros::Time). Returns the
+/// reason it was refused, or an empty string when stored.
+std::string storeTransform(tf2::BufferCore& tf, const geometry_msgs::TransformStamped& t, const std::string& authority,
+                           bool is_static, const ros::Time& arrival);
+
 /// A malformed message: the text names what is wrong (the caller adds the topic and index).
 class MalformedMessageError : public std::runtime_error {
  public:

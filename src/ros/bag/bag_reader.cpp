@@ -122,10 +122,9 @@ class RecordWalker {
 
  private:
   static uint32_t readLength(std::istream& in) {
-    unsigned char b[4] = {0, 0, 0, 0};
-    in.read(reinterpret_cast<char*>(b), 4);
-    return static_cast<uint32_t>(b[0]) | static_cast<uint32_t>(b[1]) << 8 | static_cast<uint32_t>(b[2]) << 16 |
-           static_cast<uint32_t>(b[3]) << 24;
+    std::string b(4, '\0');
+    in.read(b.data(), 4);
+    return lengthAt(b, 0);
   }
   static uint32_t lengthAt(const std::string& s, size_t at) {
     const auto* b = reinterpret_cast<const unsigned char*>(s.data() + at);
@@ -401,14 +400,7 @@ BagPassStats BagReader::forEachObservation(const std::function<void(const BagObs
 
   // A transform into the buffer, or counted as refused (see BagPassStats::transforms_refused).
   auto store = [&](const geometry_msgs::TransformStamped& t, const char* authority, bool is_static, const ros::Time& received) {
-    bool stored = false;
-    if (is_static || t.header.stamp.toSec() <= received.toSec() + kMaxTransformLead_s) {
-      try {
-        stored = tf.setTransform(t, authority, is_static);  // tf2 refuses NaN and empty frames, and says so
-      } catch (const std::exception&) {  // a stamp at the end of ros::Time
-      }
-    }
-    if (!stored) ++stats.transforms_refused;
+    if (!storeTransform(tf, t, authority, is_static, received).empty()) ++stats.transforms_refused;
   };
 
   size_t record = 0;

@@ -35,6 +35,18 @@ std::optional<Pose2> lookup(const tf2::BufferCore& tf, const std::string& target
 
 }  // namespace
 
+std::string storeTransform(tf2::BufferCore& tf, const geometry_msgs::TransformStamped& t, const std::string& authority,
+                           bool is_static, const ros::Time& arrival) {
+  if (!is_static && !arrival.isZero() && t.header.stamp.toSec() > arrival.toSec() + kMaxTransformLead_s) {
+    return "stamped " + std::to_string(t.header.stamp.toSec() - arrival.toSec()) + " s ahead of its arrival";
+  }
+  try {
+    return tf.setTransform(t, authority, is_static) ? std::string() : std::string("tf2 refused it");
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+}
+
 SonarMessageConverter::SonarMessageConverter(const RobotConfig& robot, const SonarFrames& frames)
     : robot_(robot), frames_(frames) {}
 
