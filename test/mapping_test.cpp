@@ -296,6 +296,72 @@ TEST(Mapping, LearnedLocalMapMatchesTheNetworkInDouble) {
   }
 }
 
+// A dead zone of its own for the occupied side: outputs above 0.5 move by that zone, those below
+// by the free side's, as the network in double says; either side may be the wider.
+TEST(Mapping, OccupiedSideDeadZoneOfItsOwn) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> range(0.15, robot.range.max_m);
+  SonarRing ring;
+  for (size_t i = 0; i < robot.sonars.size(); ++i) ring.range_m.push_back(range(rng));
+  for (const auto& [free_zone, occupied_zone] : {std::pair{0.1, 0.3}, std::pair{0.3, 0.1}}) {
+    SensorNet net = loadSensorNet(kParams + "b21_mlp.yaml");
+    net.output_dead_zone = free_zone;
+    net.output_dead_zone_occupied = occupied_zone;
+    const MlpInverseModel model(net, robot);
+    LocalMap local;
+    model.fillLocalMap(ring, local);
+    const LocalMapGeometry& g = local.geometry;
+    double worst = 0.0;
+    int above = 0, below = 0;
+    for (int j = 0; j < g.cells; ++j)
+      for (int i = 0; i < g.cells; ++i) {
+        if (g.isFootprint(i, j) || !sonarsCover(g.cellCentre(i, j), robot)) continue;
+        Eigen::VectorXd x(kFeatureCount);
+        writeFeatures(describePoint(g.cellCentre(i, j), robot.sonars, net.encoding), ring.range_m, x);
+        Eigen::RowVectorXd out(1);
+        net.net.forward(((x - net.input_mean).cwiseQuotient(net.input_scale)), out);
+        const double v = out(0), dz = v > 0.5 ? occupied_zone : free_zone;
+        const double want = std::abs(v - 0.5) <= dz ? 0.5 : (v > 0.5 ? v - dz : v + dz);
+        if (want > 0.5) ++above;
+        if (want < 0.5) ++below;
+        if (std::abs(std::abs(v - 0.5) - dz) > 1e-4) worst = std::max(worst, std::abs(local.p_occ[g.index(i, j)] - want));
+      }
+    std::printf("[ figures  ] dead zones free %.1f occupied %.1f: max |dP| %.2e, %d cells above 0.5, %d below\n", free_zone,
+                occupied_zone, worst, above, below);
+    EXPECT_LT(worst, 1e-4);
+    EXPECT_GT(above, 5);  // both sides are exercised
+    EXPECT_GT(below, 5);
+  }
+}
+
+// The occupied side's zone is kept in the model file, and a value outside [0, 0.5) there is
+// refused with the file and the key named.
+TEST(Mapping, OccupiedSideDeadZoneInTheModelFile) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "sonar_nn_occupied_zone").string();
+  std::filesystem::create_directories(dir);
+  SensorNet net = loadSensorNet(kParams + "b21_mlp.yaml");
+  EXPECT_EQ(net.occupiedDeadZone(), net.output_dead_zone);  // the shipped file: one zone for both sides
+  net.output_dead_zone_occupied = 0.3;
+  saveSensorNet(dir + "/net.yaml", net);
+  const SensorNet back = loadSensorNet(dir + "/net.yaml");
+  EXPECT_DOUBLE_EQ(back.occupiedDeadZone(), 0.3);
+  EXPECT_DOUBLE_EQ(back.output_dead_zone, net.output_dead_zone);
+  std::string text = readTextFile(dir + "/net.yaml");
+  const size_t at = text.find("output_dead_zone_occupied:");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, text.find('\n', at) - at, "output_dead_zone_occupied: 0.7");
+  std::ofstream(dir + "/bad.yaml") << text;
+  try {
+    loadSensorNet(dir + "/bad.yaml");
+    ADD_FAILURE() << "a zone of 0.7 was taken";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("bad.yaml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("output_dead_zone_occupied"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
 // Offline replay's pipeline (local maps and Eq. 4 on worker threads, evidence applied in ring
 // order) makes the same map as inserting ring by ring.
 TEST(Mapping, PipelinedInsertionMakesTheSameMap) {

@@ -48,7 +48,12 @@ std::string networkFileFor(const RobotConfig& robot, const std::string& nn_model
 std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
   const std::string file = networkFileFor(r.robot, r.nn_model_file);
   SensorNet net = loadSensorNetCached(file);
-  if (r.mlp_dead_zone >= 0.0) net.output_dead_zone = r.mlp_dead_zone;
+  if (r.mlp_dead_zone >= 0.0) {
+    // A dead zone given alone replaces the file's on both sides.
+    net.output_dead_zone = r.mlp_dead_zone;
+    net.output_dead_zone_occupied = -1.0;
+  }
+  if (r.mlp_dead_zone_occupied >= 0.0) net.output_dead_zone_occupied = r.mlp_dead_zone_occupied;
   return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(std::move(net), r.robot, r.geometry, file));
 }
 
@@ -146,13 +151,14 @@ std::string sensorModelHelp(const std::string& indent) {
 
 std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
                                            const std::string& nn_model_file, const LocalMapGeometry& geometry,
-                                           const Plant* plant, double mlp_dead_zone) {
+                                           const Plant* plant, double mlp_dead_zone, double mlp_dead_zone_occupied) {
   const SensorModelEntry& e = findSensorModel(model);
   if (!(mlp_dead_zone < 0.5)) throw InputError("the output dead zone must be in [0, 0.5)");
+  if (!(mlp_dead_zone_occupied < 0.5)) throw InputError("the occupied side's output dead zone must be in [0, 0.5)");
   if (e.needs_plant && !plant) {
     throw InputError("sensor model '" + model + "' needs the true plant (--plant FILE): it ray-casts the true geometry");
   }
-  return e.make(SensorModelRequest{robot, nn_model_file, geometry, plant, mlp_dead_zone});
+  return e.make(SensorModelRequest{robot, nn_model_file, geometry, plant, mlp_dead_zone, mlp_dead_zone_occupied});
 }
 
 std::shared_ptr<const InverseSensorModel> makeLearnedModel(const RobotConfig& robot, const std::string& nn_model_file,

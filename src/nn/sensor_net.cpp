@@ -67,6 +67,7 @@ void saveSensorNet(const std::string& path, const SensorNet& model) {
   root["hidden_activation"] = activationName(model.net.hiddenActivation());
   root["output_activation"] = "sigmoid";
   root["output_dead_zone"] = model.output_dead_zone;
+  if (model.output_dead_zone_occupied >= 0.0) root["output_dead_zone_occupied"] = model.output_dead_zone_occupied;
   root["input_scaling"]["mean"] = flowList(model.input_mean);
   root["input_scaling"]["scale"] = flowList(model.input_scale);
   for (const auto& layer : model.net.layers()) {
@@ -88,7 +89,7 @@ SensorNet loadSensorNet(const std::string& path) {
   const YamlFields f(path);
   const YAML::Node root = f.loadRoot(readTextFile(path));
   f.checkKeys(root, "", {"format", "format_version", "encoding", "inputs", "robot", "layer_sizes", "hidden_activation",
-                         "output_activation", "output_dead_zone", "input_scaling", "layers", "provenance"});
+                         "output_activation", "output_dead_zone", "output_dead_zone_occupied", "input_scaling", "layers", "provenance"});
   if (f.text(f.required(root, "format", ""), "format") != kFormat) f.fail(root["format"], "format", std::string("expected ") + kFormat);
   if (f.integer(f.required(root, "format_version", ""), "format_version") != kFormatVersion) {
     f.fail(root["format_version"], "format_version", "unsupported version");
@@ -125,6 +126,12 @@ SensorNet loadSensorNet(const std::string& path) {
   }
   m.output_dead_zone = f.numberOr(root, "output_dead_zone", "output_dead_zone", 0.0);
   if (!(m.output_dead_zone >= 0.0 && m.output_dead_zone < 0.5)) f.fail(root["output_dead_zone"], "output_dead_zone", "must be in [0, 0.5)");
+  if (root["output_dead_zone_occupied"]) {
+    m.output_dead_zone_occupied = f.numberOr(root, "output_dead_zone_occupied", "output_dead_zone_occupied", -1.0);
+    if (!(m.output_dead_zone_occupied >= 0.0 && m.output_dead_zone_occupied < 0.5)) {
+      f.fail(root["output_dead_zone_occupied"], "output_dead_zone_occupied", "must be in [0, 0.5)");
+    }
+  }
   const YAML::Node scaling = f.required(root, "input_scaling", "");
   m.input_mean = readVector(f, f.required(scaling, "mean", "input_scaling"), "input_scaling.mean", sizes.front());
   m.input_scale = readVector(f, f.required(scaling, "scale", "input_scaling"), "input_scaling.scale", sizes.front());

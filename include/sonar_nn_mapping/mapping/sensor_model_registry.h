@@ -23,6 +23,7 @@ struct SensorModelRequest {
   LocalMapGeometry geometry;
   const Plant* plant = nullptr;  ///< the true geometry, when the caller has it
   double mlp_dead_zone = -1.0;   ///< >= 0: overrides the network file's output dead zone
+  double mlp_dead_zone_occupied = -1.0;  ///< >= 0: overrides its occupied side's
 };
 
 /// One sensor model: its name, a one-line description, what it needs and its factory.
@@ -61,10 +62,12 @@ std::string sensorModelHelp(const std::string& indent = "  ");
 
 /// Builds the inserter for a model name (see sensorModels()). Throws InputError for an
 /// unknown name or a missing requirement (a plant for the oracle). `mlp_dead_zone` >= 0
-/// replaces the network file's output dead zone (0: the seed paper's configuration).
+/// replaces the network file's output dead zone (0: the seed paper's configuration), and
+/// `mlp_dead_zone_occupied` >= 0 that of its occupied side (outputs above 0.5).
 std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
                                            const std::string& nn_model_file, const LocalMapGeometry& geometry,
-                                           const Plant* plant = nullptr, double mlp_dead_zone = -1.0);
+                                           const Plant* plant = nullptr, double mlp_dead_zone = -1.0,
+                                           double mlp_dead_zone_occupied = -1.0);
 
 /// The learned model on its own, as an inverse sensor model (what pose correction matches,
 /// whichever model fills the map): the network file given, or the robot's shipped one.

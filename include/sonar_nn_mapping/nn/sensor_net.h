@@ -29,6 +29,11 @@ struct SensorNet {
   /// of such near-0.5 evidence would add up to free (or occupied) space behind walls. 0: the
   /// seed paper's configuration (every output fused as it is).
   double output_dead_zone = 0.0;
+  /// Optional: outputs above 0.5 get a dead zone of their own (the occupied side); below 0:
+  /// `output_dead_zone` on both sides. A wider occupied side drops the weak "occupied" an echo
+  /// spreads around a rough wall (the thick walls) and lets the free evidence there through.
+  double output_dead_zone_occupied = -1.0;
+  double occupiedDeadZone() const { return output_dead_zone_occupied >= 0.0 ? output_dead_zone_occupied : output_dead_zone; }
   /// Provenance: seed, sample counts, validation and test figures, date, command.
   std::vector<std::pair<std::string, std::string>> provenance;
 
