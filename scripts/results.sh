@@ -104,6 +104,9 @@ fi
 echo "results: output dead zone ablation (validation plants)" >&2
 have "$WORK/dead_zone.md" || "$ROOT/scripts/ablate_dead_zone.sh" "$WORK/dead_zone" "$WORK/dead_zone.md" > /dev/null
 
+echo "results: occupied side's dead zone (validation plants)" >&2
+have "$WORK/occupied_dead_zone.md" || "$ROOT/scripts/ablate_occupied_dead_zone.sh" "$WORK/occupied_dead_zone" "$WORK/occupied_dead_zone.md" > /dev/null
+
 echo "results: network size ablation (validation plants)" >&2
 have "$WORK/network_size.md" || "$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
 
@@ -238,6 +241,21 @@ print("(rough) without it lay 6-11 cells from the nearest wall, outside the buil
 print("(random seeds 500-506), by `scripts/ablate_dead_zone.sh`; the shipped models use 0.15, the largest zone whose")
 print("balanced accuracy, averaged over both robots, is within 0.001 of the best.\n")
 print(open(os.path.join(work, "dead_zone.md")).read())
+
+print("## The occupied side's dead zone (validation plants)\n")
+print("The dead zone can be wider for outputs above 0.5 than below (`output_dead_zone_occupied` in the model file,")
+print("`--dead-zone-occupied` on `map` and `compare`), by `scripts/ablate_occupied_dead_zone.sh`: the B21, means over")
+print("validation plants (random seeds 500-506). The weak \"occupied\" (0.55-0.7) that the network spreads around an echo")
+print("is what makes the walls thick: dropping it lets the free evidence next to the walls through (free recall +0.02 to")
+print("+0.07) and sharpens the walls (wall precision +0.04 to +0.2); on rough walls balanced accuracy rises from 0.949 to")
+print("0.966 (0.3) and 0.980 (0.4) with no false free space. But a smooth wall is seen only by the few readings that meet")
+print("it square, and the network's answer there is just as weak: the same cut loses smooth walls (wall recall 0.971 at")
+print("0.25, 0.858 at 0.35) and lets free space through them (false-free from 0.034 to 0.046-0.081). One setting cannot")
+print("serve both surfaces, so the shipped model keeps one zone of 0.15 for both sides. The cause that remains is that the")
+print("network's P(occupied) near a wall is equally weak for a specular wall and for the smear beside a rough one; the fix")
+print("has to come from the network (more context in its inputs, or an output saying how sure it is of a surface), not")
+print("from the fusion.\n")
+print(open(os.path.join(work, "occupied_dead_zone.md")).read())
 
 print("## Network size (validation plants)\n")
 print("The B21 network trained with other hidden layers, all else as the shipped model (`scripts/ablate_network_size.sh`):")
