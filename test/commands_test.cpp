@@ -185,8 +185,6 @@ nlohmann::json evalJson(const std::vector<std::string>& args) {
   return nlohmann::json::parse(out);
 }
 
-// `map` writes the poses it inserted each ring at; `eval --estimated-trajectory` measures
-// them against the true path: nothing with exact odometry, centimetres with a noisy one.
 // --max-ring-rotation drops the rings taken while the robot turns in place (the automatic
 // path turns at every waypoint), and no others; with --config the .ini's key rules.
 TEST(Commands, MaxRingRotationDropsTheTurningRings) {
@@ -210,6 +208,8 @@ TEST(Commands, MaxRingRotationDropsTheTurningRings) {
   EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
 }
 
+// `map` writes the poses it inserted each ring at; `eval --estimated-trajectory` measures
+// them against the true path: nothing with exact odometry, centimetres with a noisy one.
 TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
   const std::string dir = test::scratchDir("trajectory");
   ASSERT_EQ(cli::run({"plant", "--preset", "plant2", "--out", dir + "/plant"}), 0);

@@ -32,9 +32,7 @@ TEST(FuzzRegressions, EverySeedAndEveryFoundInputGivesAResultOrAClearError) {
         SCOPED_TRACE(entry.path().string());
         const std::string input = readTextFile(entry.path().string());
 #ifdef SONAR_NN_HAVE_BAG
-        bool known = false;
-        const bool ok = fuzz::runRosHarness(harness, input, known);
-        EXPECT_TRUE(known ? ok : fuzz::runHarness(harness, input));
+        EXPECT_TRUE(fuzz::runHarnessWithRos(harness, input));
 #else
         EXPECT_TRUE(fuzz::runHarness(harness, input));
 #endif

@@ -86,13 +86,13 @@ SONAR_NN_KERNELS_EXPORT void forward(const FirstLayer& first, const Net& net, in
   const int rows = first.rows, sonars = first.sonars;
   Eigen::Map<Matrix> in(hidden, rows, n);
   const Eigen::Map<const Matrix> fixed(first.fixed, rows, n), ranges(first.range_part, rows, 4 * sonars);
-  // The output: P(occupied) = sigmoid(logit), within the dead zone of 0.5 exactly 0.5,
+  // The output: P(occupied) = sigmoid(logit), within its side's dead zone of 0.5 exactly 0.5,
   // beyond it moved that much towards 0.5.
   auto output = [&] {
     Eigen::Map<Eigen::ArrayXf> z(logits, n);
-    const float dz = net.dead_zone, bound = net.dead_zone_logit;
-    const Eigen::ArrayXf p = (1.0f + (-z).exp()).inverse();
-    z = (z.abs() <= bound).select(Eigen::ArrayXf::Constant(n, 0.5f), (p > 0.5f).select(p - dz, p + dz));
+    const Eigen::ArrayXf p = (1.0f + (-z).exp()).inverse(), half = Eigen::ArrayXf::Constant(n, 0.5f);
+    z = (z > 0.0f).select((z <= net.occupied_logit).select(half, p - net.occupied_dead_zone),
+                          (z >= -net.free_logit).select(half, p + net.free_dead_zone));
   };
 #if defined(__AVX512F__)
   if (act == Activation::kTanh && net.count == 2 && first.rows % 16 == 0 && first.rows <= 64 && net.layers[0].cols == first.rows &&

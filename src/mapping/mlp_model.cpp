@@ -56,13 +56,10 @@ MlpInverseModel::MlpInverseModel(SensorNet model, const RobotConfig& robot, cons
   scratch_a_.resize(static_cast<size_t>(widest) * n);
   scratch_b_.resize(static_cast<size_t>(widest) * n);
   probabilities_.resize(n);
-  // sigmoid(z) within the dead zone of 0.5 <=> |z| <= logit(0.5 + dead zone).
-  // The kernel applies the narrower side's zone to both; fillLocalMap widens the other side.
-  const double dz = std::min(model_.output_dead_zone, model_.occupiedDeadZone());
-  occupied_extra_ = static_cast<float>(model_.occupiedDeadZone() - dz);
-  free_extra_ = static_cast<float>(model_.output_dead_zone - dz);
-  kernel_dead_zone_ = static_cast<float>(dz);
-  output_bound_ = static_cast<float>(std::log((0.5 + dz) / (0.5 - dz)));
+  // sigmoid(z) within a dead zone dz of 0.5 <=> |z| <= logit(0.5 + dz).
+  auto logit = [](double dz) { return static_cast<float>(std::log((0.5 + dz) / (0.5 - dz))); };
+  occupied_logit_ = logit(model_.occupiedDeadZone());
+  free_logit_ = logit(model_.output_dead_zone);
 }
 
 std::shared_ptr<const InverseSensorModel> MlpInverseModel::forAnotherThread() const {
@@ -81,20 +78,11 @@ void MlpInverseModel::fillLocalMap(const SonarRing& ring, LocalMap& out) const {
   const kernels::FirstLayer first{fixed_part_.data(), range_part_.data(), sensors_.empty() ? nullptr : sensors_.front().data(),
                                      static_cast<int>(sonars), static_cast<int>(fixed_part_.rows())};
   const kernels::Net net{kernel_layers_.data(), static_cast<int>(kernel_layers_.size()),
-                         static_cast<int>(model_.net.hiddenActivation()), kernel_dead_zone_,
-                         output_bound_};
+                         static_cast<int>(model_.net.hiddenActivation()), static_cast<float>(model_.occupiedDeadZone()),
+                         occupied_logit_, static_cast<float>(model_.output_dead_zone), free_logit_};
   forward_(first, net, static_cast<int>(cells_.size()), hidden_.data(), scratch_a_.data(), scratch_b_.data(), probabilities_.data());
   out.geometry = geometry_;
   out.p_occ.assign(geometry_.count(), kFootprintPOcc);
-  if (occupied_extra_ > 0.0f) {
-    for (float& p : probabilities_) {
-      if (p > 0.5f) p = p > 0.5f + occupied_extra_ ? p - occupied_extra_ : 0.5f;
-    }
-  } else if (free_extra_ > 0.0f) {
-    for (float& p : probabilities_) {
-      if (p < 0.5f) p = p < 0.5f - free_extra_ ? p + free_extra_ : 0.5f;
-    }
-  }
   for (size_t c = 0; c < cells_.size(); ++c) out.p_occ[cells_[c]] = probabilities_[c];
   for (int k : uncovered_) out.p_occ[k] = 0.5f;
 }

@@ -27,8 +27,8 @@ const char* skipReasonName(SkipReason reason) {
 }
 
 bool usablePose(double x, double y, double phi) {
-  return std::isfinite(x) && std::isfinite(y) && std::isfinite(phi) && std::abs(x) <= kMaxPoseDistance_m &&
-         std::abs(y) <= kMaxPoseDistance_m;
+  // NaN and infinities fail the distance test too.
+  return std::isfinite(phi) && std::abs(x) <= kMaxPoseDistance_m && std::abs(y) <= kMaxPoseDistance_m;
 }
 
 std::size_t SkipCounts::total() const {

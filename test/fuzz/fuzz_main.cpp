@@ -11,13 +11,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string input(reinterpret_cast<const char*>(data), size);
 #ifdef SONAR_NN_FUZZ_ROS
-  bool known = false;
-  const bool ok = sonar_nn::fuzz::runRosHarness(SONAR_NN_FUZZ_HARNESS, input, known);
-  if (known) {
-    if (!ok) std::abort();
-    return 0;
-  }
+  const bool ok = sonar_nn::fuzz::runHarnessWithRos(SONAR_NN_FUZZ_HARNESS, input);
+#else
+  const bool ok = sonar_nn::fuzz::runHarness(SONAR_NN_FUZZ_HARNESS, input);
 #endif
-  if (!sonar_nn::fuzz::runHarness(SONAR_NN_FUZZ_HARNESS, input)) std::abort();
+  if (!ok) std::abort();
   return 0;
 }

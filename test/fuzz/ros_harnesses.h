@@ -6,7 +6,6 @@
 #include <sensor_msgs/PointCloud.h>
 #include <sensor_msgs/Range.h>
 #include <tf2/buffer_core.h>
-#include <tf2/exceptions.h>
 
 #include <cmath>
 #include <cstdint>
@@ -129,12 +128,9 @@ inline bool sonarMessages(const std::string& input, InsertionStats* stats = null
           t.transform.rotation.z = std::sin(yaw / 2.0);
           t.transform.rotation.w = std::cos(yaw / 2.0);
           const bool is_static = in.u8() & 1;
-          // As the node's TF intake and the bag reader take them: tf2 refuses what it cannot
-          // use (NaN, empty frames), and throws for a stamp near the end of ros::Time.
-          try {
-            tf.setTransform(t, "fuzz", is_static);
-          } catch (const std::exception&) {
-          }
+          // As the node's TF intake and the bag reader take them (no arrival time here, so no
+          // lead check: far-future stamps reach tf2).
+          storeTransform(tf, t, "fuzz", is_static, ros::Time());
           break;
         }
         case 1: {
@@ -193,13 +189,11 @@ inline bool rosBag(const std::string& input) {
   });
 }
 
-/// The ROS harnesses by name (sonar_messages, ros_bag); false for another name.
-inline bool runRosHarness(const std::string& name, const std::string& input, bool& known) {
-  known = true;
+/// Any harness by name: the ROS ones (sonar_messages, ros_bag), else runHarness's.
+inline bool runHarnessWithRos(const std::string& name, const std::string& input) {
   if (name == "sonar_messages") return sonarMessages(input);
   if (name == "ros_bag") return rosBag(input);
-  known = false;
-  return false;
+  return runHarness(name, input);
 }
 
 }  // namespace sonar_nn::fuzz

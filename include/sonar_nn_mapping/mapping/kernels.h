@@ -46,8 +46,12 @@ struct Net {
   const Layer* layers;
   int count;
   int activation;
-  float dead_zone;        ///< outputs within it of 0.5 become 0.5, the others move that much towards it
-  float dead_zone_logit;  ///< logit(0.5 + dead_zone): |logit| at or below it is in the dead zone
+  /// Outputs within a side's dead zone of 0.5 become 0.5, the others move that much towards
+  /// it; each side (above 0.5: occupied, below: free) has its own zone.
+  float occupied_dead_zone;
+  float occupied_logit;  ///< logit(0.5 + occupied_dead_zone): a logit in (0, it] is in the zone
+  float free_dead_zone;
+  float free_logit;      ///< logit(0.5 + free_dead_zone): a logit in [-it, 0] is in the zone
 };
 
 /// The first layer's pre-activation of each of n cells, in two parts: `fixed` (first_rows x n,

@@ -41,9 +41,7 @@ class MlpInverseModel : public InverseSensorModel {
   Eigen::MatrixXf range_weights_;                ///< first layer's weights of r1..r4 (hidden x 4)
   Eigen::Array4f range_mean_, range_inv_scale_;  ///< the range features' scaling
   std::vector<LayerParams<float>> layers_f_;     ///< the layers after the first, single precision
-  float output_bound_ = 0.0f;                    ///< |logit| at or below it is in the dead zone
-  float kernel_dead_zone_ = 0.0f;                ///< the zone the kernel applies to both sides
-  float occupied_extra_ = 0.0f, free_extra_ = 0.0f;  ///< how much wider one side's zone is
+  float occupied_logit_ = 0.0f, free_logit_ = 0.0f;  ///< logit(0.5 + each side's dead zone)
   std::vector<kernels::Layer> kernel_layers_;  ///< views of layers_f_ for the kernel
   kernels::Forward forward_ = nullptr;         ///< the forward kernel chosen for this CPU
   std::string kernel_name_;
