@@ -208,6 +208,30 @@ TEST(Commands, MaxRingRotationDropsTheTurningRings) {
   EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
 }
 
+// Occlusion (on by default for the learned model) keeps readings from saying anything behind
+// walls the map already holds: on plant1 the walls come out thinner, with no more free space
+// through them and balanced accuracy kept; --occlusion 0 maps as the seed paper does.
+TEST(Commands, OcclusionThinsTheWallsWithoutCarvingThroughThem) {
+  const SimulatedPlant r = simulatedPlant1();
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--out", r.dir + "/occluded"}), 0);
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--occlusion", "0", "--out", r.dir + "/unoccluded"}), 0);
+  const MapScore on = scoreOf(r, r.dir + "/occluded"), off = scoreOf(r, r.dir + "/unoccluded");
+  std::printf("[ figures  ] plant1 occlusion on: wall precision %.3f recall %.3f false-free %.3f balanced %.3f; off: %.3f %.3f %.3f %.3f\n",
+              on.wall_precision, on.wall_recall, on.false_free_rate, on.balanced_accuracy, off.wall_precision, off.wall_recall,
+              off.false_free_rate, off.balanced_accuracy);
+  EXPECT_GT(on.wall_precision, off.wall_precision + 0.05);
+  EXPECT_LE(on.false_free_rate, off.false_free_rate + 0.002);
+  // What it loses are walls no reading can reach: the cabinet's back, hidden behind its front.
+  EXPECT_GT(on.wall_recall, off.wall_recall - 0.05);
+  EXPECT_GT(on.balanced_accuracy, off.balanced_accuracy - 0.005);
+  // The .ini decides with --config.
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--occlusion", "1", "--config",
+                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
+            2);
+  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--occlusion", "-1", "--out", r.dir + "/negative"}), 2);
+}
+
 // `map` writes the poses it inserted each ring at; `eval --estimated-trajectory` measures
 // them against the true path: nothing with exact odometry, centimetres with a noisy one.
 TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {

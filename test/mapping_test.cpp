@@ -17,6 +17,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <tuple>
 
 #include "cli.h"
 #include "sonar_nn_mapping/eval/map_score.h"
@@ -196,6 +197,101 @@ class PatchModel : public InverseSensorModel {
   LocalMapGeometry g_;
 };
 
+// Every cell outside the footprint says the same: a reading that found nothing near.
+class UniformModel : public InverseSensorModel {
+ public:
+  explicit UniformModel(double p) : p_(p) {}
+  std::string name() const override { return "uniform"; }
+  const LocalMapGeometry& geometry() const override { return g_; }
+  void fillLocalMap(const SonarRing&, LocalMap& out) const override {
+    out = LocalMap(g_);
+    out.p_occ.assign(g_.count(), p_);
+    markFootprintFree(out);
+  }
+
+ private:
+  double p_;
+  LocalMapGeometry g_;
+};
+
+// A grid whose cells along x = `wall_x` (from y = -2 to 2) are surely occupied.
+void saturateWall(SonarGridMap& grid, double wall_x) {
+  const int ix = grid.x2idx(wall_x);
+  for (int iy = grid.y2idx(-2.0); iy <= grid.y2idx(2.0); ++iy)
+    for (int k = 0; k < 20; ++k) grid.fuseOccupancy(ix, iy, 0.99);
+  grid.flushToCells();
+}
+
+// Occlusion: with a wall known at x = 0.8, a ring at the origin whose local map says "free"
+// everywhere clears the cells in front of the wall and leaves every cell behind it (beyond
+// the wall plus one local cell and one grid cell of Eq. 4's blend) exactly as it was;
+// without occlusion it carves through the wall.
+TEST(Mapping, OcclusionLeavesWhatLiesBehindAKnownWall) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  for (const double threshold : {0.0, 2.5}) {
+    SonarGridMap grid(-3, 3, -3, 3, 0.05f);
+    auto inserter = std::make_shared<LocalMapInserter>(std::make_shared<UniformModel>(0.2), threshold);
+    grid.configure(robot, inserter);
+    saturateWall(grid, 0.8);
+    SonarRing ring;
+    ring.range_m.assign(24, 6.0);
+    ring.pose = Pose2{0.0, 0.0, 0.3};
+    LocalMap local;
+    UniformModel(0.2).fillLocalMap(ring, local);
+    const int occluded = inserter->occlude(ring, local, grid);
+    grid.insertRing(ring);
+    int behind = 0, behind_changed = 0, in_front = 0, in_front_cleared = 0;
+    for (unsigned iy = 0; iy < grid.getSizeY(); ++iy)
+      for (unsigned ix = 0; ix < grid.getSizeX(); ++ix) {
+        const double x = grid.idx2x(ix), y = grid.idx2y(iy);
+        // Inside the (rotated) local map, short of its edge cells, and within the wall's span.
+        const double lx = std::cos(0.3) * x + std::sin(0.3) * y, ly = -std::sin(0.3) * x + std::cos(0.3) * y;
+        if (std::abs(y) > 1.0 || std::abs(lx) > 1.3 || std::abs(ly) > 1.3) continue;
+        if (x > 0.8 + 0.12 + 0.05) {
+          ++behind;
+          behind_changed += grid.occupancyLogOdds(ix, iy) != 0.0;
+        } else if (x > 0.3 && x < 0.8 - 0.12) {
+          ++in_front;
+          in_front_cleared += grid.occupancyLogOdds(ix, iy) < -0.5;
+        }
+      }
+    std::printf("[ figures  ] occlusion %.1f: %d local cells occluded; behind the wall %d of %d cells changed, in front %d of %d cleared\n",
+                threshold, occluded, behind_changed, behind, in_front_cleared, in_front);
+    ASSERT_GT(behind, 100);
+    ASSERT_GT(in_front, 100);
+    EXPECT_EQ(in_front_cleared, in_front);
+    if (threshold > 0.0) {
+      EXPECT_GT(occluded, 30);
+      EXPECT_EQ(behind_changed, 0);
+      // The wall itself keeps its certainty.
+      EXPECT_GT(grid.occupancyLogOdds(grid.x2idx(0.8), grid.y2idx(0.0)), 9.0);
+    } else {
+      EXPECT_EQ(occluded, 0);
+      EXPECT_EQ(behind_changed, behind);
+    }
+  }
+}
+
+// The robot stands on its footprint: a confident cell under it (drift, an old smear) hides
+// nothing, and a wall known behind the cell being updated does not stop the cell's update.
+TEST(Mapping, OcclusionIgnoresTheFootprintAndWallsBeyondTheCell) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  SonarGridMap grid(-3, 3, -3, 3, 0.05f);
+  grid.configure(robot, std::make_shared<LocalMapInserter>(std::make_shared<UniformModel>(0.2), 2.5));
+  for (int k = 0; k < 20; ++k) grid.fuseOccupancy(grid.x2idx(0.1), grid.y2idx(0.0), 0.99);
+  saturateWall(grid, 1.3);
+  SonarRing ring;
+  ring.range_m.assign(24, 6.0);
+  ring.pose = Pose2{0.0, 0.0, 0.0};
+  grid.insertRing(ring);
+  int cleared = 0, cells = 0;
+  for (double x = 0.4; x < 1.1; x += 0.05) {
+    ++cells;
+    cleared += grid.occupancyLogOdds(grid.x2idx(x), grid.y2idx(0.0)) < -0.5;
+  }
+  EXPECT_EQ(cleared, cells);
+}
+
 // The insertion's fast path (single precision, rows stepped, blocks of 0.5 skipped) against
 // the definition: Eq. 4 in double at every global cell centre under the local map, then
 // log-odds Bayes with the clamp.
@@ -370,28 +466,34 @@ TEST(Mapping, PipelinedInsertionMakesTheSameMap) {
   SimulationOptions sim;
   sim.seed = 3;
   const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
-  std::vector<std::unique_ptr<SonarGridMap>> maps;
-  for (bool pipelined : {false, true}) {
-    auto map = std::make_unique<SonarGridMap>(-3, 10, -3, 8, 0.05f);
-    map->configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
-    map->setPipelined(pipelined);
-    for (const auto& f : run.firings)
-      for (const auto& r : f.readings) map->addReading(r.sonar_index, r.range_m, f.odometry, f.t);
-    map->finishInsertions();
-    maps.push_back(std::move(map));
-  }
-  int differing = 0, known = 0;
-  for (unsigned iy = 0; iy < maps[0]->getSizeY(); ++iy)
-    for (unsigned ix = 0; ix < maps[0]->getSizeX(); ++ix) {
-      differing += maps[0]->occupancyLogOdds(ix, iy) != maps[1]->occupancyLogOdds(ix, iy);
-      differing += maps[0]->getCell(ix, iy) != maps[1]->getCell(ix, iy);
-      known += maps[0]->occupancyLogOdds(ix, iy) != 0.0;
+  // With occlusion (the default) the pipeline must still see the grid as each ring's turn
+  // finds it; without, the workers compute everything ahead.
+  for (const double occlusion : {-1.0, 0.0}) {
+    ModelSettings settings;
+    settings.occlusion_log_odds = occlusion;
+    std::vector<std::unique_ptr<SonarGridMap>> maps;
+    for (bool pipelined : {false, true}) {
+      auto map = std::make_unique<SonarGridMap>(-3, 10, -3, 8, 0.05f);
+      map->configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}, nullptr, settings));
+      map->setPipelined(pipelined);
+      for (const auto& f : run.firings)
+        for (const auto& r : f.readings) map->addReading(r.sonar_index, r.range_m, f.odometry, f.t);
+      map->finishInsertions();
+      maps.push_back(std::move(map));
     }
-  std::printf("[ figures  ] pipelined vs ring by ring: %llu rings, %d cells known, %d differing\n",
-              static_cast<unsigned long long>(maps[1]->stats().rings), known, differing);
-  EXPECT_EQ(maps[0]->stats().rings, maps[1]->stats().rings);
-  EXPECT_GT(known, 10000);
-  EXPECT_EQ(differing, 0);
+    int differing = 0, known = 0;
+    for (unsigned iy = 0; iy < maps[0]->getSizeY(); ++iy)
+      for (unsigned ix = 0; ix < maps[0]->getSizeX(); ++ix) {
+        differing += maps[0]->occupancyLogOdds(ix, iy) != maps[1]->occupancyLogOdds(ix, iy);
+        differing += maps[0]->getCell(ix, iy) != maps[1]->getCell(ix, iy);
+        known += maps[0]->occupancyLogOdds(ix, iy) != 0.0;
+      }
+    std::printf("[ figures  ] pipelined vs ring by ring (occlusion %s): %llu rings, %d cells known, %d differing\n",
+                occlusion < 0 ? "default" : "off", static_cast<unsigned long long>(maps[1]->stats().rings), known, differing);
+    EXPECT_EQ(maps[0]->stats().rings, maps[1]->stats().rings);
+    EXPECT_GT(known, 10000);
+    EXPECT_EQ(differing, 0);
+  }
 }
 
 TEST(Mapping, HeadingDoesNotChangeTheGlobalMap) {
@@ -483,6 +585,22 @@ TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {
   EXPECT_TRUE(multi.insertObservation(obs, mrpt::poses::CPose3D()));
   EXPECT_EQ(grid->stats().rings, 1u);
   EXPECT_NE(grid->getCell(grid->x2idx(0.5), grid->y2idx(0.0)), 0.5f);
+  // The learned model's default occlusion, unless the .ini sets one.
+  const auto* local = dynamic_cast<const LocalMapInserter*>(&grid->inserter());
+  ASSERT_TRUE(local);
+  EXPECT_DOUBLE_EQ(local->occlusionLogOdds(), kDefaultOcclusionLogOdds);
+  for (const auto& [model, value, want] : {std::tuple<const char*, double, double>{"mlp", 1.5, 1.5}, {"mlp", 0.0, 0.0}, {"cone", -1.0, 0.0},
+                                           {"cone", 3.0, 3.0}}) {
+    ini.write("map_mlpSonarGrid_00_insertOpts", "sensor_model", model);
+    ini.write("map_mlpSonarGrid_00_insertOpts", "occlusion_log_odds", value);
+    inits.loadFromConfigFile(ini, "map");
+    mrpt::maps::CMultiMetricMap again(inits);
+    const auto g = std::dynamic_pointer_cast<SonarGridMap>(again.maps[0]);
+    ASSERT_TRUE(g);
+    const auto* l = dynamic_cast<const LocalMapInserter*>(&g->inserter());
+    ASSERT_TRUE(l) << model;
+    EXPECT_DOUBLE_EQ(l->occlusionLogOdds(), want) << model << " " << value;
+  }
 }
 
 // An observation of the given sonars of the B21 ring: sonar 0 reads `front_m`, the rest no echo.
@@ -564,6 +682,7 @@ TEST(Mapping, ClonesAndMultiMapCopiesMapOnIndependently) {
 TEST(Mapping, SerializedPluginMapReadsBack) {
   registerSonarGridMap();
   SonarGridMap grid(-1, 1, -1, 1, 0.1f);
+  grid.sonarOptions.occlusion_log_odds = 1.5;
   grid.fuseOccupancy(4, 6, 0.8);
   grid.flushToCells();
   const std::string path = test::scratchDir("ser") + "/g.bin";
@@ -578,6 +697,7 @@ TEST(Mapping, SerializedPluginMapReadsBack) {
   ASSERT_TRUE(back);
   EXPECT_FLOAT_EQ(static_cast<float>(back->occupancyLogOdds(4, 6)), static_cast<float>(grid.occupancyLogOdds(4, 6)));
   EXPECT_EQ(back->getSizeX(), grid.getSizeX());
+  EXPECT_DOUBLE_EQ(back->sonarOptions.occlusion_log_odds, 1.5);
 }
 
 // A small simulated run, end to end, with a stated bar.

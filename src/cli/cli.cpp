@@ -1,6 +1,7 @@
 #include "cli.h"
 
 #include <iostream>
+#include <sstream>
 
 #include "sonar_nn_mapping/common/error.h"
 
@@ -58,6 +59,26 @@ int run(const std::vector<std::string>& args) {
   std::vector<const char*> argv{"sonar_nn"};
   for (const auto& a : args) argv.push_back(a.c_str());
   return run(static_cast<int>(argv.size()), argv.data());
+}
+
+}  // namespace sonar_nn::cli
+
+namespace sonar_nn::cli {
+
+void addModelSettingOptions(CLI::App& cmd, ModelSettings& settings) {
+  cmd.add_option("--dead-zone", settings.dead_zone,
+                 "Replace the network's output dead zone (0: the seed paper's configuration; default: the model file's)")
+      ->check(CLI::Range(0.0, 0.49));
+  cmd.add_option("--dead-zone-occupied", settings.dead_zone_occupied,
+                 "Replace the dead zone of the network's outputs above 0.5 only (default: the model file's, else --dead-zone's)")
+      ->check(CLI::Range(0.0, 0.49));
+  std::ostringstream default_text;
+  default_text << kDefaultOcclusionLogOdds;
+  cmd.add_option("--occlusion", settings.occlusion_log_odds,
+                 "Occlusion threshold in log-odds: a local cell whose line of sight from the robot crosses a map cell this\n"
+                 "sure of being occupied is not fused, so readings say nothing behind known walls (0: off, the seed paper's\n"
+                 "configuration; default " + default_text.str() + " for the learned model, off for the other models)")
+      ->check(CLI::Range(0.0, 10.0));
 }
 
 }  // namespace sonar_nn::cli

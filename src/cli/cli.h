@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
+
 namespace sonar_nn::cli {
 
 /// Runs the command line; returns the process exit code (0 success, 2 bad input or usage,
@@ -25,5 +27,8 @@ void addEvalCommand(CLI::App& app, Action& action);
 void addCompareCommand(CLI::App& app, Action& action);
 void addBenchCommand(CLI::App& app, Action& action);
 void addConvertCommand(CLI::App& app, Action& action);
+
+/// --dead-zone, --dead-zone-occupied and --occlusion, as `map` and `compare` share them.
+void addModelSettingOptions(CLI::App& cmd, ModelSettings& settings);
 
 }  // namespace sonar_nn::cli

@@ -32,8 +32,7 @@ namespace {
 
 struct CompareOptions {
   std::string rawlog, truth, trajectory, plant, robot, nn_model, out;
-  double dead_zone = -1.0;
-  double dead_zone_occupied = -1.0;
+  ModelSettings settings;
   std::string models;
   std::uint64_t seed = kDefaultSimulationSeed;
 };
@@ -100,7 +99,7 @@ void runCompare(const CompareOptions& o) {
   std::vector<ModelRun> runs;
   for (const auto& m : models) {
     std::cout << "compare: mapping with " << m << std::endl;
-    runs.push_back(mapAndScore(s.observations, m, robot, o.nn_model, s.plant.get(), s.truth, s.path, 0.05, 3.0, o.dead_zone, o.dead_zone_occupied));
+    runs.push_back(mapAndScore(s.observations, m, robot, o.nn_model, s.plant.get(), s.truth, s.path, 0.05, 3.0, o.settings));
   }
 
   nlohmann::json j;
@@ -199,12 +198,7 @@ void addCompareCommand(CLI::App& app, Action& action) {
                   "(default: walls imported from --truth)");
   cmd->add_option("--models", o->models, "Comma-separated subset of the models (default: all):\n" + sensorModelHelp());
   cmd->add_option("--robot", o->robot, "Robot config (default: the shipped params/b21.yaml; a bare name such as p3dx.yaml: the shipped file)");
-  cmd->add_option("--dead-zone", o->dead_zone,
-                  "Replace the network's output dead zone (0: the seed paper's configuration; default: the model file's)")
-      ->check(CLI::Range(0.0, 0.49));
-  cmd->add_option("--dead-zone-occupied", o->dead_zone_occupied,
-                  "Replace the dead zone of the network's outputs above 0.5 only (default: the model file's, else --dead-zone's)")
-      ->check(CLI::Range(0.0, 0.49));
+  addModelSettingOptions(*cmd, o->settings);
   cmd->add_option("--nn-model", o->nn_model, "Learned model (default: the shipped params/<robot name>_mlp.yaml, else b21_mlp.yaml)");
   cmd->add_option("--seed", o->seed, "Simulation seed with --plant")->capture_default_str();
   cmd->add_option("--out", o->out, "Output directory")->required();

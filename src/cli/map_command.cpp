@@ -49,8 +49,7 @@ struct MapOptions {
   std::string plant;
   double resolution_m = 0.05;
   double margin_m = 3.0;
-  double dead_zone = -1.0;
-  double dead_zone_occupied = -1.0;
+  ModelSettings settings;
   int local_map_cells = 0;       ///< 0: LocalMapGeometry's (24, the seed paper's)
   double local_map_cell_m = 0.0;  ///< 0: LocalMapGeometry's (0.12 m)
   double max_ring_rotation_deg = 0.0;  ///< 0: RingPolicy's
@@ -248,9 +247,10 @@ void runMap(const MapOptions& o) {
   std::shared_ptr<SonarGridMap> map;
   if (!o.config.empty()) {
     if (o.max_ring_rotation_deg > 0.0) throw InputError("--max-ring-rotation: with --config, set max_ring_rotation_deg in " + o.config);
-    if (o.dead_zone >= 0.0 || o.dead_zone_occupied >= 0.0) {
+    if (o.settings.dead_zone >= 0.0 || o.settings.dead_zone_occupied >= 0.0) {
       throw InputError("--dead-zone, --dead-zone-occupied: with --config, the model file named in " + o.config + " decides");
     }
+    if (o.settings.occlusion_log_odds >= 0.0) throw InputError("--occlusion: with --config, set occlusion_log_odds in " + o.config);
     map = loadSonarMapDefinition(o.config);
   } else {
     const PoseExtent& e = first.extent;
@@ -269,7 +269,7 @@ void runMap(const MapOptions& o) {
     if ((geometry.cells - geometry.footprint_cells) % 2 != 0) ++geometry.footprint_cells;  // centred
     if (geometry.cells < 4 || geometry.cells > 400) throw InputError("--local-map-cells: the local map must have 4 to 400 cells a side");
     if (o.max_ring_rotation_deg > 0.0) map->sonarOptions.ring.max_ring_rotation_rad = o.max_ring_rotation_deg * M_PI / 180.0;
-    map->configure(robot, makeInserter(o.model, robot, o.nn_model, geometry, plant.get(), o.dead_zone, o.dead_zone_occupied));
+    map->configure(robot, makeInserter(o.model, robot, o.nn_model, geometry, plant.get(), o.settings));
   }
   if (o.correct_poses) {
     PoseCorrectionOptions c;
@@ -316,12 +316,7 @@ void addMapCommand(CLI::App& app, Action& action) {
   CLI::Option* bag = addBagOptions(*cmd, o->bag);
   rawlog->excludes(bag);
   cmd->add_option("--model", o->model, "Sensor model, one of:\n" + sensorModelHelp())->capture_default_str();
-  cmd->add_option("--dead-zone", o->dead_zone,
-                  "Replace the network's output dead zone (0: the seed paper's configuration; default: the model file's)")
-      ->check(CLI::Range(0.0, 0.49));
-  cmd->add_option("--dead-zone-occupied", o->dead_zone_occupied,
-                  "Replace the dead zone of the network's outputs above 0.5 only (default: the model file's, else --dead-zone's)")
-      ->check(CLI::Range(0.0, 0.49));
+  addModelSettingOptions(*cmd, o->settings);
   cmd->add_option("--local-map-cell-size", o->local_map_cell_m,
                   "Local map cell size in metres (default 0.12, the seed paper's); alone it keeps the 2.88 m square")
       ->check(CLI::Range(0.01, 1.0));

@@ -33,9 +33,8 @@ ModelRun mapAndScoreWith(const std::vector<mrpt::obs::CObservation::Ptr>& observ
 
 ModelRun mapAndScore(const std::vector<mrpt::obs::CObservation::Ptr>& observations, const std::string& model,
                      const RobotConfig& robot, const std::string& nn_model_file, const Plant* plant, const TruthGrid& truth,
-                     const std::vector<Vec2>& path, double resolution_m, double margin_m, double mlp_dead_zone,
-                     double mlp_dead_zone_occupied) {
-  auto inserter = makeInserter(model, robot, nn_model_file, LocalMapGeometry{}, plant, mlp_dead_zone, mlp_dead_zone_occupied);
+                     const std::vector<Vec2>& path, double resolution_m, double margin_m, const ModelSettings& settings) {
+  auto inserter = makeInserter(model, robot, nn_model_file, LocalMapGeometry{}, plant, settings);
   ModelRun run = mapAndScoreWith(observations, inserter, robot, truth, path, resolution_m, margin_m);
   run.model = model;
   return run;

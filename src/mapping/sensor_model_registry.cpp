@@ -3,6 +3,7 @@
 #include <mrpt/config/CConfigFile.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -19,9 +20,14 @@
 namespace sonar_nn {
 namespace {
 
+// The occlusion a request asks for, or the model's default.
+double occlusionFor(const SensorModelRequest& r, double model_default) {
+  return r.settings.occlusion_log_odds >= 0.0 ? r.settings.occlusion_log_odds : model_default;
+}
+
 template <typename Model>
 std::shared_ptr<RingInserter> onLocalMap(const SensorModelRequest& r) {
-  return std::make_shared<LocalMapInserter>(std::make_shared<Model>(r.robot, r.geometry));
+  return std::make_shared<LocalMapInserter>(std::make_shared<Model>(r.robot, r.geometry), occlusionFor(r, 0.0));
 }
 
 // The network of a file, parsed once while the file is unchanged: copies of a map (a
@@ -48,13 +54,14 @@ std::string networkFileFor(const RobotConfig& robot, const std::string& nn_model
 std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
   const std::string file = networkFileFor(r.robot, r.nn_model_file);
   SensorNet net = loadSensorNetCached(file);
-  if (r.mlp_dead_zone >= 0.0) {
+  if (r.settings.dead_zone >= 0.0) {
     // A dead zone given alone replaces the file's on both sides.
-    net.output_dead_zone = r.mlp_dead_zone;
+    net.output_dead_zone = r.settings.dead_zone;
     net.output_dead_zone_occupied = -1.0;
   }
-  if (r.mlp_dead_zone_occupied >= 0.0) net.output_dead_zone_occupied = r.mlp_dead_zone_occupied;
-  return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(std::move(net), r.robot, r.geometry, file));
+  if (r.settings.dead_zone_occupied >= 0.0) net.output_dead_zone_occupied = r.settings.dead_zone_occupied;
+  return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(std::move(net), r.robot, r.geometry, file),
+                                            occlusionFor(r, kDefaultOcclusionLogOdds));
 }
 
 std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {
@@ -66,7 +73,7 @@ std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {
 }
 
 std::shared_ptr<RingInserter> makeOracle(const SensorModelRequest& r) {
-  return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*r.plant, r.robot, r.geometry));
+  return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*r.plant, r.robot, r.geometry), occlusionFor(r, 0.0));
 }
 
 // The built-in models, in the order tables list them.
@@ -151,14 +158,15 @@ std::string sensorModelHelp(const std::string& indent) {
 
 std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
                                            const std::string& nn_model_file, const LocalMapGeometry& geometry,
-                                           const Plant* plant, double mlp_dead_zone, double mlp_dead_zone_occupied) {
+                                           const Plant* plant, const ModelSettings& settings) {
   const SensorModelEntry& e = findSensorModel(model);
-  if (!(mlp_dead_zone < 0.5)) throw InputError("the output dead zone must be in [0, 0.5)");
-  if (!(mlp_dead_zone_occupied < 0.5)) throw InputError("the occupied side's output dead zone must be in [0, 0.5)");
+  if (!(settings.dead_zone < 0.5)) throw InputError("the output dead zone must be in [0, 0.5)");
+  if (!(settings.dead_zone_occupied < 0.5)) throw InputError("the occupied side's output dead zone must be in [0, 0.5)");
+  if (!std::isfinite(settings.occlusion_log_odds)) throw InputError("the occlusion threshold must be a finite log-odds");
   if (e.needs_plant && !plant) {
     throw InputError("sensor model '" + model + "' needs the true plant (--plant FILE): it ray-casts the true geometry");
   }
-  return e.make(SensorModelRequest{robot, nn_model_file, geometry, plant, mlp_dead_zone, mlp_dead_zone_occupied});
+  return e.make(SensorModelRequest{robot, nn_model_file, geometry, plant, settings});
 }
 
 std::shared_ptr<const InverseSensorModel> makeLearnedModel(const RobotConfig& robot, const std::string& nn_model_file,

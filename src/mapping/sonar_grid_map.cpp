@@ -86,8 +86,9 @@ struct LocalMapInserter::Pipeline {
     RingEvidence evidence;
     bool done = false;
   };
-  Pipeline(std::shared_ptr<const InverseSensorModel> model, kernels::Eq4 eq4, const GridFrame& frame, int workers)
-      : eq4(eq4), frame(frame), slots(kDepth) {
+  Pipeline(std::shared_ptr<const InverseSensorModel> model, kernels::Eq4 eq4, const GridFrame& frame, int workers,
+           bool occlusion)
+      : eq4(eq4), frame(frame), occlusion(occlusion), slots(kDepth) {
     for (auto& s : slots) s.local = LocalMap(model->geometry());
     // Each worker its own model: a model's buffers are not shared between threads.
     for (int w = 0; w < workers; ++w) {
@@ -112,7 +113,9 @@ struct LocalMapInserter::Pipeline {
       Slot& slot = slots[next_fill++ % kDepth];
       lock.unlock();
       model.fillLocalMap(slot.ring, slot.local);
-      computeRingEvidence(eq4, slot.ring, slot.local, frame, slot.evidence);
+      // With occlusion the evidence depends on the grid as it is when the ring's turn comes:
+      // the caller's thread computes it then.
+      if (!occlusion) computeRingEvidence(eq4, slot.ring, slot.local, frame, slot.evidence);
       lock.lock();
       slot.done = true;
       done.notify_all();
@@ -120,6 +123,7 @@ struct LocalMapInserter::Pipeline {
   }
   kernels::Eq4 eq4;
   GridFrame frame;
+  bool occlusion;
   std::vector<std::shared_ptr<const InverseSensorModel>> models;
   std::vector<Slot> slots;
   size_t head_count = 0, tail_count = 0, next_fill = 0;  // rings applied, given, taken by a worker
@@ -129,8 +133,61 @@ struct LocalMapInserter::Pipeline {
   std::vector<std::thread> threads;
 };
 
-LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model)
-    : model_(std::move(model)), kernels_(kernels::bestKernels()), local_(model_->geometry()) {}
+LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model, double occlusion_log_odds)
+    : model_(std::move(model)), kernels_(kernels::bestKernels()), occlusion_log_odds_(occlusion_log_odds), local_(model_->geometry()) {
+  if (!(occlusion_log_odds >= 0.0) || !std::isfinite(occlusion_log_odds)) {
+    throw InputError("the occlusion threshold must be a finite log-odds >= 0 (0: off), not " + std::to_string(occlusion_log_odds));
+  }
+}
+
+int LocalMapInserter::occlude(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid) {
+  if (occlusion_log_odds_ <= 0.0) return 0;
+  const std::vector<float>& layer = grid.exactLayerValues();
+  const int size_x = static_cast<int>(grid.getSizeX()), size_y = static_cast<int>(grid.getSizeY());
+  if (layer.size() != static_cast<size_t>(size_x) * size_y) return 0;  // nothing fused yet
+  const LocalMapGeometry& g = local.geometry;
+  const double res = grid.getResolution();
+  if (rays_resolution_ != res || static_cast<int>(ray_start_.size()) != g.count() + 1) {
+    // The line of sight starts at the footprint's edge: the robot stands on its footprint, so
+    // a confident cell there (drift, a smear) must not hide everything beyond it.
+    const double start = g.footprint_cells * g.cell_m / 2.0;
+    ray_start_.assign(1, 0);
+    ray_x_.clear();
+    ray_y_.clear();
+    for (int k = 0; k < g.count(); ++k) {
+      const int i = k % g.cells, j = k / g.cells;
+      const Vec2 q = g.cellCentre(i, j);
+      const double rho = q.norm();
+      if (!g.isFootprint(i, j)) {
+        for (double t = start; t < rho; t += res) {
+          ray_x_.push_back(static_cast<float>(q.x() * t / rho));
+          ray_y_.push_back(static_cast<float>(q.y() * t / rho));
+        }
+      }
+      ray_start_.push_back(static_cast<int>(ray_x_.size()));
+    }
+    rays_resolution_ = res;
+  }
+  const float c = static_cast<float>(std::cos(ring.pose.phi)), s = static_cast<float>(std::sin(ring.pose.phi));
+  const float inv_res = static_cast<float>(1.0 / res);
+  // Grid coordinates (in cells) of the robot centre and of the robot frame's axes.
+  const float ox = static_cast<float>((ring.pose.x - grid.getXMin()) / res), oy = static_cast<float>((ring.pose.y - grid.getYMin()) / res);
+  const float threshold = static_cast<float>(occlusion_log_odds_);
+  int occluded = 0;
+  for (int k = 0; k < g.count(); ++k) {
+    if (local.p_occ[k] == 0.5) continue;  // says nothing anyway
+    for (int r = ray_start_[k]; r < ray_start_[k + 1]; ++r) {
+      const float fx = ox + (c * ray_x_[r] - s * ray_y_[r]) * inv_res, fy = oy + (s * ray_x_[r] + c * ray_y_[r]) * inv_res;
+      if (!(fx >= 0.0f && fy >= 0.0f && fx < static_cast<float>(size_x) && fy < static_cast<float>(size_y))) continue;
+      if (layer[static_cast<size_t>(fy) * size_x + static_cast<size_t>(fx)] >= threshold) {
+        local.p_occ[k] = 0.5;
+        ++occluded;
+        break;
+      }
+    }
+  }
+  return occluded;
+}
 
 LocalMapInserter::~LocalMapInserter() = default;
 
@@ -149,6 +206,10 @@ void LocalMapInserter::applyOldest(SonarGridMap& grid, bool wait) {
     std::unique_lock<std::mutex> lock(p.mutex);
     if (wait) p.done.wait(lock, [&] { return slot.done; });
   }
+  if (p.occlusion) {
+    occlude(slot.ring, slot.local, grid);
+    computeRingEvidence(kernels_.eq4, slot.ring, slot.local, GridFrame(grid), slot.evidence);
+  }
   applyEvidence(slot.evidence, grid);
   std::swap(local_, slot.local);  // keep the last applied local map; the slot reuses the old one
   std::lock_guard<std::mutex> lock(p.mutex);
@@ -164,13 +225,14 @@ void LocalMapInserter::finish(SonarGridMap& grid) {
 void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   if (!pipelined_) {
     model_->fillLocalMap(ring, local_);
+    occlude(ring, local_, grid);
     computeRingEvidence(kernels_.eq4, ring, local_, GridFrame(grid), evidence_);
     applyEvidence(evidence_, grid);
     return;
   }
   if (!pipeline_) {
     const int workers = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
-    pipeline_ = std::make_unique<Pipeline>(model_, kernels_.eq4, GridFrame(grid), workers);
+    pipeline_ = std::make_unique<Pipeline>(model_, kernels_.eq4, GridFrame(grid), workers, occlusion_log_odds_ > 0.0);
   }
   Pipeline& p = *pipeline_;
   // Apply what the workers have finished, in order; when every slot is taken, wait for the oldest.
@@ -277,6 +339,7 @@ void SonarGridMap::TSonarOptions::loadFromConfigFile(const mrpt::config::CConfig
   ring.max_ring_rotation_rad =
       source.read_double(section, "max_ring_rotation_deg", ring.max_ring_rotation_rad * 180 / M_PI) * M_PI / 180;
   ring.max_ring_age_s = source.read_double(section, "max_ring_age", ring.max_ring_age_s);
+  occlusion_log_odds = source.read_double(section, "occlusion_log_odds", occlusion_log_odds);
 }
 
 void SonarGridMap::TSonarOptions::saveToConfigFile(mrpt::config::CConfigFileBase& target,
@@ -290,6 +353,7 @@ void SonarGridMap::TSonarOptions::saveToConfigFile(mrpt::config::CConfigFileBase
   target.write(section, "max_ring_translation", ring.max_ring_translation_m);
   target.write(section, "max_ring_rotation_deg", ring.max_ring_rotation_rad * 180 / M_PI);
   target.write(section, "max_ring_age", ring.max_ring_age_s);
+  target.write(section, "occlusion_log_odds", occlusion_log_odds);
 }
 
 void SonarGridMap::configure(const RobotConfig& robot, std::shared_ptr<RingInserter> inserter) {
@@ -306,7 +370,9 @@ void SonarGridMap::configureFromOptions() {
   g.cells = sonarOptions.local_map_cells;
   g.cell_m = sonarOptions.local_map_cell_m;
   if (g.cells < 4 || g.cells > 400 || !(g.cell_m > 0)) throw InputError("local map: cells must be in [4, 400] and the cell size > 0");
-  configure(robot, makeInserter(sonarOptions.sensor_model, robot, sonarOptions.nn_model_file, g));
+  ModelSettings settings;
+  settings.occlusion_log_odds = sonarOptions.occlusion_log_odds;
+  configure(robot, makeInserter(sonarOptions.sensor_model, robot, sonarOptions.nn_model_file, g, nullptr, settings));
   configured_from_options_ = true;
 }
 
@@ -487,8 +553,9 @@ void SonarGridMap::internal_clear() {
 
 // Version 1 adds the ring policy, the statistics and the readings waiting for their ring,
 // so that a copy made through serialization (CMultiMetricMap's copy, a particle filter's
-// resampling) goes on mapping exactly as the original would.
-uint8_t SonarGridMap::serializeGetVersion() const { return 1; }
+// resampling) goes on mapping exactly as the original would. Version 2 adds the occlusion
+// threshold.
+uint8_t SonarGridMap::serializeGetVersion() const { return 2; }
 
 void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
   COccupancyGridMap2D::serializeTo(out);
@@ -510,10 +577,11 @@ void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
     out << static_cast<uint32_t>(s.pending.size()) << static_cast<uint64_t>(s.dropped) << static_cast<uint64_t>(s.replaced);
     for (const auto& p : s.pending) out << p.valid << p.range_m << p.pose.x << p.pose.y << p.pose.phi << p.time_s;
   }
+  out << sonarOptions.occlusion_log_odds;  // version 2
 }
 
 void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t version) {
-  if (version > 1) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
+  if (version > 2) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
   COccupancyGridMap2D::serializeFrom(in, COccupancyGridMap2D::serializeGetVersion());
   int32_t cells = 0;
   in >> sonarOptions.sensor_model >> sonarOptions.nn_model_file >> sonarOptions.robot_config_file >> cells >>
@@ -558,6 +626,9 @@ void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t vers
       state = std::move(s);
     }
   }
+  // A map written before version 2 was made without occlusion.
+  sonarOptions.occlusion_log_odds = 0.0;
+  if (version >= 2) in >> sonarOptions.occlusion_log_odds;
   // Configure again from the options, as a map made from its definition is, when their files
   // are here (a map read elsewhere for viewing need not have them: it then stays unconfigured
   // and refuses insertions with a clear error).

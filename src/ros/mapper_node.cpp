@@ -1,5 +1,7 @@
 // mapper_node: live sonar mapping from sensor_msgs/Range (or the rflex driver's PointCloud)
 // and TF, or replay of a rawlog; publishes the map like gmapping does.
+#include <cmath>
+
 #include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <map_msgs/SaveMap.h>
 #include <nav_msgs/GetMap.h>
@@ -39,6 +41,7 @@ struct MapperParams {
   std::string robot_config;  // empty: the shipped params/b21.yaml
   std::string model = "mlp";
   std::string nn_model;      // empty: the shipped params/b21_mlp.yaml
+  double occlusion_log_odds = -1.0;  // < 0: the sensor model's default; 0: off
   std::vector<std::string> range_topics{"sonar"};
   std::vector<std::string> sonar_cloud_topics;
   std::string driver;      // range, rflex or rosaria; empty: rflex with cloud topics, else range
@@ -93,6 +96,7 @@ MapperParams readParams(ros::NodeHandle& pnh) {
   param(pnh, "robot_config", p.robot_config);
   param(pnh, "model", p.model);
   param(pnh, "nn_model", p.nn_model);
+  param(pnh, "occlusion_log_odds", p.occlusion_log_odds);
   param(pnh, "range_topics", p.range_topics);
   param(pnh, "sonar_cloud_topics", p.sonar_cloud_topics);
   param(pnh, "base_frame", p.base_frame);
@@ -180,10 +184,13 @@ class MapperNode {
     checkLiveSensorModel(p_.model, "~model");
     if (!(p_.resolution > 0) || !(p_.map_size > 0)) throw InputError("~resolution and ~map_size must be > 0");
     if (p_.queue_size < 1) throw InputError("~queue_size must be >= 1");
+    if (!std::isfinite(p_.occlusion_log_odds)) throw InputError("~occlusion_log_odds must be a number (0: off; negative: the model's default)");
     robot_ = loadRobotConfig(givenOrShipped(p_.robot_config, kShippedRobotFile));
     const double h = p_.map_size / 2;
     map_ = std::make_unique<SonarGridMap>(-h, h, -h, h, static_cast<float>(p_.resolution));
-    map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}));
+    ModelSettings settings;
+    settings.occlusion_log_odds = p_.occlusion_log_odds;
+    map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}, nullptr, settings));
     if (p_.correct_odometry) {
       PoseCorrectionOptions c;
       if (!p_.correction_noise.empty()) {
@@ -259,10 +266,16 @@ class MapperNode {
   }
 
  private:
+  std::string occlusionText() const {
+    const auto* local = dynamic_cast<const LocalMapInserter*>(&map_->inserter());
+    if (!local || local->occlusionLogOdds() <= 0.0) return "0 (off)";
+    return std::to_string(local->occlusionLogOdds());
+  }
   void logParams() const {
     std::ostringstream s;
     s << "mapper_node parameters:\n  robot_config: " << robot_.source << " (" << robot_.sonars.size() << " sonars)"
       << "\n  model: " << p_.model << "\n  nn_model: " << (p_.nn_model.empty() ? shippedNetworkFor(robot_.name) : givenOrShipped(p_.nn_model, kShippedNetworkFile))
+      << "\n  occlusion_log_odds: " << occlusionText()
       << "\n  range_topics: " << join(p_.range_topics) << "\n  sonar_cloud_topics: " << join(p_.sonar_cloud_topics)
       << "\n  driver: " << sonarDriverName(converter_->frames().driver)
       << "\n  base_frame: " << converter_->baseFrameFor("") << (converter_->frames().driver == SonarDriver::kRflex ? " (rflex clouds: their own frame)" : "")

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "sonar_nn_mapping/eval/map_score.h"
+#include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 
 namespace sonar_nn {
@@ -26,8 +27,8 @@ struct ModelRun {
 /// `margin_m`) and scores it against the truth near the path.
 ModelRun mapAndScore(const std::vector<mrpt::obs::CObservation::Ptr>& observations, const std::string& model,
                      const RobotConfig& robot, const std::string& nn_model_file, const Plant* plant, const TruthGrid& truth,
-                     const std::vector<Vec2>& path, double resolution_m = 0.05, double margin_m = 3.0, double mlp_dead_zone = -1.0,
-                     double mlp_dead_zone_occupied = -1.0);
+                     const std::vector<Vec2>& path, double resolution_m = 0.05, double margin_m = 3.0,
+                     const ModelSettings& settings = {});
 
 /// The same with a given inserter (for tuning MRPT's options).
 ModelRun mapAndScoreWith(const std::vector<mrpt::obs::CObservation::Ptr>& observations, std::shared_ptr<RingInserter> inserter,

@@ -16,14 +16,26 @@ namespace sonar_nn {
 class RingInserter;
 class InverseSensorModel;
 
+/// The learned model's occlusion threshold (log-odds; P = 0.924) unless a caller gives one:
+/// see LocalMapInserter::occlude(). Chosen on validation plants (scripts/ablate_occlusion.sh).
+constexpr double kDefaultOcclusionLogOdds = 2.5;
+
+/// Settings that replace a model's defaults; a negative value keeps the default.
+struct ModelSettings {
+  double dead_zone = -1.0;           ///< the network's output dead zone (0: the seed paper's configuration)
+  double dead_zone_occupied = -1.0;  ///< that of its outputs above 0.5 only
+  /// Occlusion (LocalMapInserter::occlude()): 0 off; the default is kDefaultOcclusionLogOdds
+  /// for the learned model and off for the others, which are mapped as published.
+  double occlusion_log_odds = -1.0;
+};
+
 /// What a factory is given to build a model.
 struct SensorModelRequest {
   const RobotConfig& robot;
   std::string nn_model_file;  ///< empty: the shipped network
   LocalMapGeometry geometry;
   const Plant* plant = nullptr;  ///< the true geometry, when the caller has it
-  double mlp_dead_zone = -1.0;   ///< >= 0: overrides the network file's output dead zone
-  double mlp_dead_zone_occupied = -1.0;  ///< >= 0: overrides its occupied side's
+  ModelSettings settings;
 };
 
 /// One sensor model: its name, a one-line description, what it needs and its factory.
@@ -61,13 +73,10 @@ void checkLiveSensorModel(const std::string& name, const std::string& where);
 std::string sensorModelHelp(const std::string& indent = "  ");
 
 /// Builds the inserter for a model name (see sensorModels()). Throws InputError for an
-/// unknown name or a missing requirement (a plant for the oracle). `mlp_dead_zone` >= 0
-/// replaces the network file's output dead zone (0: the seed paper's configuration), and
-/// `mlp_dead_zone_occupied` >= 0 that of its occupied side (outputs above 0.5).
+/// unknown name, a missing requirement (a plant for the oracle) or a setting out of range.
 std::shared_ptr<RingInserter> makeInserter(const std::string& model, const RobotConfig& robot,
                                            const std::string& nn_model_file, const LocalMapGeometry& geometry,
-                                           const Plant* plant = nullptr, double mlp_dead_zone = -1.0,
-                                           double mlp_dead_zone_occupied = -1.0);
+                                           const Plant* plant = nullptr, const ModelSettings& settings = {});
 
 /// The learned model on its own, as an inverse sensor model (what pose correction matches,
 /// whichever model fills the map): the network file given, or the robot's shipped one.

@@ -51,12 +51,26 @@ struct RingEvidence {
 /// MRPT's 8-bit cells after every ring.
 class LocalMapInserter : public RingInserter {
  public:
-  explicit LocalMapInserter(std::shared_ptr<const InverseSensorModel> model);
+  /// `occlusion_log_odds` > 0 turns occlusion on (see occlude()); 0 leaves it off.
+  explicit LocalMapInserter(std::shared_ptr<const InverseSensorModel> model, double occlusion_log_odds = 0.0);
   ~LocalMapInserter() override;
   std::string name() const override { return model_->name(); }
   void insert(const SonarRing& ring, SonarGridMap& grid) override;
   /// Shares the (immutable) model; the local map is its own (not pipelined).
-  std::shared_ptr<RingInserter> clone() const override { return std::make_shared<LocalMapInserter>(model_); }
+  std::shared_ptr<RingInserter> clone() const override {
+    return std::make_shared<LocalMapInserter>(model_, occlusion_log_odds_);
+  }
+  /// The occlusion threshold in log-odds (0: off).
+  double occlusionLogOdds() const { return occlusion_log_odds_; }
+  /// Occlusion: a ring says nothing about what lies behind a surface the map already holds.
+  /// Every local cell whose line of sight from the robot (from the edge of its footprint to
+  /// the cell's centre, sampled every grid cell) crosses a grid cell of log-odds at least the
+  /// threshold is set to 0.5, so that neither its occupied nor its free evidence is fused.
+  /// A specular reading that comes back too long from behind a known wall then neither
+  /// carves free space through it nor smears occupancy behind it, and the blur of Eq. 4
+  /// stops at the wall. It assumes a static world: a cell once confidently occupied is
+  /// cleared only through its own local cell. Returns the cells set to 0.5.
+  int occlude(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid);
   /// Pipelined: worker threads (one per core, at most 4) compute the next rings' local maps
   /// and Eq. 4 while the caller's thread applies the earlier ones' evidence strictly in ring
   /// order, so the map is the same; the grid lags by up to 16 rings until finish(). The
@@ -72,6 +86,12 @@ class LocalMapInserter : public RingInserter {
   void applyEvidence(const RingEvidence& evidence, SonarGridMap& grid) const;
   std::shared_ptr<const InverseSensorModel> model_;
   kernels::Kernels kernels_;  ///< the Eq. 4 and Bayes kernels chosen for this CPU
+  double occlusion_log_odds_ = 0.0;
+  /// Per local cell (outside the footprint), the points of its line of sight in the robot
+  /// frame, one grid cell apart: ray_start_[k] .. ray_start_[k + 1] index ray_x_, ray_y_.
+  std::vector<int> ray_start_;
+  std::vector<float> ray_x_, ray_y_;
+  double rays_resolution_ = 0.0;  ///< the grid resolution the rays were sampled for
   bool pipelined_ = false;
   std::unique_ptr<Pipeline> pipeline_;  ///< started by the first ring once pipelined
   LocalMap local_;
@@ -124,6 +144,9 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
     int local_map_cells = 24;
     double local_map_cell_m = 0.12;
     double max_log_odds = 10.0;        ///< the exact layer saturates here (P = 0.99995)
+    /// LocalMapInserter::occlude()'s threshold: 0 off, negative the sensor model's default
+    /// (kDefaultOcclusionLogOdds for the learned model, off for the others).
+    double occlusion_log_odds = -1.0;
     RingPolicy ring;
     void loadFromConfigFile(const mrpt::config::CConfigFileBase& source, const std::string& section) override;
     void saveToConfigFile(mrpt::config::CConfigFileBase& target, const std::string& section) const override;
@@ -147,6 +170,7 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   bool isConfigured() const { return static_cast<bool>(inserter_); }
   const RobotConfig& robot() const { return robot_; }
   RingInserter& inserter() { return *inserter_; }
+  const RingInserter& inserter() const { return *inserter_; }
 
   /// Offers one raw reading as a driver reported it: `sonar_index` -1 when its sensor is
   /// unknown, the range as reported (REP 117 specials included), the robot pose if one is
