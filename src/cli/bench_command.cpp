@@ -181,7 +181,7 @@ void runBench(const BenchOptions& o) {
   // 1. Per-ring insertion time, every model on the same rings.
   std::cout << "bench: per-ring insertion, " << rings.size() << " rings of plant2 x " << o.repetitions << " repetitions" << std::endl;
   md << "## Per-ring insertion time\n\n" << rings.size() << " rings of a simulated B21 run in plant2 (24 sonars), each model on the same rings, "
-     << o.repetitions << " repetitions; a fresh 5 cm grid each time. `mlp+correction`: the learned model with pose correction on (default settings), its match included.\n\n"
+     << o.repetitions << " repetitions; a fresh 5 cm grid each time. `mlp` includes occlusion (its default), `mlp, occlusion off` leaves it out; `mlp+correction`: the learned model with pose correction on (default settings), its match included.\n\n"
      << "| model | median (ms) | p95 (ms) | median / MRPT stock |\n|---|---|---|---|\n";
   std::map<std::string, double> medians;
   std::vector<std::pair<std::string, std::vector<double>>> all;
@@ -189,6 +189,11 @@ void runBench(const BenchOptions& o) {
   std::vector<std::pair<std::string, std::shared_ptr<RingInserter>>> timed;
   for (const auto& model : comparedModels()) {
     if (wanted(model)) timed.emplace_back(model, makeInserter(model, robot, "", LocalMapGeometry{}, &plant));
+  }
+  if (wanted("mlp")) {  // what occlusion costs: the learned model without it
+    ModelSettings off;
+    off.occlusion_log_odds = 0.0;
+    timed.emplace_back("mlp, occlusion off", makeInserter("mlp", robot, "", LocalMapGeometry{}, nullptr, off));
   }
   for (const auto& file : o.nn_models) {
     timed.emplace_back("mlp:" + std::filesystem::path(file).stem().string(), makeInserter("mlp", robot, file, LocalMapGeometry{}));
