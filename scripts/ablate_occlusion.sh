@@ -10,7 +10,7 @@ Usage: scripts/ablate_occlusion.sh [WORK_DIR] [OUT_MD]
 Maps validation plants (random seeds 500-506: smooth, rough, mixed, rough, rough, smooth,
 mixed) with the learned model of the B21 and of the P3-DX front array for occlusion
 thresholds 0 (off) to 4 log-odds (compare --occlusion L); then the B21 with odometry noise
-0.03 (all four parameters) with occlusion off and at the default; then the B21's classic
+0.03 (all four parameters) with occlusion off and at 2, 2.5 (the default) and 3; then the B21's classic
 cone and range_sensor_layer models with occlusion off and at the learned model's default.
 Writes the mean scores per surface as markdown tables to OUT_MD (default:
 WORK_DIR/occlusion.md) and stdout. Takes about four minutes.
@@ -26,6 +26,7 @@ mkdir -p "$WORK"
 PLANTS="500:smooth 501:rough 502:mixed 503:rough 504:rough 505:smooth 506:mixed"
 LEVELS="0 1.5 2 2.5 3 4"
 DEFAULT=2.5
+NOISY_LEVELS="0 2 $DEFAULT 3"
 for p in $PLANTS; do
   seed=${p%%:*}; surface=${p##*:}
   [ -f "$WORK/plant-$seed/plant.yaml" ] || "$SONAR_NN" plant --random "$seed" --surface "$surface" --out "$WORK/plant-$seed" > /dev/null
@@ -46,7 +47,7 @@ for p in $PLANTS; do
   run="$WORK/noisy/run-$seed"
   [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$WORK/plant-$seed/plant.yaml" --odometry-noise 0.03,0.03,0.03,0.03 \
     --out "$run" > /dev/null
-  for level in 0 $DEFAULT; do
+  for level in $NOISY_LEVELS; do
     "$SONAR_NN" compare --rawlog "$run/run.rawlog" --truth "$WORK/plant-$seed/truth.yaml" --trajectory "$run/truth_path.txt" \
       --plant "$WORK/plant-$seed/plant.yaml" --models mlp --occlusion "$level" --out "$WORK/noisy/o$level/$seed" > /dev/null
   done
@@ -60,9 +61,10 @@ for level in 0 $DEFAULT; do
   done
 done
 echo "ablate_occlusion: other models" >&2
-/usr/bin/python3 - "$WORK" "$LEVELS" "$PLANTS" "$DEFAULT" <<'PY' | tee "$OUT"
+/usr/bin/python3 - "$WORK" "$LEVELS" "$PLANTS" "$DEFAULT" "$NOISY_LEVELS" <<'PY' | tee "$OUT"
 import json, statistics, sys
 work, levels, plants, default = sys.argv[1], sys.argv[2].split(), [p.split(":") for p in sys.argv[3].split()], sys.argv[4]
+noisy_levels = sys.argv[5].split()
 keys = ["balanced_accuracy", "false_free_rate", "wall_recall", "wall_precision", "free_recall"]
 def rows(label, path, model):
     for surface in ["smooth", "rough", "mixed"]:
@@ -83,7 +85,7 @@ print("B21, odometry noise 0.03 (all four parameters):")
 print()
 print("| occlusion (log-odds)" + head)
 print(rule)
-for level in ["0", default]:
+for level in noisy_levels:
     rows(level if level != "0" else "0 (off)", "%s/noisy/o%s" % (work, level), "mlp")
 print()
 print("B21, the other local-map models:")

@@ -107,6 +107,9 @@ have "$WORK/dead_zone.md" || "$ROOT/scripts/ablate_dead_zone.sh" "$WORK/dead_zon
 echo "results: occupied side's dead zone (validation plants)" >&2
 have "$WORK/occupied_dead_zone.md" || "$ROOT/scripts/ablate_occupied_dead_zone.sh" "$WORK/occupied_dead_zone" "$WORK/occupied_dead_zone.md" > /dev/null
 
+echo "results: occlusion (validation plants)" >&2
+have "$WORK/occlusion.md" || "$ROOT/scripts/ablate_occlusion.sh" "$WORK/occlusion" "$WORK/occlusion.md" > /dev/null
+
 echo "results: network size ablation (validation plants)" >&2
 have "$WORK/network_size.md" || "$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
 
@@ -151,7 +154,7 @@ print("  same cells: truth cells within 1.44 m (the local map's half width) of t
 print("  free at P <= 0.35, walls matched within one 5 cm cell. `false_free_rate` is the share of cells called free that")
 print("  are walls or unobservable (behind walls, inside obstacles): the dangerous error specular sonar causes.\n")
 print("| model | what it is |\n|---|---|")
-print("| MLP (learned) | `params/b21_mlp.yaml`: the network on the 24 x 24 local map, Eq. 4, Bayes |")
+print("| MLP (learned) | `params/b21_mlp.yaml`: the network on the 24 x 24 local map, Eq. 4, Bayes, with occlusion (below) |")
 print("| MRPT stock | `COccupancyGridMap2D`'s own `CObservationRange` insertion with MRPT's default options, one observation per sonar |")
 print("| MRPT stock, tuned | the same with its insertion options tuned on training plants |")
 print("| range_sensor_layer | the analytic model of ROS costmap's range_sensor_layer (Ribo & Pinz), on the local map |")
@@ -212,8 +215,10 @@ for surface in ["smooth", "rough", "mixed"]:
                 losses.append("%s %s %.3f vs %.3f" % (names[m], k, mean[m][k], mean["mlp"][k]))
     print("- %s: %s" % (surface, "; ".join(losses) if losses else "none"))
 print()
-print("Walls come out thick in every sonar map (wall precision well below the oracle's), and the MLP's thickest of")
-print("all: it buys wall recall with smears, and its free space stops short of the walls (free recall).\n")
+wp = {s: {m: statistics.mean(load(r)[m]["wall_precision"] for r in randoms if r.endswith(s)) for m in models} for s in ["smooth", "rough", "mixed"]}
+print("Wall precision of the held-out means, the MLP's against the thinnest other sonar model's and the oracle's: " +
+      "; ".join("%s %.3f against %s %.3f and %.3f" % (s, wp[s]["mlp"], names[max((m for m in models if m not in ("mlp", "oracle")), key=lambda m: wp[s][m])],
+                max(wp[s][m] for m in models if m not in ("mlp", "oracle")), wp[s]["oracle"]) for s in ["smooth", "rough", "mixed"]) + ".\n")
 
 print("## The sonar model\n")
 print("A rotating transducer at (2.0, 1.5) in plant2 (smooth) and plant3 (rough), 1 degree steps (`sonar_nn simulate --scan`):")
@@ -232,34 +237,56 @@ for surface in ["smooth", "rough"]:
               prov("test_%s_%s_balanced_accuracy" % (surface, m)), prov("test_%s_%s_auc" % (surface, m))))
 print("\n`scripts/train_seeds.sh` repeats the training with seeds 1-3 and both feature encodings and prints mean and spread.\n")
 
+print("## Occlusion (validation plants)\n")
+print("Where the walls' thickness came from: without occlusion, of the 3675 cells the learned map of validation plant 500")
+print("(smooth, B21) called occupied more than one cell from a wall, 3093 lay outside the building, behind the walls, and")
+print("582 in front of them. No reading ever carries free evidence behind a wall, so whatever a ring puts there stays: the")
+print("weak occupancy the network spreads along an echo's arc, Eq. 4's blend of a wall cell with the cell behind it, and")
+print("the specular readings that come back too long from behind a wall (which also carve free space through it). The")
+print("mapper therefore fuses nothing a ring says behind a surface the map already holds: a local cell whose line of sight")
+print("from the robot (from the footprint's edge to the cell's centre) crosses a grid cell of log-odds at least the")
+print("threshold is left at 0.5 (`--occlusion L` on `map` and `compare`, `occlusion_log_odds` in the .ini, `~occlusion_log_odds`")
+print("on the node; 0 is off, the seed paper's configuration). By `scripts/ablate_occlusion.sh`, means over validation plants")
+print("(random seeds 500-506) for the learned models of both robots, at the shipped dead zone of 0.15. The shipped 2.5")
+print("(P = 0.92) keeps balanced accuracy within 0.001 of the best threshold on both robots; lower thresholds thin the")
+print("walls further but lose wall recall on the P3-DX's rough walls, and with drifting odometry a lower threshold loses more.\n")
+print(open(os.path.join(work, "occlusion.md")).read())
+print("What it costs: a static world is assumed. A wall mapped at a drifted pose hides the wall's later, differently")
+print("drifted sightings, so with noisy odometry the thin walls miss the true ones more often than thick smears do (wall")
+print("recall and balanced accuracy fall, wall precision still rises), and an obstacle that moved away after it was mapped")
+print("with certainty is cleared only through its own local cells. `--occlusion 0` restores the previous behaviour. The")
+print("classic cone and range_sensor_layer models gain from it too (rough wall precision +0.06 to +0.15); they are")
+print("scored without it everywhere else, as they are published.\n")
+
 print("## The output dead zone (validation plants)\n")
 print("The learned model's outputs within the dead zone of 0.5 fuse as 0.5, those beyond move that much towards it")
 print("(`output_dead_zone` in the model file, `--dead-zone` to override; 0 is the seed paper's configuration). Its cause:")
 print("the network answers about 0.45 for cells no reading says anything about (behind walls), and hundreds of rings of")
 print("that add up to free space 30-55 cm behind the walls: every false-free cell of a P3-DX map of validation plant 501")
 print("(rough) without it lay 6-11 cells from the nearest wall, outside the building. Means over validation plants")
-print("(random seeds 500-506), by `scripts/ablate_dead_zone.sh`; the shipped models use 0.15, the largest zone whose")
-print("balanced accuracy, averaged over both robots, is within 0.001 of the best.\n")
+print("(random seeds 500-506), by `scripts/ablate_dead_zone.sh`, without occlusion (the condition the zone was chosen in);")
+print("the shipped models use 0.15, the largest zone whose balanced accuracy, averaged over both robots, is within 0.001")
+print("of the best.\n")
 print(open(os.path.join(work, "dead_zone.md")).read())
 
 print("## The occupied side's dead zone (validation plants)\n")
 print("The dead zone can be wider for outputs above 0.5 than below (`output_dead_zone_occupied` in the model file,")
 print("`--dead-zone-occupied` on `map` and `compare`), by `scripts/ablate_occupied_dead_zone.sh`: the B21, means over")
-print("validation plants (random seeds 500-506). The weak \"occupied\" (0.55-0.7) that the network spreads around an echo")
+print("validation plants (random seeds 500-506), without occlusion (as measured before it). The weak \"occupied\" (0.55-0.7) that the network spreads around an echo")
 print("is what makes the walls thick: dropping it lets the free evidence next to the walls through (free recall +0.02 to")
 print("+0.07) and sharpens the walls (wall precision +0.04 to +0.2); on rough walls balanced accuracy rises from 0.949 to")
 print("0.966 (0.3) and 0.980 (0.4) with no false free space. But a smooth wall is seen only by the few readings that meet")
 print("it square, and the network's answer there is just as weak: the same cut loses smooth walls (wall recall 0.971 at")
 print("0.25, 0.858 at 0.35) and lets free space through them (false-free from 0.034 to 0.046-0.081). One setting cannot")
 print("serve both surfaces, so the shipped model keeps one zone of 0.15 for both sides. The cause that remains is that the")
-print("network's P(occupied) near a wall is equally weak for a specular wall and for the smear beside a rough one; the fix")
-print("has to come from the network (more context in its inputs, or an output saying how sure it is of a surface), not")
-print("from the fusion.\n")
+print("network's P(occupied) near a wall is equally weak for a specular wall and for the smear beside a rough one.")
+print("Occlusion (above) removes most of that smear where it did the most harm, behind the walls, without this trade.\n")
 print(open(os.path.join(work, "occupied_dead_zone.md")).read())
 
 print("## Network size (validation plants)\n")
 print("The B21 network trained with other hidden layers, all else as the shipped model (`scripts/ablate_network_size.sh`):")
-print("means over validation plants (random seeds 500-506), and the per-ring insertion time of each in one bench run.")
+print("means over validation plants (random seeds 500-506, without occlusion), and the per-ring insertion time of each in")
+print("one bench run.")
 print("The shipped 32,32 tanh network is kept: the smaller ones are faster but lose wall precision.\n")
 print(open(os.path.join(work, "network_size.md")).read())
 print("The insertion times above were measured before the fused forward kernel; `bench --nn-model FILE` times a network")
@@ -268,7 +295,7 @@ print("beside the shipped one with today's kernels.\n")
 print("## Local map cell size (validation plants)\n")
 print("The same network asked on a finer grid of the same 2.88 m local map (`map --local-map-cell-size`; it takes polar")
 print("coordinates, so any cell centre is a valid query), by `scripts/ablate_local_map.sh`: means over validation plants")
-print("(random seeds 500-506). Finer cells thin the walls a little (Eq. 4 over 12 cm cells smears each wall over two to")
+print("(random seeds 500-506, without occlusion). Finer cells thin the walls a little (Eq. 4 over 12 cm cells smears each wall over two to")
 print("three 5 cm cells) but let a little more free space through on smooth walls, and cost the network 4 x (6 cm) or")
 print("9 x (4 cm) the cells: the shipped default stays at the seed paper's 12 cm. The cell size is one cause of the thick")
 print("walls, not the main one.\n")
@@ -279,7 +306,7 @@ print("A ring's readings are taken bank by bank; those of the earlier banks are 
 print("the ring's pose, so a ring taken during a turn in place (0.8 rad/s: 11 degrees over a B21 ring, 15 over a P3-DX")
 print("cycle) puts part of its evidence several degrees off. Dropping rings that span more than a given rotation")
 print("(`map --max-ring-rotation`), by `scripts/ablate_ring_rotation.sh`: means over validation plants (random seeds")
-print("500-506, noise-free odometry). Dropping the turning rings (a quarter of them) sharpens the walls by 0.01-0.03 of")
+print("500-506, noise-free odometry, without occlusion). Dropping the turning rings (a quarter of them) sharpens the walls by 0.01-0.03 of")
 print("wall precision, and costs up to 0.003 of balanced accuracy: the turn is one cause of the thick walls, a small one.")
 print("The default stays at 20 degrees, which keeps every ring of these runs.\n")
 print(open(os.path.join(work, "ring_rotation.md")).read())
