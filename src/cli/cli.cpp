@@ -61,10 +61,6 @@ int run(const std::vector<std::string>& args) {
   return run(static_cast<int>(argv.size()), argv.data());
 }
 
-}  // namespace sonar_nn::cli
-
-namespace sonar_nn::cli {
-
 void addModelSettingOptions(CLI::App& cmd, ModelSettings& settings) {
   cmd.add_option("--dead-zone", settings.dead_zone,
                  "Replace the network's output dead zone (0: the seed paper's configuration; default: the model file's)")
