@@ -135,7 +135,7 @@ struct LocalMapInserter::Pipeline {
 
 LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model, double occlusion_log_odds)
     : model_(std::move(model)), kernels_(kernels::bestKernels()), occlusion_log_odds_(occlusion_log_odds), local_(model_->geometry()) {
-  if (!(occlusion_log_odds >= 0.0) || !std::isfinite(occlusion_log_odds)) {
+  if (!(occlusion_log_odds >= 0.0 && std::isfinite(occlusion_log_odds))) {
     throw InputError("the occlusion threshold must be a finite log-odds >= 0 (0: off), not " + std::to_string(occlusion_log_odds));
   }
 }
@@ -170,7 +170,7 @@ int LocalMapInserter::occlude(const SonarRing& ring, LocalMap& local, const Sona
   }
   const float c = static_cast<float>(std::cos(ring.pose.phi)), s = static_cast<float>(std::sin(ring.pose.phi));
   const float inv_res = static_cast<float>(1.0 / res);
-  // Grid coordinates (in cells) of the robot centre and of the robot frame's axes.
+  // The robot centre in grid coordinates (cells); each ray point is rotated into the grid's frame.
   const float ox = static_cast<float>((ring.pose.x - grid.getXMin()) / res), oy = static_cast<float>((ring.pose.y - grid.getYMin()) / res);
   const float threshold = static_cast<float>(occlusion_log_odds_);
   int occluded = 0;
