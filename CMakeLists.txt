@@ -107,6 +107,7 @@ sonar_nn_area(sonar_nn_mrpt_plugin
           src/mapping/resample.cpp src/mapping/ring_assembler.cpp src/mapping/sonar_grid_map.cpp
           src/mapping/sensor_model_registry.cpp src/mapping/map_raster.cpp src/mapping/replay.cpp
           src/mapping/pose_correction.cpp
+          src/mapping/particle_filter.cpp
   DEPS sonar_nn_nn mrpt::obs mrpt::maps)
 if(SONAR_NN_SIMD_KERNELS)
   target_link_libraries(sonar_nn_mrpt_plugin PRIVATE ${SONAR_NN_SIMD_KERNEL_LIBRARIES})

@@ -15,6 +15,7 @@
 #include "sonar_nn_mapping/mapping/kernels.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
 #include "sonar_nn_mapping/mapping/oracle_model.h"
+#include "sonar_nn_mapping/mapping/particle_filter.h"
 #include "sonar_nn_mapping/mapping/pose_correction.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
@@ -38,16 +39,28 @@ struct MappedRun {
 // the exact path); with `corrector`, the poses are corrected.
 MappedRun mapRun(const RobotConfig& robot, const SimulatedRun& run, bool true_poses,
                  std::unique_ptr<PoseCorrector> corrector = nullptr, double extent_m = 14.0,
-                 const Plant* oracle_plant = nullptr) {
+                 const Plant* oracle_plant = nullptr, const ParticleFilterOptions* filter = nullptr) {
   MappedRun m;
   m.map = std::make_unique<SonarGridMap>(-3, extent_m, -3, 10, 0.05f);
   m.map->configure(robot, makeInserter(oracle_plant ? "oracle" : "mlp", robot, "", LocalMapGeometry{}, oracle_plant));
   if (corrector) m.map->setPoseCorrector(std::move(corrector));
+  if (filter) m.map->setParticleFilter(std::make_unique<ParticleFilter>(*m.map, *filter));
   m.map->setRingObserver([&m](const SonarRing& r) { m.rings.push_back(r); });
   std::map<double, Pose2> truth;
   for (const auto& f : run.firings) {
     truth[f.t] = f.true_pose;
     for (const auto& r : f.readings) m.map->addReading(r.sonar_index, r.range_m, true_poses ? f.true_pose : f.odometry, f.t);
+  }
+  m.map->finishInsertions();
+  if (const ParticleFilter* pf = m.map->particleFilter()) {  // the best particle's poses, known at the end
+    EXPECT_TRUE(m.rings.empty());
+    for (const ParticleFilter::Stamped& p : pf->trajectory(pf->best())) {
+      SonarRing r;
+      r.time_s = p.time_s;
+      r.pose = p.pose;
+      m.rings.push_back(r);
+    }
+    EXPECT_EQ(m.rings.size(), pf->rings());
   }
   double sq = 0.0, sq_h = 0.0;
   for (const SonarRing& r : m.rings) {
@@ -202,6 +215,83 @@ TEST(PoseCorrection, MappingKeepsExactRunsAndDoesNotAddDrift) {
   EXPECT_GT(ba_corrected, ba_raw - 0.005);
   EXPECT_LT(corrected.rms_error_m, 0.05);
   EXPECT_LT(drift_corrected.rms_error_m, 1.05 * drift_raw.rms_error_m);
+}
+
+// With one particle and no odometry noise the filter is plain mapping: the same cells, the
+// odometry's poses.
+TEST(ParticleFilter, OneExactParticleMakesThePlainMap) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  const Trajectory trajectory = planAutoTrajectory(plant, robot);
+  SimulationOptions noisy;
+  noisy.seed = 7;
+  noisy.odometry_noise = {0.03, 0.03, 0.03, 0.03};
+  const SimulatedRun run = simulateRun(plant, robot, trajectory, noisy);
+  const MappedRun plain = mapRun(robot, run, false);
+  ParticleFilterOptions one;
+  one.particles = 1;
+  one.odometry_noise = {0, 0, 0, 0};
+  const MappedRun filtered = mapRun(robot, run, false, nullptr, 14.0, nullptr, &one);
+  ASSERT_EQ(filtered.rings.size(), plain.rings.size());
+  for (size_t k = 0; k < plain.rings.size(); ++k) {
+    ASSERT_EQ(filtered.rings[k].time_s, plain.rings[k].time_s);
+    ASSERT_NEAR(filtered.rings[k].pose.x, plain.rings[k].pose.x, 1e-9);
+    ASSERT_NEAR(filtered.rings[k].pose.phi, plain.rings[k].pose.phi, 1e-9);
+  }
+  EXPECT_EQ(filtered.map->exactLayerValues(), plain.map->exactLayerValues());
+  // A local-map model is needed; bad settings are refused.
+  SonarGridMap stock(-3, 14, -3, 10, 0.05f);
+  stock.configure(robot, makeInserter("mrpt", robot, "", LocalMapGeometry{}, nullptr));
+  EXPECT_THROW(ParticleFilter(stock, {}), std::invalid_argument);
+  ParticleFilterOptions bad;
+  bad.particles = 0;
+  EXPECT_THROW(ParticleFilter(*plain.map, bad), std::invalid_argument);
+  bad = {};
+  bad.odometry_noise[2] = -0.1;
+  EXPECT_THROW(ParticleFilter(*plain.map, bad), std::invalid_argument);
+}
+
+// Under drifting odometry the filter's best particle is nearer the true path than odometry,
+// and its map better; the trajectory read back crosses the history's compaction (every 100
+// rings here) intact.
+TEST(ParticleFilter, ReducesTheDriftOfNoisyOdometry) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  const Trajectory trajectory = planAutoTrajectory(plant, robot);
+  SimulationOptions noisy;
+  noisy.seed = 7;
+  noisy.odometry_noise = {0.03, 0.03, 0.03, 0.03};
+  const SimulatedRun run = simulateRun(plant, robot, trajectory, noisy);
+  const MappedRun raw = mapRun(robot, run, false);
+  // The filter samples: its figures are the mean of three of its seeds.
+  double rms = 0.0, heading = 0.0, ba = 0.0;
+  MappedRun filtered;
+  ParticleFilterOptions defaults;
+  defaults.history_compaction_rings = 100;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    defaults.seed = seed;
+    filtered = mapRun(robot, run, false, nullptr, 14.0, nullptr, &defaults);
+    rms += filtered.rms_error_m / 3.0;
+    heading += filtered.rms_heading_deg / 3.0;
+    ba += balancedAccuracy(*filtered.map, plant, run) / 3.0;
+    std::printf("[ figures  ] filter seed %d: rms position error %.4f m, balanced accuracy %.4f\n", static_cast<int>(seed),
+                filtered.rms_error_m, balancedAccuracy(*filtered.map, plant, run));
+  }
+  const double ba_raw = balancedAccuracy(*raw.map, plant, run);
+  std::printf("[ figures  ] plant2, odometry noise 0.03, %zu rings: rms position error %.4f m raw, %.4f m filtered (%d particles); "
+              "heading %.2f, %.2f deg; balanced accuracy %.4f, %.4f\n",
+              raw.rings.size(), raw.rms_error_m, rms, defaults.particles, raw.rms_heading_deg, heading, ba_raw, ba);
+  EXPECT_LT(rms, 0.85 * raw.rms_error_m);
+  EXPECT_GT(ba, ba_raw + 0.03);
+  // Consecutive poses of the trajectory read back are one ring's motion apart, across the
+  // history's compaction.
+  ASSERT_GT(filtered.rings.size(), 200u);
+  double largest = 0.0;
+  for (size_t k = 1; k < filtered.rings.size(); ++k) {
+    largest = std::max(largest, std::hypot(filtered.rings[k].pose.x - filtered.rings[k - 1].pose.x,
+                                           filtered.rings[k].pose.y - filtered.rings[k - 1].pose.y));
+  }
+  EXPECT_LT(largest, 0.3);
 }
 
 // The match kernel of every instruction set against its definition computed in double: the

@@ -59,6 +59,8 @@ struct MapOptions {
   double correction_weight = -1.0;
   int correction_steps = 0;
   int correction_window = 0;
+  int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
+  double particle_weight = -1.0;
   std::string out;
 };
 
@@ -226,7 +228,11 @@ nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const Fi
   summary["wall_clock_s"] = seconds;
   summary["peak_memory_mib"] = peakMemoryMiB();
   summary["partial"] = !first.damage.empty();
-  summary["pose_correction"] = map.poseCorrector() != nullptr;
+  summary["pose_correction"] = map.poseCorrector() != nullptr || map.particleFilter() != nullptr;
+  if (const ParticleFilter* filter = map.particleFilter()) {
+    summary["particles"] = filter->particles();
+    summary["resamplings"] = filter->resamplings();
+  }
   if (!first.damage.empty()) summary["error"] = first.damage;
   return summary;
 }
@@ -283,15 +289,31 @@ void runMap(const MapOptions& o) {
     if (o.correction_weight >= 0.0) c.score_weight = o.correction_weight;
     if (o.correction_steps > 0) c.search_steps = o.correction_steps;
     if (o.correction_window > 0) c.window_rings = o.correction_window;
-    map->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, o.nn_model), c));
+    if (o.particles > 0) {
+      ParticleFilterOptions f;
+      f.particles = o.particles;
+      if (!o.correction_noise.empty()) f.odometry_noise = c.odometry_noise;
+      if (o.particle_weight >= 0.0) f.likelihood_weight = o.particle_weight;
+      map->setParticleFilter(std::make_unique<ParticleFilter>(*map, f));
+    } else {
+      map->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, o.nn_model), c));
+    }
   }
-  TrajectoryWriter trajectory(first.start_s.value_or(0.0), map->poseCorrector() != nullptr);
+  TrajectoryWriter trajectory(first.start_s.value_or(0.0), map->poseCorrector() != nullptr || map->particleFilter() != nullptr);
   map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
   std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
   map->setPipelined(true);  // local maps filled on a second core, fused here in order
   replayRecording(o, robot, first, *map);
   map->finishInsertions();
+  if (const ParticleFilter* filter = map->particleFilter()) {
+    SonarRing ring;
+    for (const ParticleFilter::Stamped& s : filter->trajectory(filter->best())) {
+      ring.time_s = s.time_s;
+      ring.pose = s.pose;
+      trajectory.add(ring);
+    }
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   const nlohmann::json summary = summaryOf(o, robot, first, *map, seconds);
 
@@ -338,7 +360,8 @@ void addMapCommand(CLI::App& app, Action& action) {
                 "the odometry prediction before it is fused (trajectory.txt then holds the corrected poses)");
   cmd->add_option("--correction-noise", o->correction_noise,
                   "With --correct-poses: the odometry error assumed between rings, a1,a2,a3,a4 as in simulate's\n"
-                  "--odometry-noise (default 0.003 each); larger trusts the sonar more")
+                  "--odometry-noise (default 0.003 each; with --particles, the noise each particle draws, default 0.001 each);\n"
+                  "larger trusts the sonar more")
       ->needs("--correct-poses");
   cmd->add_option("--correction-weight", o->correction_weight,
                   "With --correct-poses: the match score's weight as a log-likelihood (default 0.01)")
@@ -348,6 +371,18 @@ void addMapCommand(CLI::App& app, Action& action) {
                   "With --correct-poses: search candidates each side per axis, one prior sigma apart (default 3)")
       ->check(CLI::Range(1, 10))
       ->needs("--correct-poses");
+  CLI::Option* particles =
+      cmd->add_option("--particles", o->particles,
+                      "With --correct-poses: a Rao-Blackwellised particle filter of this many particles (50 is the tested\n"
+                      "number), each with a map of its own, instead of matching each ring against one map (0, the default).\n"
+                      "Better under drifting odometry, worse when odometry is good: docs/RESULTS.md, \"Pose correction\"")
+          ->check(CLI::Range(0, 1000))
+          ->needs("--correct-poses");
+  cmd->add_option("--particle-weight", o->particle_weight,
+                  "With --particles: the match score's weight as a log-likelihood (default " +
+                      std::to_string(ParticleFilterOptions{}.likelihood_weight).substr(0, 4) + ")")
+      ->check(CLI::Range(0.0, 10.0))
+      ->needs(particles);
   cmd->add_option("--correction-window", o->correction_window,
                   "With --correct-poses: rings matched together, the newest and those before it placed by odometry (default 1)")
       ->check(CLI::Range(1, 100))

@@ -254,6 +254,14 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   p.work.notify_one();
 }
 
+void LocalMapInserter::insertLocalMap(const SonarRing& ring, const LocalMap& local, SonarGridMap& grid) {
+  if (pipelined_) throw std::logic_error("LocalMapInserter::insertLocalMap: not while pipelined");
+  local_ = local;
+  occlude(ring, local_, grid);
+  computeRingEvidence(kernels_.eq4, ring, local_, GridFrame(grid), evidence_);
+  applyEvidence(evidence_, grid);
+}
+
 void LocalMapInserter::applyEvidence(const RingEvidence& e, SonarGridMap& grid) const {
   grid.applyEvidenceRows(kernels_.apply, e.start.data(), e.length.data(), e.rows, e.evidence.data());
 }
@@ -468,10 +476,27 @@ void SonarGridMap::setPipelined(bool on) {
 
 void SonarGridMap::finishInsertions() {
   if (inserter_) inserter_->finish(*this);
+  if (filter_ && filter_->rings() > 0) {
+    const SonarGridMap& best = filter_->map(filter_->best());
+    COccupancyGridMap2D::operator=(best);
+    log_odds_ = best.log_odds_;
+    touched_.clear();
+    is_touched_.assign(log_odds_.size(), 0);
+  }
+}
+
+void SonarGridMap::setParticleFilter(std::unique_ptr<ParticleFilter> filter) {
+  if (filter && corrector_) throw std::logic_error("SonarGridMap: a pose corrector and a particle filter at once");
+  filter_ = std::move(filter);
 }
 
 void SonarGridMap::insertRing(const SonarRing& ring) {
   requireConfigured();
+  if (filter_) {
+    filter_->insertRing(ring);
+    ++stats_.rings;
+    return;
+  }
   if (corrector_) {
     inserter_->finish(*this);  // the match needs every ring before this one in the grid
     SonarRing corrected = ring;

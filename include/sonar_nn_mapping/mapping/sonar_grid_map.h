@@ -12,6 +12,7 @@
 
 #include "sonar_nn_mapping/mapping/inverse_model.h"
 #include "sonar_nn_mapping/mapping/kernels.h"
+#include "sonar_nn_mapping/mapping/particle_filter.h"
 #include "sonar_nn_mapping/mapping/pose_correction.h"
 #include "sonar_nn_mapping/mapping/ring_assembler.h"
 #include "sonar_nn_mapping/sensor/reading.h"
@@ -62,6 +63,11 @@ class LocalMapInserter : public RingInserter {
   }
   /// The occlusion threshold in log-odds (0: off).
   double occlusionLogOdds() const { return occlusion_log_odds_; }
+  const std::shared_ptr<const InverseSensorModel>& model() const { return model_; }
+  /// Fuses a local map already filled for `ring` (by this inserter's model) at the ring's pose,
+  /// as insert() would (occlusion, Eq. 4, Bayes); not pipelined. A particle filter fills one
+  /// ring's local map once and fuses it at every particle's pose.
+  void insertLocalMap(const SonarRing& ring, const LocalMap& local, SonarGridMap& grid);
   /// Occlusion: a ring says nothing about what lies behind a surface the map already holds.
   /// Every local cell whose line of sight from the robot (from the edge of its footprint to
   /// the cell's centre, sampled every grid cell) crosses a grid cell of log-odds at least the
@@ -193,6 +199,13 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   /// A pipelined inserter is finished before each match, so the match sees every ring before.
   void setPoseCorrector(std::unique_ptr<PoseCorrector> corrector) { corrector_ = std::move(corrector); }
   const PoseCorrector* poseCorrector() const { return corrector_.get(); }
+  /// Pose filtering: from now on every ring goes to the particle filter (its pose taken as
+  /// odometry's), which fuses it into each particle's own map; finishInsertions() then makes
+  /// this map the best particle's. The ring observer is not called (the filter knows the
+  /// trajectory only at the end: ParticleFilter::trajectory()). nullptr turns it off; a copy
+  /// of the map has none.
+  void setParticleFilter(std::unique_ptr<ParticleFilter> filter);
+  const ParticleFilter* particleFilter() const { return filter_.get(); }
   /// Called with every ring as it is inserted (its pose is the one the map used), e.g. to
   /// write the trajectory; empty: none.
   void setRingObserver(std::function<void(const SonarRing&)> observer) { ring_observer_ = std::move(observer); }
@@ -235,6 +248,7 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   bool configured_from_options_ = false;  ///< so a copy through serialization can rebuild it
   std::shared_ptr<RingInserter> inserter_;
   std::unique_ptr<PoseCorrector> corrector_;
+  std::unique_ptr<ParticleFilter> filter_;
   std::optional<RingAssembler> assembler_;
   std::vector<float> log_odds_;
   std::vector<int> touched_;
