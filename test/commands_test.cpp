@@ -263,6 +263,31 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
   EXPECT_LT(rms[0], 1e-4);  // exact odometry: the rings sit on the true path
   EXPECT_GT(rms[1], 0.02);  // 3% odometry noise drifts by centimetres over the run
 
+  // The particle filter writes the best particle's poses, one per ring, in the map frame.
+  {
+    const std::string run = dir + "/run1";
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/filtered", "--correct-poses", "--particles", "20"}), 0);
+    const auto poses = loadTimedTrajectory(run + "/filtered/trajectory.txt");
+    std::ifstream in(run + "/filtered/summary.json");
+    const nlohmann::json summary = nlohmann::json::parse(in);
+    EXPECT_EQ(poses.size(), summary["rings"].get<size_t>());
+    EXPECT_EQ(summary["particles"].get<int>(), 20);
+    EXPECT_TRUE(summary["pose_correction"].get<bool>());
+    std::ifstream header(run + "/filtered/trajectory.txt");
+    std::string first_line;
+    std::getline(header, first_line);
+    EXPECT_NE(first_line.find("corrected"), std::string::npos) << first_line;
+    const auto j = evalJson({"eval", "--map", run + "/filtered/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
+                             run + "/truth_path.txt", "--estimated-trajectory", run + "/filtered/trajectory.txt"});
+    std::printf("[ figures  ] odometry noise 0.03, --particles 20: rms position error %.4f m (odometry %.4f m)\n",
+                j["rms_position_error_m"].get<double>(), rms[1]);
+    EXPECT_NE(j["rms_position_error_m"].get<double>(), rms[1]);  // the poses are the filter's, not odometry's
+    // Its options need --correct-poses, and the weight needs --particles.
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--particles", "20"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--particle-weight", "0.1"}), 0);
+    EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
+  }
+
   // The network asked on a finer local grid (6 cm, 48 x 48, the footprint still 48 cm) maps
   // the same plant as well, with walls at least as thin; a cell size out of range is refused.
   const std::string run = dir + "/run0";

@@ -162,6 +162,7 @@ void runBench(const BenchOptions& o) {
   std::vector<std::string> models = splitList(o.models);
   std::vector<std::string> known = comparedModels();
   known.push_back("mlp+correction");
+  known.push_back("mlp+particles");
   for (const auto& m : models) {
     if (std::find(known.begin(), known.end(), m) == known.end()) throw InputError("--models: unknown model '" + m + "'");
   }
@@ -181,7 +182,7 @@ void runBench(const BenchOptions& o) {
   // 1. Per-ring insertion time, every model on the same rings.
   std::cout << "bench: per-ring insertion, " << rings.size() << " rings of plant2 x " << o.repetitions << " repetitions" << std::endl;
   md << "## Per-ring insertion time\n\n" << rings.size() << " rings of a simulated B21 run in plant2 (24 sonars), each model on the same rings, "
-     << o.repetitions << " repetitions; a fresh 5 cm grid each time. `mlp` includes occlusion (its default), `mlp, occlusion off` leaves it out; `mlp+correction`: the learned model with pose correction on (default settings), its match included.\n\n"
+     << o.repetitions << " repetitions; a fresh 5 cm grid each time. `mlp` includes occlusion (its default), `mlp, occlusion off` leaves it out; `mlp+correction`: the learned model with pose correction on (default settings), its match included; `mlp+particles`: the particle filter (`--particles " << ParticleFilterOptions{}.particles << "`, on both cores), every particle's weighing and insertion included.\n\n"
      << "| model | median (ms) | p95 (ms) | median / MRPT stock |\n|---|---|---|---|\n";
   std::map<std::string, double> medians;
   std::vector<std::pair<std::string, std::vector<double>>> all;
@@ -200,8 +201,8 @@ void runBench(const BenchOptions& o) {
   }
   // Repetitions outermost, every model once in each: a change in the machine's load between
   // repetitions then falls on all models alike, and the ratios stay fair.
-  std::vector<std::vector<double>> ms(timed.size() + 1);
-  const bool with_correction = wanted("mlp+correction");
+  std::vector<std::vector<double>> ms(timed.size() + 2);
+  const bool with_correction = wanted("mlp+correction"), with_particles = wanted("mlp+particles");
   for (int rep = 0; rep < o.repetitions; ++rep) {
     for (size_t m = 0; m < timed.size(); ++m) {
       SonarGridMap map(-3, 10, -3, 8, 0.05f);
@@ -220,6 +221,17 @@ void runBench(const BenchOptions& o) {
       for (const auto& ring : rings) {
         const auto t0 = Clock::now();
         map.insertRing(ring);
+        ms[timed.size()].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      }
+    }
+    // The particle filter with its defaults: every particle weighed, then fused into its map.
+    if (with_particles) {
+      SonarGridMap map(-3, 10, -3, 8, 0.05f);
+      map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
+      map.setParticleFilter(std::make_unique<ParticleFilter>(map));
+      for (const auto& ring : rings) {
+        const auto t0 = Clock::now();
+        map.insertRing(ring);
         ms.back().push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
       }
     }
@@ -229,8 +241,12 @@ void runBench(const BenchOptions& o) {
     all.emplace_back(timed[m].first, ms[m]);
   }
   if (with_correction) {
-    medians["mlp+correction"] = percentile(ms.back(), 0.5);
-    all.emplace_back("mlp+correction", ms.back());
+    medians["mlp+correction"] = percentile(ms[timed.size()], 0.5);
+    all.emplace_back("mlp+correction", ms[timed.size()]);
+  }
+  if (with_particles) {
+    medians["mlp+particles"] = percentile(ms.back(), 0.5);
+    all.emplace_back("mlp+particles", ms.back());
   }
   nlohmann::json js;
   js["robot"] = robot.name;
@@ -364,7 +380,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
                   "Also time this learned model (a network file) on the same rings, as 'mlp:<file stem>'; repeatable");
   cmd->add_option("--models", o->models,
                   "Comma-separated subset of the timed models (default: all of mlp, mrpt, mrpt-tuned, rsl, cone, oracle,\n"
-                  "mlp+correction); mrpt, the ratios' reference, is always timed");
+                  "mlp+correction, mlp+particles); mrpt, the ratios' reference, is always timed");
   cmd->add_flag("--insertion-only", o->insertion_only, "Only the per-ring insertion times (no logs, no processes)");
   cmd->callback([&action, o] { action = [o] { runBench(*o); }; });
 }
