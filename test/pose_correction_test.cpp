@@ -217,16 +217,20 @@ TEST(PoseCorrection, MappingKeepsExactRunsAndDoesNotAddDrift) {
   EXPECT_LT(drift_corrected.rms_error_m, 1.05 * drift_raw.rms_error_m);
 }
 
+// The B21 round plant2 with odometry noise 0.03 on all four parameters.
+SimulatedRun driftingRun(const Plant& plant, const RobotConfig& robot) {
+  SimulationOptions noisy;
+  noisy.seed = 7;
+  noisy.odometry_noise = {0.03, 0.03, 0.03, 0.03};
+  return simulateRun(plant, robot, planAutoTrajectory(plant, robot), noisy);
+}
+
 // With one particle and no odometry noise the filter is plain mapping: the same cells, the
 // odometry's poses.
 TEST(ParticleFilter, OneExactParticleMakesThePlainMap) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   const Plant plant = makePreset("plant2");
-  const Trajectory trajectory = planAutoTrajectory(plant, robot);
-  SimulationOptions noisy;
-  noisy.seed = 7;
-  noisy.odometry_noise = {0.03, 0.03, 0.03, 0.03};
-  const SimulatedRun run = simulateRun(plant, robot, trajectory, noisy);
+  const SimulatedRun run = driftingRun(plant, robot);
   const MappedRun plain = mapRun(robot, run, false);
   ParticleFilterOptions one;
   one.particles = 1;
@@ -257,11 +261,7 @@ TEST(ParticleFilter, OneExactParticleMakesThePlainMap) {
 TEST(ParticleFilter, ReducesTheDriftOfNoisyOdometry) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   const Plant plant = makePreset("plant2");
-  const Trajectory trajectory = planAutoTrajectory(plant, robot);
-  SimulationOptions noisy;
-  noisy.seed = 7;
-  noisy.odometry_noise = {0.03, 0.03, 0.03, 0.03};
-  const SimulatedRun run = simulateRun(plant, robot, trajectory, noisy);
+  const SimulatedRun run = driftingRun(plant, robot);
   const MappedRun raw = mapRun(robot, run, false);
   // The filter samples: its figures are the mean of three of its seeds.
   double rms = 0.0, heading = 0.0, ba = 0.0;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "sonar_nn_mapping/mapping/pose_correction.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 
 namespace sonar_nn {
@@ -189,19 +190,12 @@ void ParticleFilter::insertRing(const SonarRing& ring) {
 
   // The ring's local map, once: it is in the robot frame, the same for every particle.
   model_->fillLocalMap(ring, local_);
-  const LocalMapGeometry& g = local_.geometry;
   points_.clear();
   weights_.clear();
-  for (int j = 0; j < g.cells; ++j) {
-    for (int i = 0; i < g.cells; ++i) {
-      if (g.isFootprint(i, j)) continue;  // free by construction, not by the sonar
-      const double p = std::clamp(local_.p_occ[g.index(i, j)], 1e-6, 1.0 - 1e-6);
-      const double l = std::log(p / (1.0 - p));
-      if (std::abs(l) < options_.min_abs_log_odds) continue;
-      points_.push_back(g.cellCentre(i, j));
-      weights_.push_back(static_cast<float>(std::clamp(l, -options_.max_abs_log_odds, options_.max_abs_log_odds)));
-    }
-  }
+  forEachInformativeCell(local_, options_.min_abs_log_odds, options_.max_abs_log_odds, [&](const Vec2& at, double l) {
+    points_.push_back(at);
+    weights_.push_back(static_cast<float>(l));
+  });
 
   // Weigh each particle by its own map as it was before this ring.
   if (rings_ > 0 && !points_.empty()) {

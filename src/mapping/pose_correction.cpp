@@ -35,18 +35,9 @@ Pose2 PoseCorrector::mapToOdom() const {
 }
 
 void PoseCorrector::gatherPoints(std::vector<Point>& points) {
-  const LocalMapGeometry& g = local_.geometry;
   points.clear();
-  for (int j = 0; j < g.cells; ++j) {
-    for (int i = 0; i < g.cells; ++i) {
-      if (g.isFootprint(i, j)) continue;  // free by construction, not by the sonar
-      const double p = std::clamp(local_.p_occ[g.index(i, j)], 1e-6, 1.0 - 1e-6);
-      const double l = std::log(p / (1.0 - p));
-      if (std::abs(l) < options_.min_abs_log_odds) continue;
-      const double w = std::clamp(l, -options_.max_abs_log_odds, options_.max_abs_log_odds);
-      points.push_back(Point{g.cellCentre(i, j), static_cast<float>(w)});
-    }
-  }
+  forEachInformativeCell(local_, options_.min_abs_log_odds, options_.max_abs_log_odds,
+                         [&](const Vec2& at, double l) { points.push_back(Point{at, static_cast<float>(l)}); });
 }
 
 void PoseCorrector::loadWindow(const SonarGridMap& grid, const Pose2& centre, double reach_m) {

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -40,6 +42,22 @@ struct PoseCorrectionOptions {
   /// sparse) and fused cell by cell.
   int window_rings = 1;
 };
+
+/// Calls `add(centre, log_odds)` for each of the local map's cells that says something: outside
+/// the footprint (free by construction, not by the sonar), |log-odds| at least `min_abs`; the
+/// log-odds clamped to +-`max_abs`, the centre in the robot frame.
+template <class Add>
+void forEachInformativeCell(const LocalMap& local, double min_abs, double max_abs, Add add) {
+  const LocalMapGeometry& g = local.geometry;
+  for (int j = 0; j < g.cells; ++j) {
+    for (int i = 0; i < g.cells; ++i) {
+      if (g.isFootprint(i, j)) continue;
+      const double p = std::clamp(local.p_occ[g.index(i, j)], 1e-6, 1.0 - 1e-6);
+      const double l = std::log(p / (1.0 - p));
+      if (std::abs(l) >= min_abs) add(g.cellCentre(i, j), std::clamp(l, -max_abs, max_abs));
+    }
+  }
+}
 
 /// What the correction did with one ring.
 struct PoseCorrection {
