@@ -17,7 +17,7 @@ namespace sonar_nn {
 
 class SonarGridMap;
 
-/// Settings of the filter. The defaults were chosen on training plants (seeds below 1000);
+/// Settings of the filter. The defaults were chosen on validation plants (seeds 500-506);
 /// docs/RESULTS.md has the measurements.
 struct ParticleFilterOptions {
   int particles = 50;
