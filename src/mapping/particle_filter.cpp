@@ -52,11 +52,6 @@ int ParticleFilter::best() const {
   return best;
 }
 
-Pose2 ParticleFilter::mapToOdom() const {
-  if (rings_ == 0) return Pose2{};
-  return compose(particles_[static_cast<size_t>(best())].pose, inverse(last_odometry_));
-}
-
 std::vector<ParticleFilter::Stamped> ParticleFilter::trajectory(int particle) const {
   std::vector<Stamped> out;
   for (int k = particles_.at(static_cast<size_t>(particle)).history; k >= 0; k = nodes_[static_cast<size_t>(k)].parent) {

@@ -63,16 +63,12 @@ class ParticleFilter {
   /// The particle whose lineage has the highest likelihood.
   int best() const;
   const SonarGridMap& map(int particle) const;
-  Pose2 pose(int particle) const { return particles_.at(static_cast<size_t>(particle)).pose; }
   /// The particle's poses, one per ring so far, oldest first, with the rings' times.
   struct Stamped {
     double time_s;
     Pose2 pose;
   };
   std::vector<Stamped> trajectory(int particle) const;
-  /// map -> odom of the best particle: its pose composed with the inverse of the last ring's
-  /// odometry pose (the identity before the first ring), as REP 105's transform.
-  Pose2 mapToOdom() const;
   /// The effective number of particles after the last ring's weighing (before resampling).
   double lastEffectiveParticles() const { return last_neff_; }
   const ParticleFilterOptions& options() const { return options_; }
