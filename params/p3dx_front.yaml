@@ -5,7 +5,9 @@
 #    <number> <x mm> <y mm> <heading deg>"), converted to metres; ARIA's sonar numbers are the
 #    ids, so RosAria's cloud and ARIA's logs name the same sonars;
 #  - footprint: ARIA's RobotRadius 250 mm; the body is 511 x 425 mm (RobotLength, RobotWidth),
-#    so 0.27 m covers its corners at the rear;
+#    so 0.27 m covers its corners at the rear; the turning centre is 210 mm behind the front
+#    and 301 mm ahead of the rear (RobotLengthFront, RobotLengthRear), so the body covers a
+#    circle of 0.21 m about it whatever the heading (clearing_radius: cells the map frees);
 #  - range: the Pioneer's SensComp/Polaroid 600-series transducers with the 6500 ranging board
 #    read from about 0.15 m; ARIA reports ranges up to 5000 mm and a burst with no echo as
 #    5000 mm (RosAria's cloud: a point 5 m out along the sonar's axis);
@@ -17,6 +19,7 @@
 name: p3dx_front
 description: Pioneer 3-DX, front sonar array only (8 sonars at +-10, +-30, +-50, +-90 degrees)
 robot_radius: 0.27
+clearing_radius: 0.21
 sensors:
   - {id: 0, x: 0.069, y: 0.136, yaw_deg: 90}
   - {id: 1, x: 0.114, y: 0.119, yaw_deg: 50}

@@ -21,6 +21,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -230,6 +231,62 @@ TEST(Commands, OcclusionThinsTheWallsWithoutCarvingThroughThem) {
             2);
   EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
   EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--occlusion", "-1", "--out", r.dir + "/negative"}), 2);
+}
+
+// Footprint clearing (on by default for the learned model): no cell under the robot's body
+// along its path comes out occupied, where the sonar alone leaves some; the map's scores are
+// kept, and --footprint-clearing 0 maps as the seed paper does.
+TEST(Commands, FootprintClearingFreesThePathAndKeepsTheScores) {
+  const SimulatedPlant r = simulatedPlant1();
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--out", r.dir + "/cleared"}), 0);
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--footprint-clearing", "0", "--out", r.dir + "/uncleared"}), 0);
+  EXPECT_TRUE(nlohmann::json::parse(readTextFile(r.dir + "/cleared/summary.json"))["footprint_clearing"].get<bool>());
+  EXPECT_FALSE(nlohmann::json::parse(readTextFile(r.dir + "/uncleared/summary.json"))["footprint_clearing"].get<bool>());
+  // Cells whose centres lie within the robot's radius of the path it mapped from, occupied.
+  const RobotConfig robot = loadRobotConfig(std::string(SONAR_NN_SOURCE_DIR) + "/params/b21.yaml");
+  auto occupiedUnderPath = [&](const std::string& dir, int& cells) {
+    const LoadedMap map = loadMapServer(dir + "/map.yaml");
+    std::vector<Vec2> path;
+    std::ifstream in(dir + "/trajectory.txt");
+    for (std::string line; std::getline(in, line);) {
+      double t, x, y, phi;
+      if (line.empty() || line[0] == '#') continue;
+      if (std::istringstream(line) >> t >> x >> y >> phi) path.emplace_back(x, y);
+    }
+    int occupied = 0;
+    cells = 0;
+    const Raster<double>& p = map.occupancy_probability;
+    for (int iy = 0; iy < p.height; ++iy)
+      for (int ix = 0; ix < p.width; ++ix) {
+        const Vec2 c = p.cellCentre(ix, iy);
+        bool under = false;
+        for (size_t k = 0; k + 1 < path.size() && !under; ++k) {
+          const Vec2 a = path[k], ab = path[k + 1] - a;
+          const double t = ab.squaredNorm() > 0 ? std::clamp((c - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+          under = (c - a - t * ab).norm() <= robot.robot_radius_m - 0.01;
+        }
+        if (!under) continue;
+        ++cells;
+        occupied += p.at(ix, iy) >= 0.65;
+      }
+    return occupied;
+  };
+  int cells_on = 0, cells_off = 0;
+  const int on = occupiedUnderPath(r.dir + "/cleared", cells_on), off = occupiedUnderPath(r.dir + "/uncleared", cells_off);
+  const MapScore s_on = scoreOf(r, r.dir + "/cleared"), s_off = scoreOf(r, r.dir + "/uncleared");
+  std::printf("[ figures  ] plant1 cells under the path occupied: clearing on %d of %d, off %d of %d; balanced accuracy %.4f / %.4f, "
+              "wall precision %.3f / %.3f\n",
+              on, cells_on, off, cells_off, s_on.balanced_accuracy, s_off.balanced_accuracy, s_on.wall_precision, s_off.wall_precision);
+  ASSERT_GT(cells_on, 1000);
+  EXPECT_EQ(on, 0);
+  EXPECT_GT(s_on.balanced_accuracy, s_off.balanced_accuracy - 0.005);
+  EXPECT_GT(s_on.wall_precision, s_off.wall_precision - 0.01);
+  // The .ini decides with --config.
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--footprint-clearing", "1", "--config",
+                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
+            2);
+  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--footprint-clearing", "2", "--out", r.dir + "/two"}), 2);
 }
 
 // `map` writes the poses it inserted each ring at; `eval --estimated-trajectory` measures

@@ -292,6 +292,61 @@ TEST(Mapping, OcclusionIgnoresTheFootprintAndWallsBeyondTheCell) {
   EXPECT_EQ(cleared, cells);
 }
 
+// Footprint clearing: a model that calls every cell around the robot occupied (a jamb's arc,
+// a smear) cannot put a wall where the robot has been. Driving 1 m along x in 10 cm steps,
+// every cell within the robot's radius of the path stays free with clearing on; with it off,
+// the cells the robot left behind are occupied. A jump of more than kMaxClearedStep_m clears
+// only where the robot stood, not the space between.
+TEST(Mapping, FootprintClearingKeepsThePathFree) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const double r = robot.clearingRadius();
+  for (const bool clearing : {true, false}) {
+    SonarGridMap grid(-3, 5, -3, 3, 0.05f);
+    grid.configure(robot, std::make_shared<LocalMapInserter>(std::make_shared<UniformModel>(0.9), 0.0, clearing));
+    SonarRing ring;
+    ring.range_m.assign(24, 1.0);
+    for (int k = 0; k <= 10; ++k) {
+      ring.pose = Pose2{0.1 * k, 0.0, 0.0};
+      grid.insertRing(ring);
+    }
+    // A jump to x = 3: nothing between 1.2 and 2.7 is on the path.
+    ring.pose = Pose2{3.0, 0.0, 0.0};
+    grid.insertRing(ring);
+    int on_path = 0, on_path_free = 0, on_path_occupied = 0, between = 0, between_cleared = 0, beside = 0, beside_occupied = 0;
+    for (unsigned iy = 0; iy < grid.getSizeY(); ++iy)
+      for (unsigned ix = 0; ix < grid.getSizeX(); ++ix) {
+        const double x = grid.idx2x(ix), y = grid.idx2y(iy);
+        const double to_path = std::hypot(x - std::clamp(x, 0.0, 1.0), y);
+        const double l = grid.occupancyLogOdds(ix, iy);
+        if (to_path <= r - 0.01) {
+          ++on_path;
+          on_path_free += l <= -grid.sonarOptions.max_log_odds + 1e-3 && grid.isCleared(ix, iy);
+          on_path_occupied += l > 0.5;
+        } else if (x > 1.0 + r + 0.05 && x < 3.0 - r - 0.05 && std::abs(y) < r) {
+          ++between;
+          between_cleared += grid.isCleared(ix, iy);
+        } else if (x > 0.2 && x < 0.8 && std::abs(y) > r + 0.2 && std::abs(y) < 1.0) {
+          ++beside;
+          beside_occupied += l > 0.5;
+        }
+      }
+    std::printf("[ figures  ] clearing %s: %d of %d cells on the path free (%d occupied); %d of %d between the jump's ends cleared; "
+                "%d of %d beside the path occupied\n",
+                clearing ? "on" : "off", on_path_free, on_path, on_path_occupied, between_cleared, between, beside_occupied, beside);
+    ASSERT_GT(on_path, 250);
+    ASSERT_GT(between, 200);
+    ASSERT_GT(beside, 200);
+    EXPECT_EQ(between_cleared, 0);
+    EXPECT_EQ(beside_occupied, beside) << "what lies beside the path is the sonar's to decide";
+    if (clearing) {
+      EXPECT_EQ(on_path_free, on_path);
+    } else {
+      EXPECT_EQ(on_path_free, 0);
+      EXPECT_GT(on_path_occupied, on_path / 2);
+    }
+  }
+}
+
 // The insertion's fast path (single precision, rows stepped, blocks of 0.5 skipped) against
 // the definition: Eq. 4 in double at every global cell centre under the local map, then
 // log-odds Bayes with the clamp.
@@ -601,6 +656,19 @@ TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {
     ASSERT_TRUE(l) << model;
     EXPECT_DOUBLE_EQ(l->occlusionLogOdds(), want) << model << " " << value;
   }
+  // Footprint clearing: on for the learned model, off for the others, unless the .ini says.
+  for (const auto& [model, value, want] : {std::tuple<const char*, int, bool>{"mlp", -1, true}, {"mlp", 0, false}, {"cone", -1, false},
+                                           {"cone", 1, true}}) {
+    ini.write("map_mlpSonarGrid_00_insertOpts", "sensor_model", model);
+    ini.write("map_mlpSonarGrid_00_insertOpts", "footprint_clearing", value);
+    inits.loadFromConfigFile(ini, "map");
+    mrpt::maps::CMultiMetricMap again(inits);
+    const auto g = std::dynamic_pointer_cast<SonarGridMap>(again.maps[0]);
+    ASSERT_TRUE(g);
+    const auto* l = dynamic_cast<const LocalMapInserter*>(&g->inserter());
+    ASSERT_TRUE(l) << model;
+    EXPECT_EQ(l->footprintClearing(), want) << model << " " << value;
+  }
 }
 
 // An observation of the given sonars of the B21 ring: sonar 0 reads `front_m`, the rest no echo.
@@ -683,8 +751,10 @@ TEST(Mapping, SerializedPluginMapReadsBack) {
   registerSonarGridMap();
   SonarGridMap grid(-1, 1, -1, 1, 0.1f);
   grid.sonarOptions.occlusion_log_odds = 1.5;
+  grid.sonarOptions.footprint_clearing = 1;
   grid.fuseOccupancy(4, 6, 0.8);
   grid.flushToCells();
+  grid.clearFootprint(Pose2{0.5, 0.5, 0.0});
   const std::string path = test::scratchDir("ser") + "/g.bin";
   {
     mrpt::io::CFileGZOutputStream out(path);
@@ -698,6 +768,17 @@ TEST(Mapping, SerializedPluginMapReadsBack) {
   EXPECT_FLOAT_EQ(static_cast<float>(back->occupancyLogOdds(4, 6)), static_cast<float>(grid.occupancyLogOdds(4, 6)));
   EXPECT_EQ(back->getSizeX(), grid.getSizeX());
   EXPECT_DOUBLE_EQ(back->sonarOptions.occlusion_log_odds, 1.5);
+  // The cleared cells come back: a copy goes on keeping them free.
+  EXPECT_EQ(back->sonarOptions.footprint_clearing, 1);
+  int cleared = 0, same = 0;
+  for (int iy = 0; iy < static_cast<int>(grid.getSizeY()); ++iy)
+    for (int ix = 0; ix < static_cast<int>(grid.getSizeX()); ++ix) {
+      cleared += grid.isCleared(ix, iy);
+      same += grid.isCleared(ix, iy) == back->isCleared(ix, iy);
+    }
+  EXPECT_GT(cleared, 15);  // a disc of 0.265 m in 10 cm cells
+  EXPECT_EQ(same, static_cast<int>(grid.getSizeX() * grid.getSizeY()));
+  EXPECT_FALSE(back->isCleared(0, 0));
 }
 
 // A small simulated run, end to end, with a stated bar.

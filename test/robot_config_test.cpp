@@ -25,6 +25,18 @@ TEST(RobotConfig, B21IsA24RingAt15Degrees) {
   EXPECT_EQ(fired.size(), 24u) << "every sonar fires once per ring";
   EXPECT_DOUBLE_EQ(b21.firing.ring_rate_hz, 4.0);
   EXPECT_LT(b21.range.min_m, b21.range.max_m);
+  // A round robot: the body covers its whole footprint.
+  EXPECT_DOUBLE_EQ(b21.clearingRadius(), b21.robot_radius_m);
+}
+
+// The P3-DX is a box: the circle its body covers at any heading is smaller than the one
+// that covers the body.
+TEST(RobotConfig, P3dxClearsLessThanItsFootprint) {
+  for (const char* file : {"p3dx.yaml", "p3dx_front.yaml"}) {
+    const RobotConfig p = loadRobotConfig(kParams + file);
+    EXPECT_DOUBLE_EQ(p.clearingRadius(), 0.21) << file;
+    EXPECT_LT(p.clearingRadius(), p.robot_radius_m) << file;
+  }
 }
 
 TEST(RobotConfig, PioneerIsNotARing) {
@@ -48,6 +60,8 @@ TEST(RobotConfig, BadConfigsAreRefusedNamingTheField) {
     std::string fragment;
   } cases[] = {
       {replaced("robot_radius: 0.265", "robot_radiu: 0.265"), "unknown key 'robot_radiu'"},
+      {replaced("robot_radius: 0.265", "robot_radius: 0.265\nclearing_radius: 0.3"), "clearing_radius: must not exceed robot_radius"},
+      {replaced("robot_radius: 0.265", "robot_radius: 0.265\nclearing_radius: 0"), "clearing_radius: must be > 0"},
       {replaced("  main_lobe_half_angle_deg: 12.5", "  main_lobe_half_angle_deg: 0"), "beam.main_lobe_half_angle_deg: must be > 0"},
       {replaced("  min: 0.15", "  min: 7.0"), "range.min: must be less than range.max"},
       {replaced("  max_bounces: 3", "  max_bounces: three"), "beam.max_bounces: 'three' is not a number"},

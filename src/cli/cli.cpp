@@ -75,6 +75,11 @@ void addModelSettingOptions(CLI::App& cmd, ModelSettings& settings) {
                  "sure of being occupied is not fused, so readings say nothing behind known walls (0: off, the seed paper's\n"
                  "configuration; default " + default_text.str() + " for the learned model, off for the other models)")
       ->check(CLI::Range(0.0, 10.0));
+  cmd.add_option("--footprint-clearing", settings.footprint_clearing,
+                 "1: the cells under the robot's body along its path (its config's clearing_radius, else robot_radius)\n"
+                 "are free and stay free, as the robot stood there; 0: the sonar alone decides there (the seed paper's\n"
+                 "configuration); default 1 for the learned model, 0 for the other models")
+      ->check(CLI::Range(0, 1));
 }
 
 }  // namespace sonar_nn::cli

@@ -228,6 +228,8 @@ nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const Fi
   summary["wall_clock_s"] = seconds;
   summary["peak_memory_mib"] = peakMemoryMiB();
   summary["partial"] = !first.damage.empty();
+  const auto* local = dynamic_cast<const LocalMapInserter*>(&map.inserter());
+  summary["footprint_clearing"] = local != nullptr && local->footprintClearing();
   summary["pose_correction"] = map.poseCorrector() != nullptr || map.particleFilter() != nullptr;
   if (const ParticleFilter* filter = map.particleFilter()) {
     summary["particles"] = filter->particles();
@@ -257,6 +259,7 @@ void runMap(const MapOptions& o) {
       throw InputError("--dead-zone, --dead-zone-occupied: with --config, the model file named in " + o.config + " decides");
     }
     if (o.settings.occlusion_log_odds >= 0.0) throw InputError("--occlusion: with --config, set occlusion_log_odds in " + o.config);
+    if (o.settings.footprint_clearing >= 0) throw InputError("--footprint-clearing: with --config, set footprint_clearing in " + o.config);
     map = loadSonarMapDefinition(o.config);
   } else {
     const PoseExtent& e = first.extent;

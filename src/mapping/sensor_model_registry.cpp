@@ -25,9 +25,15 @@ double occlusionFor(const SensorModelRequest& r, double model_default) {
   return r.settings.occlusion_log_odds >= 0.0 ? r.settings.occlusion_log_odds : model_default;
 }
 
+// Footprint clearing as a request asks for it, or the model's default.
+bool clearingFor(const SensorModelRequest& r, bool model_default) {
+  return r.settings.footprint_clearing >= 0 ? r.settings.footprint_clearing > 0 : model_default;
+}
+
 template <typename Model>
 std::shared_ptr<RingInserter> onLocalMap(const SensorModelRequest& r) {
-  return std::make_shared<LocalMapInserter>(std::make_shared<Model>(r.robot, r.geometry), occlusionFor(r, 0.0));
+  return std::make_shared<LocalMapInserter>(std::make_shared<Model>(r.robot, r.geometry), occlusionFor(r, 0.0),
+                                            clearingFor(r, false));
 }
 
 // The network of a file, parsed once while the file is unchanged: copies of a map (a
@@ -61,7 +67,7 @@ std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
   }
   if (r.settings.dead_zone_occupied >= 0.0) net.output_dead_zone_occupied = r.settings.dead_zone_occupied;
   return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(std::move(net), r.robot, r.geometry, file),
-                                            occlusionFor(r, kDefaultOcclusionLogOdds));
+                                            occlusionFor(r, kDefaultOcclusionLogOdds), clearingFor(r, true));
 }
 
 std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {
@@ -73,7 +79,8 @@ std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {
 }
 
 std::shared_ptr<RingInserter> makeOracle(const SensorModelRequest& r) {
-  return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*r.plant, r.robot, r.geometry), occlusionFor(r, 0.0));
+  return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*r.plant, r.robot, r.geometry), occlusionFor(r, 0.0),
+                                            clearingFor(r, false));
 }
 
 // The built-in models, in the order tables list them.

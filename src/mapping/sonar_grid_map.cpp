@@ -133,8 +133,13 @@ struct LocalMapInserter::Pipeline {
   std::vector<std::thread> threads;
 };
 
-LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model, double occlusion_log_odds)
-    : model_(std::move(model)), kernels_(kernels::bestKernels()), occlusion_log_odds_(occlusion_log_odds), local_(model_->geometry()) {
+LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> model, double occlusion_log_odds,
+                                   bool footprint_clearing)
+    : model_(std::move(model)),
+      kernels_(kernels::bestKernels()),
+      occlusion_log_odds_(occlusion_log_odds),
+      footprint_clearing_(footprint_clearing),
+      local_(model_->geometry()) {
   if (!(occlusion_log_odds >= 0.0 && std::isfinite(occlusion_log_odds))) {
     throw InputError("the occlusion threshold must be a finite log-odds >= 0 (0: off), not " + std::to_string(occlusion_log_odds));
   }
@@ -210,7 +215,7 @@ void LocalMapInserter::applyOldest(SonarGridMap& grid, bool wait) {
     occlude(slot.ring, slot.local, grid);
     computeRingEvidence(kernels_.eq4, slot.ring, slot.local, GridFrame(grid), slot.evidence);
   }
-  applyEvidence(slot.evidence, grid);
+  applyEvidence(slot.ring, slot.evidence, grid);
   std::swap(local_, slot.local);  // keep the last applied local map; the slot reuses the old one
   std::lock_guard<std::mutex> lock(p.mutex);
   slot.done = false;
@@ -227,7 +232,7 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
     model_->fillLocalMap(ring, local_);
     occlude(ring, local_, grid);
     computeRingEvidence(kernels_.eq4, ring, local_, GridFrame(grid), evidence_);
-    applyEvidence(evidence_, grid);
+    applyEvidence(ring, evidence_, grid);
     return;
   }
   if (!pipeline_) {
@@ -259,11 +264,12 @@ void LocalMapInserter::insertLocalMap(const SonarRing& ring, const LocalMap& loc
   local_ = local;
   occlude(ring, local_, grid);
   computeRingEvidence(kernels_.eq4, ring, local_, GridFrame(grid), evidence_);
-  applyEvidence(evidence_, grid);
+  applyEvidence(ring, evidence_, grid);
 }
 
-void LocalMapInserter::applyEvidence(const RingEvidence& e, SonarGridMap& grid) const {
+void LocalMapInserter::applyEvidence(const SonarRing& ring, const RingEvidence& e, SonarGridMap& grid) const {
   grid.applyEvidenceRows(kernels_.apply, e.start.data(), e.length.data(), e.rows, e.evidence.data());
+  if (footprint_clearing_) grid.clearFootprint(ring.pose);
 }
 
 void MrptStockInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
@@ -309,6 +315,8 @@ SonarGridMap::SonarGridMap(const SonarGridMap& other)
       log_odds_(other.log_odds_),
       touched_(other.touched_),
       is_touched_(other.is_touched_),
+      cleared_(other.cleared_),
+      last_cleared_(other.last_cleared_),
       stats_(other.stats_) {}
 
 SonarGridMap& SonarGridMap::operator=(const SonarGridMap& other) {
@@ -323,6 +331,8 @@ SonarGridMap& SonarGridMap::operator=(const SonarGridMap& other) {
   log_odds_ = other.log_odds_;
   touched_ = other.touched_;
   is_touched_ = other.is_touched_;
+  cleared_ = other.cleared_;
+  last_cleared_ = other.last_cleared_;
   stats_ = other.stats_;
   return *this;
 }
@@ -348,6 +358,7 @@ void SonarGridMap::TSonarOptions::loadFromConfigFile(const mrpt::config::CConfig
       source.read_double(section, "max_ring_rotation_deg", ring.max_ring_rotation_rad * 180 / M_PI) * M_PI / 180;
   ring.max_ring_age_s = source.read_double(section, "max_ring_age", ring.max_ring_age_s);
   occlusion_log_odds = source.read_double(section, "occlusion_log_odds", occlusion_log_odds);
+  footprint_clearing = source.read_int(section, "footprint_clearing", footprint_clearing);
 }
 
 void SonarGridMap::TSonarOptions::saveToConfigFile(mrpt::config::CConfigFileBase& target,
@@ -362,6 +373,7 @@ void SonarGridMap::TSonarOptions::saveToConfigFile(mrpt::config::CConfigFileBase
   target.write(section, "max_ring_rotation_deg", ring.max_ring_rotation_rad * 180 / M_PI);
   target.write(section, "max_ring_age", ring.max_ring_age_s);
   target.write(section, "occlusion_log_odds", occlusion_log_odds);
+  target.write(section, "footprint_clearing", footprint_clearing);
 }
 
 void SonarGridMap::configure(const RobotConfig& robot, std::shared_ptr<RingInserter> inserter) {
@@ -380,6 +392,7 @@ void SonarGridMap::configureFromOptions() {
   if (g.cells < 4 || g.cells > 400 || !(g.cell_m > 0)) throw InputError("local map: cells must be in [4, 400] and the cell size > 0");
   ModelSettings settings;
   settings.occlusion_log_odds = sonarOptions.occlusion_log_odds;
+  settings.footprint_clearing = sonarOptions.footprint_clearing;
   configure(robot, makeInserter(sonarOptions.sensor_model, robot, sonarOptions.nn_model_file, g, nullptr, settings));
   configured_from_options_ = true;
 }
@@ -458,6 +471,49 @@ void SonarGridMap::applyEvidenceRows(kernels::Apply apply, const int* start, con
                              CellValueTable::kRange, static_cast<float>(CellValueTable::kPerUnit),
                              static_cast<float>(sonarOptions.max_log_odds)};
   apply(bayes, start, length, rows, evidence);
+  if (cleared_.empty()) return;
+  // Cleared cells stay free: the ring's evidence there is undone.
+  const float free_l = static_cast<float>(-sonarOptions.max_log_odds);
+  const cellType free_cell = table(free_l);
+  for (int r = 0; r < rows; ++r) {
+    for (int k = start[r], end = start[r] + length[r]; k < end; ++k) {
+      if (!cleared_[static_cast<size_t>(k)]) continue;
+      log_odds_[static_cast<size_t>(k)] = free_l;
+      m_map[static_cast<size_t>(k)] = free_cell;
+    }
+  }
+}
+
+void SonarGridMap::clearFootprint(const Pose2& pose) {
+  const size_t n = static_cast<size_t>(getSizeX()) * getSizeY();
+  if (log_odds_.size() != n) ensureLayer();
+  if (cleared_.size() != n) cleared_.assign(n, 0);
+  const double radius = robot_.clearingRadius(), res = getResolution();
+  Pose2 from = pose;
+  if (last_cleared_ && std::hypot(pose.x - last_cleared_->x, pose.y - last_cleared_->y) <= kMaxClearedStep_m) from = *last_cleared_;
+  last_cleared_ = pose;
+  const Vec2 a(from.x, from.y), b(pose.x, pose.y), ab = b - a;
+  const double len2 = ab.squaredNorm();
+  const int ix0 = std::max(0, x2idx(std::min(a.x(), b.x()) - radius)), ix1 = std::min(static_cast<int>(getSizeX()) - 1, x2idx(std::max(a.x(), b.x()) + radius));
+  const int iy0 = std::max(0, y2idx(std::min(a.y(), b.y()) - radius)), iy1 = std::min(static_cast<int>(getSizeY()) - 1, y2idx(std::max(a.y(), b.y()) + radius));
+  const float free_l = static_cast<float>(-sonarOptions.max_log_odds);
+  const cellType free_cell = cellValueTable()(free_l);
+  for (int iy = iy0; iy <= iy1; ++iy) {
+    for (int ix = ix0; ix <= ix1; ++ix) {
+      const Vec2 c(getXMin() + (ix + 0.5) * res, getYMin() + (iy + 0.5) * res);
+      const double t = len2 > 0.0 ? std::clamp((c - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      if ((c - a - t * ab).squaredNorm() > radius * radius) continue;
+      const size_t k = static_cast<size_t>(iy) * getSizeX() + ix;
+      cleared_[k] = 1;
+      log_odds_[k] = free_l;
+      m_map[k] = free_cell;
+    }
+  }
+}
+
+bool SonarGridMap::isCleared(int ix, int iy) const {
+  const size_t k = static_cast<size_t>(iy) * getSizeX() + ix;
+  return k < cleared_.size() && cleared_[k];
 }
 
 double SonarGridMap::occupancyLogOdds(int ix, int iy) const {
@@ -480,6 +536,8 @@ void SonarGridMap::finishInsertions() {
     const SonarGridMap& best = filter_->map(filter_->best());
     COccupancyGridMap2D::operator=(best);
     log_odds_ = best.log_odds_;
+    cleared_ = best.cleared_;
+    last_cleared_ = best.last_cleared_;
     touched_.clear();
     is_touched_.assign(log_odds_.size(), 0);
   }
@@ -573,14 +631,16 @@ void SonarGridMap::internal_clear() {
   log_odds_.clear();
   touched_.clear();
   is_touched_.clear();
+  cleared_.clear();
+  last_cleared_.reset();
   stats_ = InsertionStats{};
 }
 
 // Version 1 adds the ring policy, the statistics and the readings waiting for their ring,
 // so that a copy made through serialization (CMultiMetricMap's copy, a particle filter's
 // resampling) goes on mapping exactly as the original would. Version 2 adds the occlusion
-// threshold.
-uint8_t SonarGridMap::serializeGetVersion() const { return 2; }
+// threshold; version 3 footprint clearing (the option, the cleared cells, the last pose).
+uint8_t SonarGridMap::serializeGetVersion() const { return 3; }
 
 void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
   COccupancyGridMap2D::serializeTo(out);
@@ -603,10 +663,20 @@ void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
     for (const auto& p : s.pending) out << p.valid << p.range_m << p.pose.x << p.pose.y << p.pose.phi << p.time_s;
   }
   out << sonarOptions.occlusion_log_odds;  // version 2
+  // Version 3: the cleared cells as the indices of the set ones (few against the grid).
+  out << static_cast<int32_t>(sonarOptions.footprint_clearing);
+  std::vector<uint32_t> cleared;
+  for (size_t k = 0; k < cleared_.size(); ++k) {
+    if (cleared_[k]) cleared.push_back(static_cast<uint32_t>(k));
+  }
+  out << static_cast<uint64_t>(cleared_.size()) << static_cast<uint64_t>(cleared.size());
+  for (uint32_t k : cleared) out << k;
+  out << last_cleared_.has_value();
+  if (last_cleared_) out << last_cleared_->x << last_cleared_->y << last_cleared_->phi;
 }
 
 void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t version) {
-  if (version > 2) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
+  if (version > 3) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
   COccupancyGridMap2D::serializeFrom(in, COccupancyGridMap2D::serializeGetVersion());
   int32_t cells = 0;
   in >> sonarOptions.sensor_model >> sonarOptions.nn_model_file >> sonarOptions.robot_config_file >> cells >>
@@ -654,6 +724,33 @@ void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t vers
   // A map written before version 2 was made without occlusion.
   sonarOptions.occlusion_log_odds = 0.0;
   if (version >= 2) in >> sonarOptions.occlusion_log_odds;
+  // A map written before version 3 was made without footprint clearing.
+  sonarOptions.footprint_clearing = 0;
+  cleared_.clear();
+  last_cleared_.reset();
+  if (version >= 3) {
+    int32_t clearing = 0;
+    in >> clearing;
+    sonarOptions.footprint_clearing = clearing;
+    uint64_t size = 0, count = 0;
+    in >> size >> count;
+    if (size != 0 && size != log_odds_.size()) throw std::runtime_error("SonarGridMap: the cleared cells do not match the grid");
+    if (count > size) throw std::runtime_error("SonarGridMap: more cleared cells than the grid has");
+    cleared_.assign(size, 0);
+    for (uint64_t i = 0; i < count; ++i) {
+      uint32_t k = 0;
+      in >> k;
+      if (k >= size) throw std::runtime_error("SonarGridMap: a cleared cell outside the grid");
+      cleared_[k] = 1;
+    }
+    bool has_pose = false;
+    in >> has_pose;
+    if (has_pose) {
+      Pose2 p;
+      in >> p.x >> p.y >> p.phi;
+      last_cleared_ = p;
+    }
+  }
   // Configure again from the options, as a map made from its definition is, when their files
   // are here (a map read elsewhere for viewing need not have them: it then stays unconfigured
   // and refuses insertions with a clear error).

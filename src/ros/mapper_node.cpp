@@ -42,6 +42,7 @@ struct MapperParams {
   std::string model = "mlp";
   std::string nn_model;      // empty: the shipped params/b21_mlp.yaml
   double occlusion_log_odds = -1.0;  // < 0: the sensor model's default; 0: off
+  int footprint_clearing = -1;       // < 0: the sensor model's default; 0: off; 1: on
   std::vector<std::string> range_topics{"sonar"};
   std::vector<std::string> sonar_cloud_topics;
   std::string driver;      // range, rflex or rosaria; empty: rflex with cloud topics, else range
@@ -97,6 +98,7 @@ MapperParams readParams(ros::NodeHandle& pnh) {
   param(pnh, "model", p.model);
   param(pnh, "nn_model", p.nn_model);
   param(pnh, "occlusion_log_odds", p.occlusion_log_odds);
+  param(pnh, "footprint_clearing", p.footprint_clearing);
   param(pnh, "range_topics", p.range_topics);
   param(pnh, "sonar_cloud_topics", p.sonar_cloud_topics);
   param(pnh, "base_frame", p.base_frame);
@@ -190,6 +192,8 @@ class MapperNode {
     map_ = std::make_unique<SonarGridMap>(-h, h, -h, h, static_cast<float>(p_.resolution));
     ModelSettings settings;
     settings.occlusion_log_odds = p_.occlusion_log_odds;
+    if (p_.footprint_clearing > 1) throw InputError("~footprint_clearing must be 1 (on), 0 (off) or negative (the model's default)");
+    settings.footprint_clearing = p_.footprint_clearing < 0 ? -1 : p_.footprint_clearing;
     map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}, nullptr, settings));
     if (p_.correct_odometry) {
       PoseCorrectionOptions c;
@@ -271,11 +275,15 @@ class MapperNode {
     if (!local || local->occlusionLogOdds() <= 0.0) return "0 (off)";
     return std::to_string(local->occlusionLogOdds());
   }
+  std::string clearingText() const {
+    const auto* local = dynamic_cast<const LocalMapInserter*>(&map_->inserter());
+    return local && local->footprintClearing() ? "on" : "off";
+  }
   void logParams() const {
     std::ostringstream s;
     s << "mapper_node parameters:\n  robot_config: " << robot_.source << " (" << robot_.sonars.size() << " sonars)"
       << "\n  model: " << p_.model << "\n  nn_model: " << (p_.nn_model.empty() ? shippedNetworkFor(robot_.name) : givenOrShipped(p_.nn_model, kShippedNetworkFile))
-      << "\n  occlusion_log_odds: " << occlusionText()
+      << "\n  occlusion_log_odds: " << occlusionText() << "\n  footprint_clearing: " << clearingText()
       << "\n  range_topics: " << join(p_.range_topics) << "\n  sonar_cloud_topics: " << join(p_.sonar_cloud_topics)
       << "\n  driver: " << sonarDriverName(converter_->frames().driver)
       << "\n  base_frame: " << converter_->baseFrameFor("") << (converter_->frames().driver == SonarDriver::kRflex ? " (rflex clouds: their own frame)" : "")

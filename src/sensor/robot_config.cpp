@@ -75,11 +75,15 @@ void parseBeam(const YamlFields& f, const YAML::Node& b, BeamModel& beam) {
 RobotConfig parseRobotConfig(const std::string& yaml_text, const std::string& source_name) {
   const YamlFields f(source_name);
   const YAML::Node root = f.loadRoot(yaml_text);
-  f.checkKeys(root, "", {"name", "description", "robot_radius", "ring", "sensors", "beam", "range", "firing", "motion"});
+  f.checkKeys(root, "", {"name", "description", "robot_radius", "clearing_radius", "ring", "sensors", "beam", "range", "firing", "motion"});
   RobotConfig cfg;
   cfg.source = source_name;
   cfg.name = f.text(f.required(root, "name", ""), "name");
   cfg.robot_radius_m = positive(f, root, "robot_radius", "");
+  if (root["clearing_radius"]) {
+    cfg.clearing_radius_m = positive(f, root, "clearing_radius", "");
+    if (cfg.clearing_radius_m > cfg.robot_radius_m) f.fail(root["clearing_radius"], "clearing_radius", "must not exceed robot_radius");
+  }
   parseSonars(f, root, cfg);
   parseBeam(f, f.required(root, "beam", ""), cfg.beam);
 

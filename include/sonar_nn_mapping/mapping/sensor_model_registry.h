@@ -27,6 +27,9 @@ struct ModelSettings {
   /// Occlusion (LocalMapInserter::occlude()): 0 off; the default is kDefaultOcclusionLogOdds
   /// for the learned model and off for the others, which are mapped as published.
   double occlusion_log_odds = -1.0;
+  /// Footprint clearing (SonarGridMap::clearFootprint()): 1 on, 0 off, -1 the model's
+  /// default: on for the learned model, off for the others, which are mapped as published.
+  int footprint_clearing = -1;
 };
 
 /// What a factory is given to build a model.

@@ -53,14 +53,18 @@ struct RingEvidence {
 class LocalMapInserter : public RingInserter {
  public:
   /// `occlusion_log_odds` > 0 turns occlusion on (see occlude()); 0 leaves it off.
-  explicit LocalMapInserter(std::shared_ptr<const InverseSensorModel> model, double occlusion_log_odds = 0.0);
+  /// `footprint_clearing`: after each ring the grid's cells under the robot's path are set
+  /// free for good (SonarGridMap::clearFootprint()).
+  explicit LocalMapInserter(std::shared_ptr<const InverseSensorModel> model, double occlusion_log_odds = 0.0,
+                            bool footprint_clearing = false);
   ~LocalMapInserter() override;
   std::string name() const override { return model_->name(); }
   void insert(const SonarRing& ring, SonarGridMap& grid) override;
   /// Shares the (immutable) model; the local map is its own (not pipelined).
   std::shared_ptr<RingInserter> clone() const override {
-    return std::make_shared<LocalMapInserter>(model_, occlusion_log_odds_);
+    return std::make_shared<LocalMapInserter>(model_, occlusion_log_odds_, footprint_clearing_);
   }
+  bool footprintClearing() const { return footprint_clearing_; }
   /// The occlusion threshold in log-odds (0: off).
   double occlusionLogOdds() const { return occlusion_log_odds_; }
   const std::shared_ptr<const InverseSensorModel>& model() const { return model_; }
@@ -89,10 +93,11 @@ class LocalMapInserter : public RingInserter {
  private:
   struct Pipeline;
   void applyOldest(SonarGridMap& grid, bool wait);
-  void applyEvidence(const RingEvidence& evidence, SonarGridMap& grid) const;
+  void applyEvidence(const SonarRing& ring, const RingEvidence& evidence, SonarGridMap& grid) const;
   std::shared_ptr<const InverseSensorModel> model_;
   kernels::Kernels kernels_;  ///< the Eq. 4 and Bayes kernels chosen for this CPU
   double occlusion_log_odds_ = 0.0;
+  bool footprint_clearing_ = false;
   /// Per local cell (outside the footprint), the points of its line of sight in the robot
   /// frame, one grid cell apart: ray_start_[k] .. ray_start_[k + 1] index ray_x_, ray_y_.
   std::vector<int> ray_start_;
@@ -153,6 +158,9 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
     /// LocalMapInserter::occlude()'s threshold: 0 off, negative the sensor model's default
     /// (kDefaultOcclusionLogOdds for the learned model, off for the others).
     double occlusion_log_odds = -1.0;
+    /// Footprint clearing (SonarGridMap::clearFootprint()): 1 on, 0 off (the seed paper's
+    /// mapping), -1 the sensor model's default (on for the learned model).
+    int footprint_clearing = -1;
     RingPolicy ring;
     void loadFromConfigFile(const mrpt::config::CConfigFileBase& source, const std::string& section) override;
     void saveToConfigFile(mrpt::config::CConfigFileBase& target, const std::string& section) const override;
@@ -219,6 +227,16 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   /// layer from row-major index `start[r]`, clamped to +-max_log_odds, and rewrites MRPT's
   /// cells whose evidence is not 0.
   void applyEvidenceRows(kernels::Apply apply, const int* start, const int* length, int rows, const float* evidence);
+  /// Footprint clearing: the cells whose centres lie within the robot's clearing radius
+  /// (RobotConfig::clearingRadius()) of the path from the last cleared pose to `pose` (of
+  /// this one alone after a jump of more than kMaxClearedStep_m) are set free, and stay free
+  /// whatever a later ring says: the robot's body stood there, a static world's certainty
+  /// (as costmap_2d's footprint clearing). A local-map inserter with clearing on calls it
+  /// after each ring's evidence.
+  void clearFootprint(const Pose2& pose);
+  static constexpr double kMaxClearedStep_m = 0.5;
+  /// Whether footprint clearing has set cell (ix, iy) free.
+  bool isCleared(int ix, int iy) const;
   /// The exact log-odds of occupancy of a cell (0 = unknown).
   double occupancyLogOdds(int ix, int iy) const;
   /// The exact layer as it stands, row-major (empty until a local-map model wrote to it).
@@ -253,6 +271,8 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   std::vector<float> log_odds_;
   std::vector<int> touched_;
   std::vector<char> is_touched_;
+  std::vector<unsigned char> cleared_;     ///< footprint clearing: 1 for a cell the robot covered (empty: none yet)
+  std::optional<Pose2> last_cleared_;      ///< the pose footprint clearing last reached
   InsertionStats stats_;
 };
 

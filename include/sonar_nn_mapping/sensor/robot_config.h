@@ -51,6 +51,11 @@ struct RobotConfig {
   std::string name;
   std::string source;  ///< file it came from
   double robot_radius_m = 0.265;
+  /// The radius about the robot's centre that its body covers whatever the heading (the
+  /// inscribed circle; 0: robot_radius_m, a round robot). The map calls the cells within it
+  /// along the path free: the robot stood there.
+  double clearing_radius_m = 0.0;
+  double clearingRadius() const { return clearing_radius_m > 0.0 ? clearing_radius_m : robot_radius_m; }
   std::vector<SonarMount> sonars;
   BeamModel beam;
   RangeModel range;
