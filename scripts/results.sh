@@ -110,6 +110,9 @@ have "$WORK/occupied_dead_zone.md" || "$ROOT/scripts/ablate_occupied_dead_zone.s
 echo "results: occlusion (validation plants)" >&2
 have "$WORK/occlusion.md" || "$ROOT/scripts/ablate_occlusion.sh" "$WORK/occlusion" "$WORK/occlusion.md" > /dev/null
 
+echo "results: footprint clearing (validation plants)" >&2
+have "$WORK/footprint_clearing.md" || "$ROOT/scripts/ablate_footprint_clearing.sh" "$WORK/footprint_clearing" "$WORK/footprint_clearing.md" > /dev/null
+
 echo "results: network size ablation (validation plants)" >&2
 have "$WORK/network_size.md" || "$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
 
@@ -257,6 +260,22 @@ print("recall and balanced accuracy fall, wall precision still rises), and an ob
 print("with certainty is cleared only through its own local cells. `--occlusion 0` restores the previous behaviour. The")
 print("classic cone and range_sensor_layer models gain from it too (rough wall precision +0.06 to +0.15); they are")
 print("scored without it everywhere else, as they are published.\n")
+
+print("## Footprint clearing (validation plants)\n")
+print("The robot's body stood on the cells along its path, so with the learned model the mapper calls them free and keeps")
+print("them free whatever a later ring says (as costmap_2d's footprint clearing): the cells whose centres lie within the")
+print("robot's clearing radius (the robot config's `clearing_radius`: the circle its body covers at any heading, 0.21 m on")
+print("the P3-DX, whose box is 425 mm wide with the turning centre 210 mm behind its front; else `robot_radius`, the round")
+print("B21's 0.265 m) of the path between consecutive rings, the rings' poses being the map's own (odometry's, or the")
+print("corrected ones). It is the certainty a sonar lacks at short range: a jamb seen from the doorway, a smear left by an")
+print("arc, a wall drawn a little too thick, none of it can close the space the robot drove through. `--footprint-clearing 0`")
+print("(`footprint_clearing` in the .ini, `~footprint_clearing` on the node) leaves it to the sonar, the seed paper's")
+print("configuration; the other models are mapped without it, as published. By `scripts/ablate_footprint_clearing.sh`, means")
+print("over validation plants (random seeds 500-506), with the share of the cells under the robot along the path the map was")
+print("made from (its frame) and along the true path that the map calls occupied. In simulation the learned map seldom puts")
+print("a wall on the path (a few cells in ten thousand), so the scores do not move; with drifting odometry the cells under")
+print("the true path that come out occupied are walls misplaced by the drift, which clearing in the map's frame cannot move.\n")
+print(open(os.path.join(work, "footprint_clearing.md")).read())
 
 print("## The output dead zone (validation plants)\n")
 print("The learned model's outputs within the dead zone of 0.5 fuse as 0.5, those beyond move that much towards it")
