@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -476,10 +478,23 @@ void SonarGridMap::applyEvidenceRows(kernels::Apply apply, const int* start, con
   const float free_l = static_cast<float>(-sonarOptions.max_log_odds);
   const cellType free_cell = table(free_l);
   for (int r = 0; r < rows; ++r) {
-    for (int k = start[r], end = start[r] + length[r]; k < end; ++k) {
-      if (!cleared_[static_cast<size_t>(k)]) continue;
-      log_odds_[static_cast<size_t>(k)] = free_l;
-      m_map[static_cast<size_t>(k)] = free_cell;
+    int k = start[r];
+    const int end = start[r] + length[r];
+    while (k < end) {
+      // Eight cells at a time where none of them is cleared (most of a row).
+      if (k + 8 <= end) {
+        std::uint64_t any = 0;
+        std::memcpy(&any, &cleared_[static_cast<size_t>(k)], sizeof(any));
+        if (any == 0) {
+          k += 8;
+          continue;
+        }
+      }
+      if (cleared_[static_cast<size_t>(k)]) {
+        log_odds_[static_cast<size_t>(k)] = free_l;
+        m_map[static_cast<size_t>(k)] = free_cell;
+      }
+      ++k;
     }
   }
 }
