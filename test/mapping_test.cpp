@@ -644,13 +644,17 @@ TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {
   const auto* local = dynamic_cast<const LocalMapInserter*>(&grid->inserter());
   ASSERT_TRUE(local);
   EXPECT_DOUBLE_EQ(local->occlusionLogOdds(), kDefaultOcclusionLogOdds);
-  for (const auto& [model, value, want] : {std::tuple<const char*, double, double>{"mlp", 1.5, 1.5}, {"mlp", 0.0, 0.0}, {"cone", -1.0, 0.0},
-                                           {"cone", 3.0, 3.0}}) {
+  // The map the .ini makes with `key` set to `value` for `model`.
+  auto remade = [&](const char* model, const char* key, auto value) {
     ini.write("map_mlpSonarGrid_00_insertOpts", "sensor_model", model);
-    ini.write("map_mlpSonarGrid_00_insertOpts", "occlusion_log_odds", value);
+    ini.write("map_mlpSonarGrid_00_insertOpts", key, value);
     inits.loadFromConfigFile(ini, "map");
     mrpt::maps::CMultiMetricMap again(inits);
-    const auto g = std::dynamic_pointer_cast<SonarGridMap>(again.maps[0]);
+    return std::dynamic_pointer_cast<SonarGridMap>(again.maps[0]);
+  };
+  for (const auto& [model, value, want] : {std::tuple<const char*, double, double>{"mlp", 1.5, 1.5}, {"mlp", 0.0, 0.0}, {"cone", -1.0, 0.0},
+                                           {"cone", 3.0, 3.0}}) {
+    const auto g = remade(model, "occlusion_log_odds", value);
     ASSERT_TRUE(g);
     const auto* l = dynamic_cast<const LocalMapInserter*>(&g->inserter());
     ASSERT_TRUE(l) << model;
@@ -659,11 +663,7 @@ TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {
   // Footprint clearing: on for the learned model, off for the others, unless the .ini says.
   for (const auto& [model, value, want] : {std::tuple<const char*, int, bool>{"mlp", -1, true}, {"mlp", 0, false}, {"cone", -1, false},
                                            {"cone", 1, true}}) {
-    ini.write("map_mlpSonarGrid_00_insertOpts", "sensor_model", model);
-    ini.write("map_mlpSonarGrid_00_insertOpts", "footprint_clearing", value);
-    inits.loadFromConfigFile(ini, "map");
-    mrpt::maps::CMultiMetricMap again(inits);
-    const auto g = std::dynamic_pointer_cast<SonarGridMap>(again.maps[0]);
+    const auto g = remade(model, "footprint_clearing", value);
     ASSERT_TRUE(g);
     const auto* l = dynamic_cast<const LocalMapInserter*>(&g->inserter());
     ASSERT_TRUE(l) << model;
