@@ -21,7 +21,6 @@
 #include <fstream>
 #include <map>
 #include <set>
-#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -30,6 +29,7 @@
 #include "sonar_nn_mapping/io/map_server.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
+#include "sonar_nn_mapping/world/plant.h"
 #include "sonar_nn_mapping/nn/sensor_net.h"
 #include "test_util.h"
 
@@ -246,13 +246,7 @@ TEST(Commands, FootprintClearingFreesThePathAndKeepsTheScores) {
   const RobotConfig robot = loadRobotConfig(std::string(SONAR_NN_SOURCE_DIR) + "/params/b21.yaml");
   auto occupiedUnderPath = [&](const std::string& dir, int& cells) {
     const LoadedMap map = loadMapServer(dir + "/map.yaml");
-    std::vector<Vec2> path;
-    std::ifstream in(dir + "/trajectory.txt");
-    for (std::string line; std::getline(in, line);) {
-      double t, x, y, phi;
-      if (line.empty() || line[0] == '#') continue;
-      if (std::istringstream(line) >> t >> x >> y >> phi) path.emplace_back(x, y);
-    }
+    const std::vector<Vec2> path = loadTrajectoryPoints(dir + "/trajectory.txt");
     int occupied = 0;
     cells = 0;
     const Raster<double>& p = map.occupancy_probability;
@@ -260,11 +254,7 @@ TEST(Commands, FootprintClearingFreesThePathAndKeepsTheScores) {
       for (int ix = 0; ix < p.width; ++ix) {
         const Vec2 c = p.cellCentre(ix, iy);
         bool under = false;
-        for (size_t k = 0; k + 1 < path.size() && !under; ++k) {
-          const Vec2 a = path[k], ab = path[k + 1] - a;
-          const double t = ab.squaredNorm() > 0 ? std::clamp((c - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
-          under = (c - a - t * ab).norm() <= robot.robot_radius_m - 0.01;
-        }
+        for (size_t k = 0; k + 1 < path.size() && !under; ++k) under = distanceToSegment(c, path[k], path[k + 1]) <= robot.robot_radius_m - 0.01;
         if (!under) continue;
         ++cells;
         occupied += p.at(ix, iy) >= 0.65;

@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -199,54 +200,43 @@ void runBench(const BenchOptions& o) {
   for (const auto& file : o.nn_models) {
     timed.emplace_back("mlp:" + std::filesystem::path(file).stem().string(), makeInserter("mlp", robot, file, LocalMapGeometry{}));
   }
+  // The learned model with more on top, each timed as a whole per ring: pose correction (the
+  // default settings; match, then insertion) and the particle filter (its defaults: every
+  // particle weighed, then fused into its map).
+  std::vector<std::pair<std::string, std::function<void(SonarGridMap&)>>> learned_with;
+  if (wanted("mlp+correction")) {
+    learned_with.emplace_back("mlp+correction", [&](SonarGridMap& map) {
+      map.setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, "")));
+    });
+  }
+  if (wanted("mlp+particles")) {
+    learned_with.emplace_back("mlp+particles", [](SonarGridMap& map) { map.setParticleFilter(std::make_unique<ParticleFilter>(map)); });
+  }
+  // Every ring's insertion into a fresh 5 cm grid, in milliseconds.
+  auto timeRings = [&](std::shared_ptr<RingInserter> inserter, const std::function<void(SonarGridMap&)>& setup,
+                       std::vector<double>& out) {
+    SonarGridMap map(-3, 10, -3, 8, 0.05f);
+    map.configure(robot, std::move(inserter));
+    if (setup) setup(map);
+    for (const auto& ring : rings) {
+      const auto t0 = Clock::now();
+      map.insertRing(ring);
+      out.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+  };
   // Repetitions outermost, every model once in each: a change in the machine's load between
   // repetitions then falls on all models alike, and the ratios stay fair.
-  std::vector<std::vector<double>> ms(timed.size() + 2);
-  const bool with_correction = wanted("mlp+correction"), with_particles = wanted("mlp+particles");
+  std::vector<std::vector<double>> ms(timed.size() + learned_with.size());
   for (int rep = 0; rep < o.repetitions; ++rep) {
-    for (size_t m = 0; m < timed.size(); ++m) {
-      SonarGridMap map(-3, 10, -3, 8, 0.05f);
-      map.configure(robot, timed[m].second);
-      for (const auto& ring : rings) {
-        const auto t0 = Clock::now();
-        map.insertRing(ring);
-        ms[m].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      }
-    }
-    // The learned model with pose correction on (the default settings): match, then insertion.
-    if (with_correction) {
-      SonarGridMap map(-3, 10, -3, 8, 0.05f);
-      map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
-      map.setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, "")));
-      for (const auto& ring : rings) {
-        const auto t0 = Clock::now();
-        map.insertRing(ring);
-        ms[timed.size()].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      }
-    }
-    // The particle filter with its defaults: every particle weighed, then fused into its map.
-    if (with_particles) {
-      SonarGridMap map(-3, 10, -3, 8, 0.05f);
-      map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
-      map.setParticleFilter(std::make_unique<ParticleFilter>(map));
-      for (const auto& ring : rings) {
-        const auto t0 = Clock::now();
-        map.insertRing(ring);
-        ms.back().push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      }
+    for (size_t m = 0; m < timed.size(); ++m) timeRings(timed[m].second, nullptr, ms[m]);
+    for (size_t k = 0; k < learned_with.size(); ++k) {
+      timeRings(makeInserter("mlp", robot, "", LocalMapGeometry{}), learned_with[k].second, ms[timed.size() + k]);
     }
   }
-  for (size_t m = 0; m < timed.size(); ++m) {
-    medians[timed[m].first] = percentile(ms[m], 0.5);
-    all.emplace_back(timed[m].first, ms[m]);
-  }
-  if (with_correction) {
-    medians["mlp+correction"] = percentile(ms[timed.size()], 0.5);
-    all.emplace_back("mlp+correction", ms[timed.size()]);
-  }
-  if (with_particles) {
-    medians["mlp+particles"] = percentile(ms.back(), 0.5);
-    all.emplace_back("mlp+particles", ms.back());
+  for (size_t m = 0; m < ms.size(); ++m) {
+    const std::string& name = m < timed.size() ? timed[m].first : learned_with[m - timed.size()].first;
+    medians[name] = percentile(ms[m], 0.5);
+    all.emplace_back(name, ms[m]);
   }
   nlohmann::json js;
   js["robot"] = robot.name;

@@ -21,6 +21,7 @@
 #include "sonar_nn_mapping/mapping/kernels.h"
 #include "sonar_nn_mapping/mapping/resample.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
+#include "sonar_nn_mapping/world/plant.h"
 
 namespace sonar_nn {
 
@@ -507,17 +508,14 @@ void SonarGridMap::clearFootprint(const Pose2& pose) {
   Pose2 from = pose;
   if (last_cleared_ && std::hypot(pose.x - last_cleared_->x, pose.y - last_cleared_->y) <= kMaxClearedStep_m) from = *last_cleared_;
   last_cleared_ = pose;
-  const Vec2 a(from.x, from.y), b(pose.x, pose.y), ab = b - a;
-  const double len2 = ab.squaredNorm();
+  const Vec2 a(from.x, from.y), b(pose.x, pose.y);
   const int ix0 = std::max(0, x2idx(std::min(a.x(), b.x()) - radius)), ix1 = std::min(static_cast<int>(getSizeX()) - 1, x2idx(std::max(a.x(), b.x()) + radius));
   const int iy0 = std::max(0, y2idx(std::min(a.y(), b.y()) - radius)), iy1 = std::min(static_cast<int>(getSizeY()) - 1, y2idx(std::max(a.y(), b.y()) + radius));
   const float free_l = static_cast<float>(-sonarOptions.max_log_odds);
   const cellType free_cell = cellValueTable()(free_l);
   for (int iy = iy0; iy <= iy1; ++iy) {
     for (int ix = ix0; ix <= ix1; ++ix) {
-      const Vec2 c(getXMin() + (ix + 0.5) * res, getYMin() + (iy + 0.5) * res);
-      const double t = len2 > 0.0 ? std::clamp((c - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
-      if ((c - a - t * ab).squaredNorm() > radius * radius) continue;
+      if (distanceToSegment(Vec2(getXMin() + (ix + 0.5) * res, getYMin() + (iy + 0.5) * res), a, b) > radius) continue;
       const size_t k = static_cast<size_t>(iy) * getSizeX() + ix;
       cleared_[k] = 1;
       log_odds_[k] = free_l;
