@@ -272,6 +272,75 @@ TEST(Mapping, OcclusionLeavesWhatLiesBehindAKnownWall) {
   }
 }
 
+// Explaining away: a post known at (1.0, 0.0) and a ring whose local map puts an arc of
+// occupied cells 1 m away across the beam (bearings -0.3 to 0.3 rad). The post explains the
+// echo: the arc's cells beside it (within the beam's half angle of it), whose own cells the
+// map does not hold, lose nearly all
+// their occupied evidence, the cells on the post keep theirs, free cells are untouched; an arc
+// on the other side, with nothing known on it, is left as it is; with strength 0 nothing moves.
+TEST(Mapping, ExplainAwayLeavesTheGapBesideAKnownObstacleOpen) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  for (const double strength : {0.0, 1.0}) {
+    SonarGridMap grid(-3, 3, -3, 3, 0.05f);
+    auto inserter = std::make_shared<LocalMapInserter>(std::make_shared<UniformModel>(0.5), 0.0);
+    inserter->setExplainAway(strength, robot.beam.main_lobe_half_angle_rad);
+    grid.configure(robot, inserter);
+    for (int iy = grid.y2idx(-0.08); iy <= grid.y2idx(0.08); ++iy)
+      for (int ix = grid.x2idx(0.95); ix <= grid.x2idx(1.1); ++ix)
+        for (int k = 0; k < 20; ++k) grid.fuseOccupancy(ix, iy, 0.99);
+    grid.flushToCells();
+    SonarRing ring;
+    ring.range_m.assign(24, 6.0);
+    ring.pose = Pose2{0.0, 0.0, 0.0};
+    LocalMap local;
+    const LocalMapGeometry& g = local.geometry;
+    std::vector<int> post, beside, behind, free_cells;
+    for (int j = 0; j < g.cells; ++j)
+      for (int i = 0; i < g.cells; ++i) {
+        const Vec2 q = g.cellCentre(i, j);
+        const double rho = q.norm(), bearing = std::atan2(q.y(), q.x());
+        const int k = g.index(i, j);
+        const bool on_arc = std::abs(rho - 1.0) < 0.07;
+        if (on_arc && std::abs(bearing) < 0.3) {
+          local.p_occ[k] = 0.9;
+          // Beside: off the post but within the beam's half angle (12.5 degrees) of it.
+          if (std::abs(q.y()) < 0.07) post.push_back(k);
+          if (std::abs(q.y()) > 0.15 && std::abs(bearing) < 0.2) beside.push_back(k);
+        } else if (on_arc && std::abs(std::abs(bearing) - M_PI) < 0.3) {
+          local.p_occ[k] = 0.9;
+          behind.push_back(k);
+        } else if (rho < 0.85 && rho > 0.4 && std::abs(bearing) < 0.3) {
+          local.p_occ[k] = 0.2;
+          free_cells.push_back(k);
+        }
+      }
+    ASSERT_GE(post.size(), 1u);
+    ASSERT_GE(beside.size(), 2u);
+    ASSERT_GE(free_cells.size(), 4u);
+    const int scaled = inserter->explainAway(ring, local, grid);
+    double beside_max = 0.0;
+    for (int k : beside) beside_max = std::max(beside_max, local.p_occ[k]);
+    std::printf("[ figures  ] explain away %.1f: %d cells scaled; beside the post P <= %.3f\n", strength, scaled, beside_max);
+    for (int k : post) EXPECT_DOUBLE_EQ(local.p_occ[k], 0.9);
+    for (int k : free_cells) EXPECT_DOUBLE_EQ(local.p_occ[k], 0.2);
+    for (int k : behind) {
+      if (std::abs(g.cellCentre(k % g.cells, k / g.cells).x()) > 0.5 && g.cellCentre(k % g.cells, k / g.cells).x() < 0.0) {
+        EXPECT_DOUBLE_EQ(local.p_occ[k], 0.9);
+      }
+    }
+    if (strength > 0.0) {
+      EXPECT_GE(scaled, static_cast<int>(beside.size()));
+      EXPECT_LT(beside_max, 0.55);
+    } else {
+      EXPECT_EQ(scaled, 0);
+      EXPECT_DOUBLE_EQ(beside_max, 0.9);
+    }
+  }
+  LocalMapInserter inserter(std::make_shared<UniformModel>(0.5));
+  EXPECT_THROW(inserter.setExplainAway(-1.0, 0.2), InputError);
+  EXPECT_THROW(inserter.setExplainAway(1.0, 0.0), InputError);
+}
+
 // The robot stands on its footprint: a confident cell under it (drift, an old smear) hides
 // nothing, and a wall known behind the cell being updated does not stop the cell's update.
 TEST(Mapping, OcclusionIgnoresTheFootprintAndWallsBeyondTheCell) {
@@ -669,6 +738,15 @@ TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {
     ASSERT_TRUE(l) << model;
     EXPECT_EQ(l->footprintClearing(), want) << model << " " << value;
   }
+  // Explaining away: kDefaultExplainAway for the learned model, off for the others, unless the .ini says.
+  for (const auto& [model, value, want] : {std::tuple<const char*, double, double>{"mlp", -1.0, kDefaultExplainAway}, {"mlp", 0.0, 0.0},
+                                           {"cone", -1.0, 0.0}, {"cone", 2.0, 2.0}}) {
+    const auto g = remade(model, "explain_away", value);
+    ASSERT_TRUE(g);
+    const auto* l = dynamic_cast<const LocalMapInserter*>(&g->inserter());
+    ASSERT_TRUE(l) << model;
+    EXPECT_DOUBLE_EQ(l->explainAwayStrength(), want) << model << " " << value;
+  }
 }
 
 // An observation of the given sonars of the B21 ring: sonar 0 reads `front_m`, the rest no echo.
@@ -752,6 +830,7 @@ TEST(Mapping, SerializedPluginMapReadsBack) {
   SonarGridMap grid(-1, 1, -1, 1, 0.1f);
   grid.sonarOptions.occlusion_log_odds = 1.5;
   grid.sonarOptions.footprint_clearing = 1;
+  grid.sonarOptions.explain_away = 0.7;
   grid.fuseOccupancy(4, 6, 0.8);
   grid.flushToCells();
   grid.clearFootprint(Pose2{0.5, 0.5, 0.0});
@@ -768,6 +847,7 @@ TEST(Mapping, SerializedPluginMapReadsBack) {
   EXPECT_FLOAT_EQ(static_cast<float>(back->occupancyLogOdds(4, 6)), static_cast<float>(grid.occupancyLogOdds(4, 6)));
   EXPECT_EQ(back->getSizeX(), grid.getSizeX());
   EXPECT_DOUBLE_EQ(back->sonarOptions.occlusion_log_odds, 1.5);
+  EXPECT_DOUBLE_EQ(back->sonarOptions.explain_away, 0.7);
   // The cleared cells come back: a copy goes on keeping them free.
   EXPECT_EQ(back->sonarOptions.footprint_clearing, 1);
   int cleared = 0, same = 0;

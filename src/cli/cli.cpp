@@ -80,6 +80,14 @@ void addModelSettingOptions(CLI::App& cmd, ModelSettings& settings) {
                  "are free and stay free, as the robot stood there; 0: the sonar alone decides there (the seed paper's\n"
                  "configuration); default 1 for the learned model, 0 for the other models")
       ->check(CLI::Range(0, 1));
+  std::ostringstream explain_text;
+  explain_text << kDefaultExplainAway;
+  cmd.add_option("--explain-away", settings.explain_away,
+                 "Explaining-away strength: where the map already holds a confident surface on a reading's arc, that\n"
+                 "surface explains the echo and the arc's other cells get less occupied evidence, so gaps beside known\n"
+                 "obstacles stay open (0: off, the seed paper's configuration; default " + explain_text.str() + " for the learned\n"
+                 "model, off for the other models)")
+      ->check(CLI::Range(0.0, 10.0));
 }
 
 }  // namespace sonar_nn::cli

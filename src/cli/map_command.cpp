@@ -230,6 +230,7 @@ nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const Fi
   summary["partial"] = !first.damage.empty();
   const auto* local = dynamic_cast<const LocalMapInserter*>(&map.inserter());
   summary["footprint_clearing"] = local != nullptr && local->footprintClearing();
+  summary["explain_away"] = local != nullptr ? local->explainAwayStrength() : 0.0;
   summary["pose_correction"] = map.poseCorrector() != nullptr || map.particleFilter() != nullptr;
   if (const ParticleFilter* filter = map.particleFilter()) {
     summary["particles"] = filter->particles();
@@ -260,6 +261,7 @@ void runMap(const MapOptions& o) {
     }
     if (o.settings.occlusion_log_odds >= 0.0) throw InputError("--occlusion: with --config, set occlusion_log_odds in " + o.config);
     if (o.settings.footprint_clearing >= 0) throw InputError("--footprint-clearing: with --config, set footprint_clearing in " + o.config);
+    if (o.settings.explain_away >= 0.0) throw InputError("--explain-away: with --config, set explain_away in " + o.config);
     map = loadSonarMapDefinition(o.config);
   } else {
     const PoseExtent& e = first.extent;

@@ -30,10 +30,21 @@ bool clearingFor(const SensorModelRequest& r, bool model_default) {
   return r.settings.footprint_clearing >= 0 ? r.settings.footprint_clearing > 0 : model_default;
 }
 
+// A local-map inserter with the request's settings, the model's defaults elsewhere: the
+// learned model's are kDefaultOcclusionLogOdds, footprint clearing and kDefaultExplainAway;
+// the other models are mapped as published (all three off).
+std::shared_ptr<RingInserter> localMapInserter(std::shared_ptr<const InverseSensorModel> model, const SensorModelRequest& r,
+                                               bool learned) {
+  auto inserter = std::make_shared<LocalMapInserter>(std::move(model), occlusionFor(r, learned ? kDefaultOcclusionLogOdds : 0.0),
+                                                     clearingFor(r, learned));
+  const double explain = r.settings.explain_away >= 0.0 ? r.settings.explain_away : learned ? kDefaultExplainAway : 0.0;
+  inserter->setExplainAway(explain, r.robot.beam.main_lobe_half_angle_rad);
+  return inserter;
+}
+
 template <typename Model>
 std::shared_ptr<RingInserter> onLocalMap(const SensorModelRequest& r) {
-  return std::make_shared<LocalMapInserter>(std::make_shared<Model>(r.robot, r.geometry), occlusionFor(r, 0.0),
-                                            clearingFor(r, false));
+  return localMapInserter(std::make_shared<Model>(r.robot, r.geometry), r, false);
 }
 
 // The network of a file, parsed once while the file is unchanged: copies of a map (a
@@ -66,8 +77,7 @@ std::shared_ptr<RingInserter> makeMlp(const SensorModelRequest& r) {
     net.output_dead_zone_occupied = -1.0;
   }
   if (r.settings.dead_zone_occupied >= 0.0) net.output_dead_zone_occupied = r.settings.dead_zone_occupied;
-  return std::make_shared<LocalMapInserter>(std::make_shared<MlpInverseModel>(std::move(net), r.robot, r.geometry, file),
-                                            occlusionFor(r, kDefaultOcclusionLogOdds), clearingFor(r, true));
+  return localMapInserter(std::make_shared<MlpInverseModel>(std::move(net), r.robot, r.geometry, file), r, true);
 }
 
 std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {
@@ -79,8 +89,7 @@ std::shared_ptr<RingInserter> makeMrptTuned(const SensorModelRequest& r) {
 }
 
 std::shared_ptr<RingInserter> makeOracle(const SensorModelRequest& r) {
-  return std::make_shared<LocalMapInserter>(std::make_shared<OracleInverseModel>(*r.plant, r.robot, r.geometry), occlusionFor(r, 0.0),
-                                            clearingFor(r, false));
+  return localMapInserter(std::make_shared<OracleInverseModel>(*r.plant, r.robot, r.geometry), r, false);
 }
 
 // The built-in models, in the order tables list them.
@@ -170,6 +179,7 @@ std::shared_ptr<RingInserter> makeInserter(const std::string& model, const Robot
   if (!(settings.dead_zone < 0.5)) throw InputError("the output dead zone must be in [0, 0.5)");
   if (!(settings.dead_zone_occupied < 0.5)) throw InputError("the occupied side's output dead zone must be in [0, 0.5)");
   if (!std::isfinite(settings.occlusion_log_odds)) throw InputError("the occlusion threshold must be a finite log-odds");
+  if (!std::isfinite(settings.explain_away)) throw InputError("the explaining-away strength must be a finite number");
   if (e.needs_plant && !plant) {
     throw InputError("sensor model '" + model + "' needs the true plant (--plant FILE): it ray-casts the true geometry");
   }

@@ -90,8 +90,8 @@ struct LocalMapInserter::Pipeline {
     bool done = false;
   };
   Pipeline(std::shared_ptr<const InverseSensorModel> model, kernels::Eq4 eq4, const GridFrame& frame, int workers,
-           bool occlusion)
-      : eq4(eq4), frame(frame), occlusion(occlusion), slots(kDepth) {
+           bool reads_grid)
+      : eq4(eq4), frame(frame), reads_grid(reads_grid), slots(kDepth) {
     for (auto& s : slots) s.local = LocalMap(model->geometry());
     // Each worker its own model: a model's buffers are not shared between threads.
     for (int w = 0; w < workers; ++w) {
@@ -116,9 +116,9 @@ struct LocalMapInserter::Pipeline {
       Slot& slot = slots[next_fill++ % kDepth];
       lock.unlock();
       model.fillLocalMap(slot.ring, slot.local);
-      // With occlusion the evidence depends on the grid as it is when the ring's turn comes:
-      // the caller's thread computes it then.
-      if (!occlusion) computeRingEvidence(eq4, slot.ring, slot.local, frame, slot.evidence);
+      // With occlusion or explaining away the evidence depends on the grid as it is when the
+      // ring's turn comes: the caller's thread computes it then.
+      if (!reads_grid) computeRingEvidence(eq4, slot.ring, slot.local, frame, slot.evidence);
       lock.lock();
       slot.done = true;
       done.notify_all();
@@ -126,7 +126,7 @@ struct LocalMapInserter::Pipeline {
   }
   kernels::Eq4 eq4;
   GridFrame frame;
-  bool occlusion;
+  bool reads_grid;
   std::vector<std::shared_ptr<const InverseSensorModel>> models;
   std::vector<Slot> slots;
   size_t head_count = 0, tail_count = 0, next_fill = 0;  // rings applied, given, taken by a worker
@@ -197,6 +197,90 @@ int LocalMapInserter::occlude(const SonarRing& ring, LocalMap& local, const Sona
   return occluded;
 }
 
+void LocalMapInserter::setExplainAway(double strength, double arc_half_angle_rad) {
+  if (!(strength >= 0.0 && std::isfinite(strength))) {
+    throw InputError("the explaining-away strength must be a finite number >= 0 (0: off), not " + std::to_string(strength));
+  }
+  if (strength > 0.0 && !(arc_half_angle_rad > 0.0 && arc_half_angle_rad < M_PI)) {
+    throw InputError("explaining away needs an arc half angle in (0, 180) degrees, not " +
+                     std::to_string(arc_half_angle_rad * 180.0 / M_PI));
+  }
+  if (pipeline_) throw std::logic_error("LocalMapInserter::setExplainAway: after the first ring");
+  explain_away_ = strength;
+  arc_half_angle_rad_ = arc_half_angle_rad;
+  arcs_resolution_ = 0.0;
+}
+
+void LocalMapInserter::sampleArcs(const LocalMapGeometry& g, double resolution) {
+  arc_start_.assign(1, 0);
+  arc_own_.clear();
+  arc_x_.clear();
+  arc_y_.clear();
+  for (int k = 0; k < g.count(); ++k) {
+    const int i = k % g.cells, j = k / g.cells;
+    int own = 0;
+    if (!g.isFootprint(i, j)) {
+      const Vec2 q = g.cellCentre(i, j);
+      const double rho = q.norm(), bearing = std::atan2(q.y(), q.x());
+      const double step = resolution / rho, own_half = 0.5 * g.cell_m / rho;
+      const int steps = static_cast<int>(arc_half_angle_rad_ / step);
+      // The points within the cell's own width first (the centre among them), then the rest.
+      for (int pass = 0; pass < 2; ++pass) {
+        for (int n = -steps; n <= steps; ++n) {
+          const double da = n * step;
+          if ((std::abs(da) <= own_half) != (pass == 0)) continue;
+          arc_x_.push_back(static_cast<float>(rho * std::cos(bearing + da)));
+          arc_y_.push_back(static_cast<float>(rho * std::sin(bearing + da)));
+          if (pass == 0) ++own;
+        }
+      }
+    }
+    arc_own_.push_back(own);
+    arc_start_.push_back(static_cast<int>(arc_x_.size()));
+  }
+  arcs_resolution_ = resolution;
+}
+
+int LocalMapInserter::explainAway(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid) {
+  if (explain_away_ <= 0.0) return 0;
+  const std::vector<float>& layer = grid.exactLayerValues();
+  const int size_x = static_cast<int>(grid.getSizeX()), size_y = static_cast<int>(grid.getSizeY());
+  if (layer.size() != static_cast<size_t>(size_x) * size_y) return 0;  // nothing fused yet
+  const LocalMapGeometry& g = local.geometry;
+  const double res = grid.getResolution();
+  if (arcs_resolution_ != res || static_cast<int>(arc_start_.size()) != g.count() + 1) sampleArcs(g, res);
+  const float c = static_cast<float>(std::cos(ring.pose.phi)), s = static_cast<float>(std::sin(ring.pose.phi));
+  const float inv_res = static_cast<float>(1.0 / res);
+  const float ox = static_cast<float>((ring.pose.x - grid.getXMin()) / res), oy = static_cast<float>((ring.pose.y - grid.getYMin()) / res);
+  // The map's log-odds at a robot-frame point (0, unknown, outside the grid).
+  auto at = [&](int r) {
+    const float fx = ox + (c * arc_x_[r] - s * arc_y_[r]) * inv_res, fy = oy + (s * arc_x_[r] + c * arc_y_[r]) * inv_res;
+    if (!(fx >= 0.0f && fy >= 0.0f && fx < static_cast<float>(size_x) && fy < static_cast<float>(size_y))) return 0.0f;
+    return layer[static_cast<size_t>(fy) * size_x + static_cast<size_t>(fx)];
+  };
+  int scaled = 0;
+  for (int k = 0; k < g.count(); ++k) {
+    const double p = local.p_occ[k];
+    if (!(p > 0.5) || arc_own_[k] == 0) continue;  // free, unknown or the footprint: kept
+    const int begin = arc_start_[k], own_end = begin + arc_own_[k], end = arc_start_[k + 1];
+    float own = 0.0f, arc = 0.0f;  // unknown (0) is the floor of both
+    for (int r = begin; r < own_end; ++r) own = std::max(own, at(r));
+    arc = own;
+    for (int r = own_end; r < end; ++r) arc = std::max(arc, at(r));
+    const double excess = arc - own - kExplainAwayMargin;
+    if (excess <= 0.0) continue;
+    const double logit = std::log(p / (1.0 - p)) * std::exp(-explain_away_ * excess);
+    local.p_occ[k] = 1.0 / (1.0 + std::exp(-logit));
+    ++scaled;
+  }
+  return scaled;
+}
+
+void LocalMapInserter::conditionOnMap(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid) {
+  occlude(ring, local, grid);
+  explainAway(ring, local, grid);
+}
+
 LocalMapInserter::~LocalMapInserter() = default;
 
 void LocalMapInserter::setPipelined(bool on) {
@@ -214,8 +298,8 @@ void LocalMapInserter::applyOldest(SonarGridMap& grid, bool wait) {
     std::unique_lock<std::mutex> lock(p.mutex);
     if (wait) p.done.wait(lock, [&] { return slot.done; });
   }
-  if (p.occlusion) {
-    occlude(slot.ring, slot.local, grid);
+  if (p.reads_grid) {
+    conditionOnMap(slot.ring, slot.local, grid);
     computeRingEvidence(kernels_.eq4, slot.ring, slot.local, GridFrame(grid), slot.evidence);
   }
   applyEvidence(slot.ring, slot.evidence, grid);
@@ -233,14 +317,14 @@ void LocalMapInserter::finish(SonarGridMap& grid) {
 void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
   if (!pipelined_) {
     model_->fillLocalMap(ring, local_);
-    occlude(ring, local_, grid);
+    conditionOnMap(ring, local_, grid);
     computeRingEvidence(kernels_.eq4, ring, local_, GridFrame(grid), evidence_);
     applyEvidence(ring, evidence_, grid);
     return;
   }
   if (!pipeline_) {
     const int workers = static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
-    pipeline_ = std::make_unique<Pipeline>(model_, kernels_.eq4, GridFrame(grid), workers, occlusion_log_odds_ > 0.0);
+    pipeline_ = std::make_unique<Pipeline>(model_, kernels_.eq4, GridFrame(grid), workers, readsGrid());
   }
   Pipeline& p = *pipeline_;
   // Apply what the workers have finished, in order; when every slot is taken, wait for the oldest.
@@ -265,7 +349,7 @@ void LocalMapInserter::insert(const SonarRing& ring, SonarGridMap& grid) {
 void LocalMapInserter::insertLocalMap(const SonarRing& ring, const LocalMap& local, SonarGridMap& grid) {
   if (pipelined_) throw std::logic_error("LocalMapInserter::insertLocalMap: not while pipelined");
   local_ = local;
-  occlude(ring, local_, grid);
+  conditionOnMap(ring, local_, grid);
   computeRingEvidence(kernels_.eq4, ring, local_, GridFrame(grid), evidence_);
   applyEvidence(ring, evidence_, grid);
 }
@@ -362,6 +446,7 @@ void SonarGridMap::TSonarOptions::loadFromConfigFile(const mrpt::config::CConfig
   ring.max_ring_age_s = source.read_double(section, "max_ring_age", ring.max_ring_age_s);
   occlusion_log_odds = source.read_double(section, "occlusion_log_odds", occlusion_log_odds);
   footprint_clearing = source.read_int(section, "footprint_clearing", footprint_clearing);
+  explain_away = source.read_double(section, "explain_away", explain_away);
 }
 
 void SonarGridMap::TSonarOptions::saveToConfigFile(mrpt::config::CConfigFileBase& target,
@@ -377,6 +462,7 @@ void SonarGridMap::TSonarOptions::saveToConfigFile(mrpt::config::CConfigFileBase
   target.write(section, "max_ring_age", ring.max_ring_age_s);
   target.write(section, "occlusion_log_odds", occlusion_log_odds);
   target.write(section, "footprint_clearing", footprint_clearing);
+  target.write(section, "explain_away", explain_away);
 }
 
 void SonarGridMap::configure(const RobotConfig& robot, std::shared_ptr<RingInserter> inserter) {
@@ -396,6 +482,7 @@ void SonarGridMap::configureFromOptions() {
   ModelSettings settings;
   settings.occlusion_log_odds = sonarOptions.occlusion_log_odds;
   settings.footprint_clearing = sonarOptions.footprint_clearing;
+  settings.explain_away = sonarOptions.explain_away;
   configure(robot, makeInserter(sonarOptions.sensor_model, robot, sonarOptions.nn_model_file, g, nullptr, settings));
   configured_from_options_ = true;
 }
@@ -652,8 +739,9 @@ void SonarGridMap::internal_clear() {
 // Version 1 adds the ring policy, the statistics and the readings waiting for their ring,
 // so that a copy made through serialization (CMultiMetricMap's copy, a particle filter's
 // resampling) goes on mapping exactly as the original would. Version 2 adds the occlusion
-// threshold; version 3 footprint clearing (the option, the cleared cells, the last pose).
-uint8_t SonarGridMap::serializeGetVersion() const { return 3; }
+// threshold; version 3 footprint clearing (the option, the cleared cells, the last pose);
+// version 4 the explaining-away strength.
+uint8_t SonarGridMap::serializeGetVersion() const { return 4; }
 
 void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
   COccupancyGridMap2D::serializeTo(out);
@@ -686,10 +774,11 @@ void SonarGridMap::serializeTo(mrpt::serialization::CArchive& out) const {
   for (uint32_t k : cleared) out << k;
   out << last_cleared_.has_value();
   if (last_cleared_) out << last_cleared_->x << last_cleared_->y << last_cleared_->phi;
+  out << sonarOptions.explain_away;  // version 4
 }
 
 void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t version) {
-  if (version > 3) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
+  if (version > 4) MRPT_THROW_UNKNOWN_SERIALIZATION_VERSION(version);
   COccupancyGridMap2D::serializeFrom(in, COccupancyGridMap2D::serializeGetVersion());
   int32_t cells = 0;
   in >> sonarOptions.sensor_model >> sonarOptions.nn_model_file >> sonarOptions.robot_config_file >> cells >>
@@ -764,6 +853,9 @@ void SonarGridMap::serializeFrom(mrpt::serialization::CArchive& in, uint8_t vers
       last_cleared_ = p;
     }
   }
+  // A map written before version 4 was made without explaining away.
+  sonarOptions.explain_away = 0.0;
+  if (version >= 4) in >> sonarOptions.explain_away;
   // Configure again from the options, as a map made from its definition is, when their files
   // are here (a map read elsewhere for viewing need not have them: it then stays unconfigured
   // and refuses insertions with a clear error).

@@ -43,6 +43,7 @@ struct MapperParams {
   std::string nn_model;      // empty: the shipped params/b21_mlp.yaml
   double occlusion_log_odds = -1.0;  // < 0: the sensor model's default; 0: off
   int footprint_clearing = -1;       // < 0: the sensor model's default; 0: off; 1: on
+  double explain_away = -1.0;        // < 0: the sensor model's default; 0: off
   std::vector<std::string> range_topics{"sonar"};
   std::vector<std::string> sonar_cloud_topics;
   std::string driver;      // range, rflex or rosaria; empty: rflex with cloud topics, else range
@@ -99,6 +100,7 @@ MapperParams readParams(ros::NodeHandle& pnh) {
   param(pnh, "nn_model", p.nn_model);
   param(pnh, "occlusion_log_odds", p.occlusion_log_odds);
   param(pnh, "footprint_clearing", p.footprint_clearing);
+  param(pnh, "explain_away", p.explain_away);
   param(pnh, "range_topics", p.range_topics);
   param(pnh, "sonar_cloud_topics", p.sonar_cloud_topics);
   param(pnh, "base_frame", p.base_frame);
@@ -194,6 +196,8 @@ class MapperNode {
     settings.occlusion_log_odds = p_.occlusion_log_odds;
     if (p_.footprint_clearing > 1) throw InputError("~footprint_clearing must be 1 (on), 0 (off) or negative (the model's default)");
     settings.footprint_clearing = p_.footprint_clearing < 0 ? -1 : p_.footprint_clearing;
+    if (!std::isfinite(p_.explain_away)) throw InputError("~explain_away must be a number (0: off; negative: the model's default)");
+    settings.explain_away = p_.explain_away < 0.0 ? -1.0 : p_.explain_away;
     map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}, nullptr, settings));
     if (p_.correct_odometry) {
       PoseCorrectionOptions c;
@@ -279,11 +283,17 @@ class MapperNode {
     const auto* local = dynamic_cast<const LocalMapInserter*>(&map_->inserter());
     return local && local->footprintClearing() ? "on" : "off";
   }
+  std::string explainText() const {
+    const auto* local = dynamic_cast<const LocalMapInserter*>(&map_->inserter());
+    if (!local || local->explainAwayStrength() <= 0.0) return "0 (off)";
+    return std::to_string(local->explainAwayStrength());
+  }
   void logParams() const {
     std::ostringstream s;
     s << "mapper_node parameters:\n  robot_config: " << robot_.source << " (" << robot_.sonars.size() << " sonars)"
       << "\n  model: " << p_.model << "\n  nn_model: " << (p_.nn_model.empty() ? shippedNetworkFor(robot_.name) : givenOrShipped(p_.nn_model, kShippedNetworkFile))
       << "\n  occlusion_log_odds: " << occlusionText() << "\n  footprint_clearing: " << clearingText()
+      << "\n  explain_away: " << explainText()
       << "\n  range_topics: " << join(p_.range_topics) << "\n  sonar_cloud_topics: " << join(p_.sonar_cloud_topics)
       << "\n  driver: " << sonarDriverName(converter_->frames().driver)
       << "\n  base_frame: " << converter_->baseFrameFor("") << (converter_->frames().driver == SonarDriver::kRflex ? " (rflex clouds: their own frame)" : "")

@@ -20,6 +20,10 @@ class InverseSensorModel;
 /// see LocalMapInserter::occlude(). Chosen on validation plants (scripts/ablate_occlusion.sh).
 constexpr double kDefaultOcclusionLogOdds = 2.5;
 
+/// The learned model's explaining-away strength unless a caller gives one: see
+/// LocalMapInserter::explainAway(). Chosen on validation plants (scripts/ablate_explain_away.sh).
+constexpr double kDefaultExplainAway = 1.0;
+
 /// Settings that replace a model's defaults; a negative value keeps the default.
 struct ModelSettings {
   double dead_zone = -1.0;           ///< the network's output dead zone (0: the seed paper's configuration)
@@ -30,6 +34,9 @@ struct ModelSettings {
   /// Footprint clearing (SonarGridMap::clearFootprint()): 1 on, 0 off, -1 the model's
   /// default: on for the learned model, off for the others, which are mapped as published.
   int footprint_clearing = -1;
+  /// Explaining away (LocalMapInserter::explainAway()): 0 off; the default is
+  /// kDefaultExplainAway for the learned model and off for the others.
+  double explain_away = -1.0;
 };
 
 /// What a factory is given to build a model.

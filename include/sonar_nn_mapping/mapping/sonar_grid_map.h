@@ -62,8 +62,15 @@ class LocalMapInserter : public RingInserter {
   void insert(const SonarRing& ring, SonarGridMap& grid) override;
   /// Shares the (immutable) model; the local map is its own (not pipelined).
   std::shared_ptr<RingInserter> clone() const override {
-    return std::make_shared<LocalMapInserter>(model_, occlusion_log_odds_, footprint_clearing_);
+    auto copy = std::make_shared<LocalMapInserter>(model_, occlusion_log_odds_, footprint_clearing_);
+    copy->setExplainAway(explain_away_, arc_half_angle_rad_);
+    return copy;
   }
+  /// Explaining away (see explainAway()): `strength` > 0 turns it on (0: off), `arc_half_angle_rad`
+  /// is the half width of a reading's arc (the sonar's main lobe). Set before the first ring.
+  void setExplainAway(double strength, double arc_half_angle_rad);
+  /// The explaining-away strength (0: off).
+  double explainAwayStrength() const { return explain_away_; }
   bool footprintClearing() const { return footprint_clearing_; }
   /// The occlusion threshold in log-odds (0: off).
   double occlusionLogOdds() const { return occlusion_log_odds_; }
@@ -81,6 +88,19 @@ class LocalMapInserter : public RingInserter {
   /// stops at the wall. It assumes a static world: a cell once confidently occupied is
   /// cleared only through its own local cell. Returns the cells set to 0.5.
   int occlude(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid);
+  /// Explaining away: a sonar echo comes from one surface somewhere on its arc, so when the map
+  /// already holds a confident surface on the arc through a local cell (the circle about the
+  /// robot at the cell's range, +- the arc's half angle), that surface explains the echo and the
+  /// cell's occupied evidence is scaled down: its log-odds times exp(-strength * max(0, l_arc -
+  /// max(l_cell, 0) - kExplainAwayMargin)), with l_arc the largest map log-odds on the arc and
+  /// l_cell the largest within the cell's own width. A gap beside a known obstacle at the same
+  /// range, or the free side of a wall seen obliquely, is then not filled by the arc. Free
+  /// evidence is kept as it is. Returns the cells whose evidence was scaled.
+  int explainAway(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid);
+  /// The map log-odds above the cell's own (l_arc - max(l_cell, 0)) that explaining away
+  /// tolerates before it scales a cell's evidence. Chosen on validation plants
+  /// (scripts/ablate_explain_away.sh).
+  static constexpr double kExplainAwayMargin = 1.0;
   /// Pipelined: worker threads (one per core, at most 4) compute the next rings' local maps
   /// and Eq. 4 while the caller's thread applies the earlier ones' evidence strictly in ring
   /// order, so the map is the same; the grid lags by up to 16 rings until finish(). The
@@ -94,6 +114,11 @@ class LocalMapInserter : public RingInserter {
   struct Pipeline;
   void applyOldest(SonarGridMap& grid, bool wait);
   void applyEvidence(const SonarRing& ring, const RingEvidence& evidence, SonarGridMap& grid) const;
+  /// Occlusion and explaining away, the steps that read the grid before a ring is fused.
+  void conditionOnMap(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid);
+  bool readsGrid() const { return occlusion_log_odds_ > 0.0 || explain_away_ > 0.0; }
+  /// Fills arc_start_, arc_own_, arc_x_ and arc_y_ for this geometry and grid resolution.
+  void sampleArcs(const LocalMapGeometry& g, double resolution);
   std::shared_ptr<const InverseSensorModel> model_;
   kernels::Kernels kernels_;  ///< the Eq. 4 and Bayes kernels chosen for this CPU
   double occlusion_log_odds_ = 0.0;
@@ -103,6 +128,13 @@ class LocalMapInserter : public RingInserter {
   std::vector<int> ray_start_;
   std::vector<float> ray_x_, ray_y_;
   double rays_resolution_ = 0.0;  ///< the grid resolution the rays were sampled for
+  double explain_away_ = 0.0;
+  double arc_half_angle_rad_ = 0.0;
+  /// Per local cell, its arc's points in the robot frame (arc_start_[k] .. arc_start_[k + 1]
+  /// index arc_x_, arc_y_), those within the cell's own width first (arc_own_[k] of them).
+  std::vector<int> arc_start_, arc_own_;
+  std::vector<float> arc_x_, arc_y_;
+  double arcs_resolution_ = 0.0;
   bool pipelined_ = false;
   std::unique_ptr<Pipeline> pipeline_;  ///< started by the first ring once pipelined
   LocalMap local_;
@@ -161,6 +193,9 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
     /// Footprint clearing (SonarGridMap::clearFootprint()): 1 on, 0 off (the seed paper's
     /// mapping), -1 the sensor model's default (on for the learned model).
     int footprint_clearing = -1;
+    /// Explaining away (LocalMapInserter::explainAway()): its strength, 0 off (the seed
+    /// paper's mapping), -1 the sensor model's default (kDefaultExplainAway for the learned model).
+    double explain_away = -1.0;
     RingPolicy ring;
     void loadFromConfigFile(const mrpt::config::CConfigFileBase& source, const std::string& section) override;
     void saveToConfigFile(mrpt::config::CConfigFileBase& target, const std::string& section) const override;
