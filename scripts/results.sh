@@ -113,6 +113,9 @@ have "$WORK/occlusion.md" || "$ROOT/scripts/ablate_occlusion.sh" "$WORK/occlusio
 echo "results: footprint clearing (validation plants)" >&2
 have "$WORK/footprint_clearing.md" || "$ROOT/scripts/ablate_footprint_clearing.sh" "$WORK/footprint_clearing" "$WORK/footprint_clearing.md" > /dev/null
 
+echo "results: explaining away (validation plants)" >&2
+have "$WORK/explain_away.md" || "$ROOT/scripts/ablate_explain_away.sh" "$WORK/explain_away" "$WORK/explain_away.md" > /dev/null
+
 echo "results: network size ablation (validation plants)" >&2
 have "$WORK/network_size.md" || "$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
 
@@ -276,6 +279,19 @@ print("made from (its frame) and along the true path that the map calls occupied
 print("a wall on the path (a few cells in ten thousand), so the scores do not move; with drifting odometry the cells under")
 print("the true path that come out occupied are walls misplaced by the drift, which clearing in the map's frame cannot move.\n")
 print(open(os.path.join(work, "footprint_clearing.md")).read())
+
+print("## Explaining away (validation plants)\n")
+print("A sonar echo comes from one surface somewhere on the reading's arc, but the learned model, like every cone model,")
+print("gives the whole arc occupied evidence. Where the arc crosses a gap beside an obstacle at the same range (a box or a")
+print("pillar near a wall), or runs across the free side of a wall seen obliquely, it fills free space that no later reading")
+print("may clear: the robot sees into such a gap only from afar. With explaining away (`--explain-away S`, `explain_away` in")
+print("the .ini, `~explain_away` on the node) the mapper looks, for each local cell the network calls occupied, along the arc")
+print("through it (the circle about the robot at the cell's range, +- the sonar's main-lobe half angle): where the map already")
+print("holds a surface surer than the cell's own by more than 1 in log-odds, that surface explains the echo and the cell's")
+print("occupied log-odds are scaled by exp(-S x the excess). Free evidence is never scaled. It is off by default, the seed")
+print("paper's configuration. By `scripts/ablate_explain_away.sh`: means over validation plants (random seeds 500-529) and six")
+print("rooms written for it, whose obstacles stand 0.75-1.0 m from a wall or in a corner, with those gaps as doorways.\n")
+print(open(os.path.join(work, "explain_away.md")).read())
 
 print("## The output dead zone (validation plants)\n")
 print("The learned model's outputs within the dead zone of 0.5 fuse as 0.5, those beyond move that much towards it")

@@ -20,9 +20,11 @@ class InverseSensorModel;
 /// see LocalMapInserter::occlude(). Chosen on validation plants (scripts/ablate_occlusion.sh).
 constexpr double kDefaultOcclusionLogOdds = 2.5;
 
-/// The learned model's explaining-away strength unless a caller gives one: see
-/// LocalMapInserter::explainAway(). Chosen on validation plants (scripts/ablate_explain_away.sh).
-constexpr double kDefaultExplainAway = 1.0;
+/// The explaining-away strength unless a caller gives one (see LocalMapInserter::explainAway()):
+/// off. On validation plants (scripts/ablate_explain_away.sh) strength 1 opens gaps beside
+/// obstacles and raises balanced accuracy, but costs wall recall on smooth walls, so it is an
+/// option (--explain-away 1) rather than the default.
+constexpr double kDefaultExplainAway = 0.0;
 
 /// Settings that replace a model's defaults; a negative value keeps the default.
 struct ModelSettings {
@@ -34,8 +36,8 @@ struct ModelSettings {
   /// Footprint clearing (SonarGridMap::clearFootprint()): 1 on, 0 off, -1 the model's
   /// default: on for the learned model, off for the others, which are mapped as published.
   int footprint_clearing = -1;
-  /// Explaining away (LocalMapInserter::explainAway()): 0 off; the default is
-  /// kDefaultExplainAway for the learned model and off for the others.
+  /// Explaining away (LocalMapInserter::explainAway()): its strength, 0 off; the default is
+  /// kDefaultExplainAway (off).
   double explain_away = -1.0;
 };
 
