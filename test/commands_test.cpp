@@ -279,6 +279,35 @@ TEST(Commands, FootprintClearingFreesThePathAndKeepsTheScores) {
   EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--footprint-clearing", "2", "--out", r.dir + "/two"}), 2);
 }
 
+// Explaining away is off by default and turned on with --explain-away: it only ever lowers
+// occupied evidence, so the map calls fewer cells occupied, with its balanced accuracy kept;
+// the summary says which was used, and with --config the .ini decides.
+TEST(Commands, ExplainAwayIsAnOptionThatThinsTheOccupiedCells) {
+  const SimulatedPlant r = simulatedPlant1();
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--out", r.dir + "/plain"}), 0);
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--explain-away", "1", "--out", r.dir + "/explained"}), 0);
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(readTextFile(r.dir + "/plain/summary.json"))["explain_away"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(readTextFile(r.dir + "/explained/summary.json"))["explain_away"].get<double>(), 1.0);
+  auto occupied = [](const std::string& dir) {
+    const Raster<double>& p = loadMapServer(dir + "/map.yaml").occupancy_probability;
+    int n = 0;
+    for (int iy = 0; iy < p.height; ++iy)
+      for (int ix = 0; ix < p.width; ++ix) n += p.at(ix, iy) >= 0.65;
+    return n;
+  };
+  const int plain = occupied(r.dir + "/plain"), explained = occupied(r.dir + "/explained");
+  const MapScore s_plain = scoreOf(r, r.dir + "/plain"), s_explained = scoreOf(r, r.dir + "/explained");
+  std::printf("[ figures  ] plant1 occupied cells: %d off, %d with --explain-away 1; balanced accuracy %.4f / %.4f\n", plain, explained,
+              s_plain.balanced_accuracy, s_explained.balanced_accuracy);
+  EXPECT_LT(explained, plain);
+  EXPECT_GT(s_explained.balanced_accuracy, s_plain.balanced_accuracy - 0.01);
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--explain-away", "1", "--config",
+                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
+            2);
+  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--explain-away", "-1", "--out", r.dir + "/negative"}), 2);
+}
+
 // `map` writes the poses it inserted each ring at; `eval --estimated-trajectory` measures
 // them against the true path: nothing with exact odometry, centimetres with a noisy one.
 TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
