@@ -148,11 +148,42 @@ LocalMapInserter::LocalMapInserter(std::shared_ptr<const InverseSensorModel> mod
   }
 }
 
+namespace {
+
+// The grid's exact log-odds seen from a ring's pose: the value at a point of the robot frame.
+class GridFromRing {
+ public:
+  GridFromRing(const SonarRing& ring, const SonarGridMap& grid)
+      : layer_(grid.exactLayerValues()),
+        size_x_(static_cast<int>(grid.getSizeX())),
+        size_y_(static_cast<int>(grid.getSizeY())),
+        c_(static_cast<float>(std::cos(ring.pose.phi))),
+        s_(static_cast<float>(std::sin(ring.pose.phi))),
+        inv_res_(static_cast<float>(1.0 / grid.getResolution())),
+        // The robot centre in grid coordinates (cells); each point is rotated into the grid's frame.
+        ox_(static_cast<float>((ring.pose.x - grid.getXMin()) / grid.getResolution())),
+        oy_(static_cast<float>((ring.pose.y - grid.getYMin()) / grid.getResolution())) {}
+  /// False until something has been fused (the exact layer does not cover the grid yet).
+  bool ready() const { return layer_.size() == static_cast<size_t>(size_x_) * size_y_; }
+  /// The log-odds at robot-frame point (x, y); 0 (unknown) outside the grid.
+  float at(float x, float y) const {
+    const float fx = ox_ + (c_ * x - s_ * y) * inv_res_, fy = oy_ + (s_ * x + c_ * y) * inv_res_;
+    if (!(fx >= 0.0f && fy >= 0.0f && fx < static_cast<float>(size_x_) && fy < static_cast<float>(size_y_))) return 0.0f;
+    return layer_[static_cast<size_t>(fy) * size_x_ + static_cast<size_t>(fx)];
+  }
+
+ private:
+  const std::vector<float>& layer_;
+  int size_x_, size_y_;
+  float c_, s_, inv_res_, ox_, oy_;
+};
+
+}  // namespace
+
 int LocalMapInserter::occlude(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid) {
   if (occlusion_log_odds_ <= 0.0) return 0;
-  const std::vector<float>& layer = grid.exactLayerValues();
-  const int size_x = static_cast<int>(grid.getSizeX()), size_y = static_cast<int>(grid.getSizeY());
-  if (layer.size() != static_cast<size_t>(size_x) * size_y) return 0;  // nothing fused yet
+  const GridFromRing view(ring, grid);
+  if (!view.ready()) return 0;  // nothing fused yet
   const LocalMapGeometry& g = local.geometry;
   const double res = grid.getResolution();
   if (rays_resolution_ != res || static_cast<int>(ray_start_.size()) != g.count() + 1) {
@@ -176,18 +207,13 @@ int LocalMapInserter::occlude(const SonarRing& ring, LocalMap& local, const Sona
     }
     rays_resolution_ = res;
   }
-  const float c = static_cast<float>(std::cos(ring.pose.phi)), s = static_cast<float>(std::sin(ring.pose.phi));
-  const float inv_res = static_cast<float>(1.0 / res);
-  // The robot centre in grid coordinates (cells); each ray point is rotated into the grid's frame.
-  const float ox = static_cast<float>((ring.pose.x - grid.getXMin()) / res), oy = static_cast<float>((ring.pose.y - grid.getYMin()) / res);
+  // The threshold is > 0, so a point outside the grid (unknown) never occludes.
   const float threshold = static_cast<float>(occlusion_log_odds_);
   int occluded = 0;
   for (int k = 0; k < g.count(); ++k) {
     if (local.p_occ[k] == 0.5) continue;  // says nothing anyway
     for (int r = ray_start_[k]; r < ray_start_[k + 1]; ++r) {
-      const float fx = ox + (c * ray_x_[r] - s * ray_y_[r]) * inv_res, fy = oy + (s * ray_x_[r] + c * ray_y_[r]) * inv_res;
-      if (!(fx >= 0.0f && fy >= 0.0f && fx < static_cast<float>(size_x) && fy < static_cast<float>(size_y))) continue;
-      if (layer[static_cast<size_t>(fy) * size_x + static_cast<size_t>(fx)] >= threshold) {
+      if (view.at(ray_x_[r], ray_y_[r]) >= threshold) {
         local.p_occ[k] = 0.5;
         ++occluded;
         break;
@@ -243,21 +269,12 @@ void LocalMapInserter::sampleArcs(const LocalMapGeometry& g, double resolution) 
 
 int LocalMapInserter::explainAway(const SonarRing& ring, LocalMap& local, const SonarGridMap& grid) {
   if (explain_away_ <= 0.0) return 0;
-  const std::vector<float>& layer = grid.exactLayerValues();
-  const int size_x = static_cast<int>(grid.getSizeX()), size_y = static_cast<int>(grid.getSizeY());
-  if (layer.size() != static_cast<size_t>(size_x) * size_y) return 0;  // nothing fused yet
+  const GridFromRing view(ring, grid);
+  if (!view.ready()) return 0;  // nothing fused yet
   const LocalMapGeometry& g = local.geometry;
   const double res = grid.getResolution();
   if (arcs_resolution_ != res || static_cast<int>(arc_start_.size()) != g.count() + 1) sampleArcs(g, res);
-  const float c = static_cast<float>(std::cos(ring.pose.phi)), s = static_cast<float>(std::sin(ring.pose.phi));
-  const float inv_res = static_cast<float>(1.0 / res);
-  const float ox = static_cast<float>((ring.pose.x - grid.getXMin()) / res), oy = static_cast<float>((ring.pose.y - grid.getYMin()) / res);
-  // The map's log-odds at a robot-frame point (0, unknown, outside the grid).
-  auto at = [&](int r) {
-    const float fx = ox + (c * arc_x_[r] - s * arc_y_[r]) * inv_res, fy = oy + (s * arc_x_[r] + c * arc_y_[r]) * inv_res;
-    if (!(fx >= 0.0f && fy >= 0.0f && fx < static_cast<float>(size_x) && fy < static_cast<float>(size_y))) return 0.0f;
-    return layer[static_cast<size_t>(fy) * size_x + static_cast<size_t>(fx)];
-  };
+  auto at = [&](int r) { return view.at(arc_x_[r], arc_y_[r]); };
   int scaled = 0;
   for (int k = 0; k < g.count(); ++k) {
     const double p = local.p_occ[k];
