@@ -178,6 +178,15 @@ TEST(Commands, ActionAndSensoryFrameRawlogsMapLikeObservationOnlyOnes) {
 namespace sonar_nn {
 namespace {
 
+// `map` with `option value` and --config refuses (the .ini decides there) and writes nothing.
+void expectRefusedWithConfig(const SimulatedPlant& r, const std::string& option, const std::string& value) {
+  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", option, value, "--config",
+                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
+            2)
+      << option;
+  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml")) << option;
+}
+
 nlohmann::json evalJson(const std::vector<std::string>& args) {
   testing::internal::CaptureStdout();
   const int code = cli::run(args);
@@ -203,10 +212,7 @@ TEST(Commands, MaxRingRotationDropsTheTurningRings) {
   EXPECT_GT(straight["rings_dropped_for_motion"].get<size_t>(), 0u);
   EXPECT_EQ(straight["rings"].get<size_t>() + straight["rings_dropped_for_motion"].get<size_t>(), all["rings"].get<size_t>());
   EXPECT_GT(straight["rings"].get<size_t>(), all["rings"].get<size_t>() / 2);  // the straight legs stay
-  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--max-ring-rotation", "5", "--config",
-                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
-            2);
-  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
+  expectRefusedWithConfig(r, "--max-ring-rotation", "5");
 }
 
 // Occlusion (on by default for the learned model) keeps readings from saying anything behind
@@ -226,10 +232,7 @@ TEST(Commands, OcclusionThinsTheWallsWithoutCarvingThroughThem) {
   EXPECT_GT(on.wall_recall, off.wall_recall - 0.05);
   EXPECT_GT(on.balanced_accuracy, off.balanced_accuracy - 0.005);
   // The .ini decides with --config.
-  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--occlusion", "1", "--config",
-                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
-            2);
-  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
+  expectRefusedWithConfig(r, "--occlusion", "1");
   EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--occlusion", "-1", "--out", r.dir + "/negative"}), 2);
 }
 
@@ -272,10 +275,7 @@ TEST(Commands, FootprintClearingFreesThePathAndKeepsTheScores) {
   EXPECT_GT(s_on.balanced_accuracy, s_off.balanced_accuracy - 0.005);
   EXPECT_GT(s_on.wall_precision, s_off.wall_precision - 0.01);
   // The .ini decides with --config.
-  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--footprint-clearing", "1", "--config",
-                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
-            2);
-  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
+  expectRefusedWithConfig(r, "--footprint-clearing", "1");
   EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--footprint-clearing", "2", "--out", r.dir + "/two"}), 2);
 }
 
@@ -301,10 +301,7 @@ TEST(Commands, ExplainAwayIsAnOptionThatThinsTheOccupiedCells) {
               s_plain.balanced_accuracy, s_explained.balanced_accuracy);
   EXPECT_LT(explained, plain);
   EXPECT_GT(s_explained.balanced_accuracy, s_plain.balanced_accuracy - 0.01);
-  EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--explain-away", "1", "--config",
-                      std::string(SONAR_NN_SOURCE_DIR) + "/params/mlp_sonar_map.ini", "--out", r.dir + "/both"}),
-            2);
-  EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml"));
+  expectRefusedWithConfig(r, "--explain-away", "1");
   EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--explain-away", "-1", "--out", r.dir + "/negative"}), 2);
 }
 

@@ -275,9 +275,9 @@ TEST(Mapping, OcclusionLeavesWhatLiesBehindAKnownWall) {
 // Explaining away: a post known at (1.0, 0.0) and a ring whose local map puts an arc of
 // occupied cells 1 m away across the beam (bearings -0.3 to 0.3 rad). The post explains the
 // echo: the arc's cells beside it (within the beam's half angle of it), whose own cells the
-// map does not hold, lose nearly all
-// their occupied evidence, the cells on the post keep theirs, free cells are untouched; an arc
-// on the other side, with nothing known on it, is left as it is; with strength 0 nothing moves.
+// map does not hold, lose nearly all their occupied evidence, the cells on the post keep
+// theirs, free cells are untouched; an arc on the other side, with nothing known on it, is
+// left as it is; with strength 0 nothing moves.
 TEST(Mapping, ExplainAwayLeavesTheGapBesideAKnownObstacleOpen) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   for (const double strength : {0.0, 1.0}) {
@@ -323,11 +323,7 @@ TEST(Mapping, ExplainAwayLeavesTheGapBesideAKnownObstacleOpen) {
     std::printf("[ figures  ] explain away %.1f: %d cells scaled; beside the post P <= %.3f\n", strength, scaled, beside_max);
     for (int k : post) EXPECT_DOUBLE_EQ(local.p_occ[k], 0.9);
     for (int k : free_cells) EXPECT_DOUBLE_EQ(local.p_occ[k], 0.2);
-    for (int k : behind) {
-      if (std::abs(g.cellCentre(k % g.cells, k / g.cells).x()) > 0.5 && g.cellCentre(k % g.cells, k / g.cells).x() < 0.0) {
-        EXPECT_DOUBLE_EQ(local.p_occ[k], 0.9);
-      }
-    }
+    for (int k : behind) EXPECT_DOUBLE_EQ(local.p_occ[k], 0.9);
     if (strength > 0.0) {
       EXPECT_GE(scaled, static_cast<int>(beside.size()));
       EXPECT_LT(beside_max, 0.55);

@@ -248,18 +248,21 @@ void LocalMapInserter::sampleArcs(const LocalMapGeometry& g, double resolution) 
     if (!g.isFootprint(i, j)) {
       const Vec2 q = g.cellCentre(i, j);
       const double rho = q.norm(), bearing = std::atan2(q.y(), q.x());
-      const double step = resolution / rho, own_half = 0.5 * g.cell_m / rho;
+      const double step = resolution / rho;
       const int steps = static_cast<int>(arc_half_angle_rad_ / step);
-      // The points within the cell's own width first (the centre among them), then the rest.
-      for (int pass = 0; pass < 2; ++pass) {
-        for (int n = -steps; n <= steps; ++n) {
-          const double da = n * step;
-          if ((std::abs(da) <= own_half) != (pass == 0)) continue;
-          arc_x_.push_back(static_cast<float>(rho * std::cos(bearing + da)));
-          arc_y_.push_back(static_cast<float>(rho * std::sin(bearing + da)));
-          if (pass == 0) ++own;
-        }
+      // Points n steps along the arc: those within the cell's own width first (|n| <= own_steps,
+      // the centre among them), then the rest on both sides.
+      const int own_steps = std::min(steps, static_cast<int>(0.5 * g.cell_m / resolution + 1e-9));
+      auto add = [&](int n) {
+        arc_x_.push_back(static_cast<float>(rho * std::cos(bearing + n * step)));
+        arc_y_.push_back(static_cast<float>(rho * std::sin(bearing + n * step)));
+      };
+      for (int n = -own_steps; n <= own_steps; ++n) add(n);
+      for (int n = own_steps + 1; n <= steps; ++n) {
+        add(n);
+        add(-n);
       }
+      own = 2 * own_steps + 1;
     }
     arc_own_.push_back(own);
     arc_start_.push_back(static_cast<int>(arc_x_.size()));
@@ -280,9 +283,9 @@ int LocalMapInserter::explainAway(const SonarRing& ring, LocalMap& local, const 
     const double p = local.p_occ[k];
     if (!(p > 0.5) || arc_own_[k] == 0) continue;  // free, unknown or the footprint: kept
     const int begin = arc_start_[k], own_end = begin + arc_own_[k], end = arc_start_[k + 1];
-    float own = 0.0f, arc = 0.0f;  // unknown (0) is the floor of both
+    float own = 0.0f;  // unknown (0) is the floor of both
     for (int r = begin; r < own_end; ++r) own = std::max(own, at(r));
-    arc = own;
+    float arc = own;
     for (int r = own_end; r < end; ++r) arc = std::max(arc, at(r));
     const double excess = arc - own - kExplainAwayMargin;
     if (excess <= 0.0) continue;

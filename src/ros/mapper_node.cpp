@@ -197,7 +197,7 @@ class MapperNode {
     if (p_.footprint_clearing > 1) throw InputError("~footprint_clearing must be 1 (on), 0 (off) or negative (the model's default)");
     settings.footprint_clearing = p_.footprint_clearing < 0 ? -1 : p_.footprint_clearing;
     if (!std::isfinite(p_.explain_away)) throw InputError("~explain_away must be a number (0: off; negative: the model's default)");
-    settings.explain_away = p_.explain_away < 0.0 ? -1.0 : p_.explain_away;
+    settings.explain_away = p_.explain_away;  // negative: the default
     map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}, nullptr, settings));
     if (p_.correct_odometry) {
       PoseCorrectionOptions c;
