@@ -361,6 +361,25 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
   }
 
+  // --correction-lag reaches the matcher: the lagged match places the rings elsewhere than the
+  // match against the map as it is; without --correct-poses it is refused.
+  {
+    const std::string run = dir + "/run1";
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/matched", "--correct-poses"}), 0);
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/lagged", "--correct-poses", "--correction-lag", "10"}), 0);
+    const auto matched = loadTimedTrajectory(run + "/matched/trajectory.txt");
+    const auto lagged = loadTimedTrajectory(run + "/lagged/trajectory.txt");
+    ASSERT_EQ(matched.size(), lagged.size());
+    double apart = 0.0;
+    for (size_t k = 0; k < matched.size(); ++k) {
+      apart = std::max(apart, std::hypot(matched[k].pose.x - lagged[k].pose.x, matched[k].pose.y - lagged[k].pose.y));
+    }
+    std::printf("[ figures  ] --correction-lag 10 against 0: poses up to %.4f m apart over %zu rings\n", apart, matched.size());
+    EXPECT_GT(apart, 0.001);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correction-lag", "10"}), 0);
+    EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
+  }
+
   // The network asked on a finer local grid (6 cm, 48 x 48, the footprint still 48 cm) maps
   // the same plant as well, with walls at least as thin; a cell size out of range is refused.
   const std::string run = dir + "/run0";

@@ -137,6 +137,59 @@ TEST(PoseCorrection, RecoversAnInjectedOffsetInARoom) {
   EXPECT_LT(oracle.phi, 0.2 * dphi);
 }
 
+// With a lag, correct() matches against a copy of the map taken lag_rings rings or more before:
+// what was fused since does not pull the pose. Rings off the truth by a known offset are fed
+// with an empty map for the first copy, then with the room's map: until the copy of the room's
+// map is lag_rings old, the poses stay where odometry puts them (a corrector without the lag
+// moves them at once); from then on they are pulled towards the truth.
+TEST(PoseCorrection, ALaggedMatchIgnoresWhatWasFusedSince) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  SimulationOptions sim;
+  sim.seed = 3;
+  const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+  const MappedRun truth = mapRun(robot, run, true);
+  SonarGridMap empty(-3, 14.0, -3, 10, 0.05f);
+  const int lag = 4;
+  PoseCorrectionOptions o;
+  o.score_weight = 0.2;
+  o.odometry_noise = {0.05, 0.05, 0.05, 0.05};
+  o.lag_rings = lag;
+  PoseCorrectionOptions now = o;
+  now.lag_rings = 0;
+  PoseCorrector lagged(makeLearnedModel(robot, ""), o), current(makeLearnedModel(robot, ""), now);
+  const Pose2 offset{0.08, -0.05, 0.0};
+  const size_t first = 40, rings = 4 * lag;
+  ASSERT_GT(truth.rings.size(), first + rings);
+  double moved_before = 0.0, moved_now = 0.0, moved_first = 0.0, error_after = 0.0;
+  for (size_t k = 0; k < rings; ++k) {
+    SonarRing ring = truth.rings[first + k];
+    const Pose2 true_pose = ring.pose;
+    ring.pose = Pose2{true_pose.x + offset.x, true_pose.y + offset.y, true_pose.phi};  // odometry's motion stays exact
+    const SonarGridMap& grid = k < static_cast<size_t>(lag) ? empty : *truth.map;
+    const PoseCorrection a = lagged.correct(ring, grid);
+    const PoseCorrection b = current.correct(ring, grid);
+    const double error = std::hypot(a.corrected.x - true_pose.x, a.corrected.y - true_pose.y);
+    if (k < 2 * static_cast<size_t>(lag)) {
+      // The copy matched is of the empty map: nothing to pull the pose.
+      moved_before = std::max(moved_before, std::hypot(a.corrected.x - a.predicted.x, a.corrected.y - a.predicted.y));
+      if (k >= static_cast<size_t>(lag)) moved_now = std::max(moved_now, std::hypot(b.corrected.x - b.predicted.x, b.corrected.y - b.predicted.y));
+    } else {
+      if (k == 2 * static_cast<size_t>(lag)) moved_first = std::hypot(a.corrected.x - a.predicted.x, a.corrected.y - a.predicted.y);
+      error_after += error / (rings - 2 * lag);
+    }
+  }
+  const double off = std::hypot(offset.x, offset.y);
+  std::printf("[ figures  ] lag %d rings, offset %.3f m: largest move while the copy is of the empty map %.4f m (without the lag "
+              "%.4f m); the first ring matched against the room's copy moved %.4f m; mean error of the %zu rings from then on "
+              "%.4f m\n",
+              lag, off, moved_before, moved_now, moved_first, rings - 2 * lag, error_after);
+  EXPECT_LT(moved_before, 1e-9);
+  EXPECT_GT(moved_now, 0.005);
+  EXPECT_GT(moved_first, 0.02);
+  EXPECT_LT(error_after, 0.75 * off);
+}
+
 // A straight corridor, 12 m of parallel walls and nothing else: across the axis and in heading
 // the walls say where the robot is, along it nothing does, so with exact odometry the corrected
 // along-axis position must stay with odometry's.

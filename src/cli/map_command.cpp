@@ -59,6 +59,7 @@ struct MapOptions {
   double correction_weight = -1.0;
   int correction_steps = 0;
   int correction_window = 0;
+  int correction_lag = -1;  // -1: the default
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
   std::string out;
@@ -294,6 +295,7 @@ void runMap(const MapOptions& o) {
     if (o.correction_weight >= 0.0) c.score_weight = o.correction_weight;
     if (o.correction_steps > 0) c.search_steps = o.correction_steps;
     if (o.correction_window > 0) c.window_rings = o.correction_window;
+    if (o.correction_lag >= 0) c.lag_rings = o.correction_lag;
     if (o.particles > 0) {
       ParticleFilterOptions f;
       f.particles = o.particles;
@@ -391,6 +393,12 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--correction-window", o->correction_window,
                   "With --correct-poses: rings matched together, the newest and those before it placed by odometry (default 1)")
       ->check(CLI::Range(1, 100))
+      ->needs("--correct-poses");
+  cmd->add_option("--correction-lag", o->correction_lag,
+                  "With --correct-poses: match against the map as it was this many rings before or more, not the rings\n"
+                  "just fused from the poses being corrected (default " +
+                      std::to_string(PoseCorrectionOptions{}.lag_rings) + "; 0: the map as it is)")
+      ->check(CLI::Range(0, 100000))
       ->needs("--correct-poses");
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");

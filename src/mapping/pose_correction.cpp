@@ -26,6 +26,10 @@ std::unique_ptr<PoseCorrector> PoseCorrector::clone() const {
   copy->last_ = last_;
   copy->rings_ = rings_;
   copy->window_rings_ = window_rings_;
+  copy->lagged_ = lagged_;
+  copy->lagged_.view.log_odds = copy->lagged_.log_odds.empty() ? nullptr : copy->lagged_.log_odds.data();
+  copy->pending_ = pending_;
+  copy->pending_.view.log_odds = copy->pending_.log_odds.empty() ? nullptr : copy->pending_.log_odds.data();
   return copy;
 }
 
@@ -40,31 +44,54 @@ void PoseCorrector::gatherPoints(std::vector<Point>& points) {
                          [&](const Vec2& at, double l) { points.push_back(Point{at, static_cast<float>(l)}); });
 }
 
-void PoseCorrector::loadWindow(const SonarGridMap& grid, const Pose2& centre, double reach_m) {
-  const double res = grid.getResolution();
-  inv_res_ = 1.0 / res;
-  const int nx = static_cast<int>(grid.getSizeX()), ny = static_cast<int>(grid.getSizeY());
-  const int ix0 = static_cast<int>(std::floor((centre.x - reach_m - grid.getXMin()) * inv_res_));
-  const int iy0 = static_cast<int>(std::floor((centre.y - reach_m - grid.getYMin()) * inv_res_));
+PoseCorrector::MapView PoseCorrector::viewOf(const SonarGridMap& grid, std::vector<float>& scratch) const {
+  MapView v;
+  v.nx = static_cast<int>(grid.getSizeX());
+  v.ny = static_cast<int>(grid.getSizeY());
+  v.x_min = grid.getXMin();
+  v.y_min = grid.getYMin();
+  v.res = grid.getResolution();
+  const std::vector<float>& layer = grid.exactLayerValues();
+  if (layer.size() == static_cast<size_t>(v.nx) * v.ny) {
+    v.log_odds = layer.data();
+    return v;
+  }
+  scratch.resize(static_cast<size_t>(v.nx) * v.ny);  // MRPT's cells only: their probability as log-odds
+  for (int iy = 0; iy < v.ny; ++iy) {
+    for (int ix = 0; ix < v.nx; ++ix) {
+      const double p = std::clamp(static_cast<double>(grid.getCell(ix, iy)), 1e-6, 1.0 - 1e-6);
+      scratch[static_cast<size_t>(iy) * v.nx + ix] = static_cast<float>(std::log(p / (1.0 - p)));
+    }
+  }
+  v.log_odds = scratch.data();
+  return v;
+}
+
+void PoseCorrector::takeSnapshot(const SonarGridMap& grid, Snapshot& into) const {
+  const MapView v = viewOf(grid, into.log_odds);
+  if (v.log_odds != into.log_odds.data()) into.log_odds.assign(v.log_odds, v.log_odds + static_cast<size_t>(v.nx) * v.ny);
+  into.view = v;
+  into.view.log_odds = into.log_odds.data();
+}
+
+void PoseCorrector::loadWindow(const MapView& map, const Pose2& centre, double reach_m) {
+  inv_res_ = 1.0 / map.res;
+  const int nx = map.nx, ny = map.ny;
+  const int ix0 = static_cast<int>(std::floor((centre.x - reach_m - map.x_min) * inv_res_));
+  const int iy0 = static_cast<int>(std::floor((centre.y - reach_m - map.y_min) * inv_res_));
   wx_ = static_cast<int>(std::ceil(2.0 * reach_m * inv_res_)) + 2;
   wy_ = wx_;
-  wx0_ = grid.getXMin() + (ix0 + 0.5) * res;  // the window may reach past the grid: zeros there
-  wy0_ = grid.getYMin() + (iy0 + 0.5) * res;
+  wx0_ = map.x_min + (ix0 + 0.5) * map.res;  // the window may reach past the grid: zeros there
+  wy0_ = map.y_min + (iy0 + 0.5) * map.res;
   window_.assign(static_cast<size_t>(wx_) * wy_, 0.0f);
-  const std::vector<float>& layer = grid.exactLayerValues();
-  const bool exact = layer.size() == static_cast<size_t>(nx) * ny;
   const int u0 = std::max(0, -ix0), u1 = std::min(wx_, nx - ix0);  // the window's columns inside the grid
   for (int v = 0; v < wy_; ++v) {
     const int iy = iy0 + v;
     if (iy < 0 || iy >= ny || u0 >= u1) continue;
+    // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown (vectorised over the row).
+    const float* l = map.log_odds + static_cast<size_t>(iy) * nx + ix0;
     float* row = &window_[static_cast<size_t>(v) * wx_];
-    if (exact) {
-      // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown (vectorised over the row).
-      const float* l = &layer[static_cast<size_t>(iy) * nx + ix0];
-      Eigen::Map<Eigen::ArrayXf>(row + u0, u1 - u0) = (0.5f * Eigen::Map<const Eigen::ArrayXf>(l + u0, u1 - u0)).tanh();
-    } else {
-      for (int u = u0; u < u1; ++u) row[u] = 2.0f * grid.getCell(ix0 + u, iy) - 1.0f;
-    }
+    Eigen::Map<Eigen::ArrayXf>(row + u0, u1 - u0) = (0.5f * Eigen::Map<const Eigen::ArrayXf>(l + u0, u1 - u0)).tanh();
   }
 }
 
@@ -82,7 +109,15 @@ const PoseCorrection& PoseCorrector::correct(const SonarRing& ring, const SonarG
     sigma_r = std::min(sigma_r, o.max_search_phi_rad / o.search_steps);
   }
   addToWindow(ring);
-  last_ = match(ring, predicted, sigma_t, sigma_r, grid);
+  if (o.lag_rings <= 0) {
+    last_ = match(ring, predicted, sigma_t, sigma_r, grid);
+  } else {
+    if (rings_ % static_cast<size_t>(o.lag_rings) == 0) {  // the older copy is now lag_rings old
+      std::swap(lagged_, pending_);
+      takeSnapshot(grid, pending_);
+    }
+    last_ = matchView(ring, predicted, sigma_t, sigma_r, lagged_.view);
+  }
   ++rings_;
   return last_;
 }
@@ -135,6 +170,11 @@ void PoseCorrector::windowPoints(const Pose2& odometry) {
 
 PoseCorrection PoseCorrector::match(const SonarRing& ring, const Pose2& predicted, double sigma_t, double sigma_r,
                                     const SonarGridMap& grid) {
+  return matchView(ring, predicted, sigma_t, sigma_r, viewOf(grid, converted_));
+}
+
+PoseCorrection PoseCorrector::matchView(const SonarRing& ring, const Pose2& predicted, double sigma_t, double sigma_r,
+                                        const MapView& map) {
   const PoseCorrectionOptions& o = options_;
   PoseCorrection out;
   out.odometry = ring.pose;
@@ -143,14 +183,14 @@ PoseCorrection PoseCorrector::match(const SonarRing& ring, const Pose2& predicte
   out.covariance.diagonal() << sigma_t * sigma_t, sigma_t * sigma_t, sigma_r * sigma_r;
   windowPoints(ring.pose);
   out.cells = static_cast<int>(points_.size());
-  if (out.cells < o.min_cells) return out;
+  if (out.cells < o.min_cells || !map.log_odds || !(map.res > 0.0)) return out;  // nothing to match, or no map yet
 
   // The search grid: K steps of one prior sigma each side, per axis; each candidate's log
   // posterior is the match's log-likelihood plus the odometry prior's.
   const int K = o.search_steps;
   double half = 0.0;
   for (const Point& pt : points_) half = std::max(half, pt.p.norm());
-  loadWindow(grid, predicted, half + K * sigma_t + 2.0 * grid.getResolution());
+  loadWindow(map, predicted, half + K * sigma_t + 2.0 * map.res);
   const int n = 2 * K + 1;
   std::vector<double> log_post(static_cast<size_t>(n) * n * n);
   double best = -1e300;

@@ -62,6 +62,7 @@ struct MapperParams {
   std::vector<double> correction_noise;  // a1..a4; empty: the core's defaults
   double correction_weight = -1.0;       // < 0: the core's default
   int correction_window = 0;             // 0: the core's default
+  int correction_lag = -1;               // < 0: the core's default
   // replay
   std::string rawlog_file;
   double rate = 0.0;  // replay speed factor; 0 = as fast as possible
@@ -118,6 +119,7 @@ MapperParams readParams(ros::NodeHandle& pnh) {
   pnh.getParam("correction_noise", p.correction_noise);
   param(pnh, "correction_weight", p.correction_weight);
   param(pnh, "correction_window", p.correction_window);
+  param(pnh, "correction_lag", p.correction_lag);
   param(pnh, "rawlog_file", p.rawlog_file);
   param(pnh, "rate", p.rate);
   param(pnh, "publish_replay", p.publish_replay);
@@ -210,6 +212,7 @@ class MapperNode {
       }
       if (p_.correction_weight >= 0.0) c.score_weight = p_.correction_weight;
       if (p_.correction_window > 0) c.window_rings = p_.correction_window;
+      if (p_.correction_lag >= 0) c.lag_rings = p_.correction_lag;
       if (!(p_.transform_publish_period > 0)) throw InputError("~transform_publish_period must be > 0");
       if (p_.map_frame.empty() || p_.map_frame == p_.odom_frame) throw InputError("~map_frame must be set and differ from ~odom_frame");
       map_->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot_, p_.nn_model), c));
@@ -301,7 +304,9 @@ class MapperNode {
       << "\n  map_size: " << p_.map_size << "\n  map_update_interval: " << p_.map_update_interval
       << "\n  publish_local_map: " << p_.publish_local_map << "\n  queue_size: " << p_.queue_size
       << "\n  tf_timeout: " << p_.tf_timeout << "\n  correct_odometry: " << p_.correct_odometry
-      << (p_.correct_odometry ? "\n  map_frame: " + p_.map_frame + "\n  transform_publish_period: " + std::to_string(p_.transform_publish_period) : std::string())
+      << (p_.correct_odometry ? "\n  map_frame: " + p_.map_frame + "\n  transform_publish_period: " + std::to_string(p_.transform_publish_period) +
+                                      "\n  correction_lag: " + std::to_string(map_->poseCorrector() ? map_->poseCorrector()->options().lag_rings : 0)
+                                : std::string())
       << "\n  rawlog_file: " << (p_.rawlog_file.empty() ? "(none: live mapping)" : p_.rawlog_file) << "\n  rate: " << p_.rate
       << "\n  publish_replay: " << p_.publish_replay << "\n  publish_clock: " << p_.publish_clock;
     ROS_INFO("%s", s.str().c_str());

@@ -41,6 +41,12 @@ struct PoseCorrectionOptions {
   /// odometry's relative motion (short-range odometry is good; one ring of 24 readings is
   /// sparse) and fused cell by cell.
   int window_rings = 1;
+  /// correct() matches against the map as it was lag_rings to 2 lag_rings rings before (a copy
+  /// taken every lag_rings rings; 0: the map as it is). The rings just fused were placed by the
+  /// poses being corrected, so matching against them follows the drift and adds the match's own
+  /// error to it; an older map holds what was seen before from poses that no longer change.
+  /// Off by default; README.md, "Pose correction", has the measurements.
+  int lag_rings = 0;
 };
 
 /// Calls `add(centre, log_odds)` for each of the local map's cells that says something: outside
@@ -82,7 +88,7 @@ class PoseCorrector {
   std::unique_ptr<PoseCorrector> clone() const;
 
   /// The pose at which to fuse `ring` (whose pose is odometry's), matched against `grid` as it
-  /// is before this ring.
+  /// was options().lag_rings rings or more before this one (as it is, with lag_rings 0).
   const PoseCorrection& correct(const SonarRing& ring, const SonarGridMap& grid);
   /// Adds a ring's local map to the matching window (correct() does it for each ring); its pose
   /// is odometry's.
@@ -119,7 +125,6 @@ class PoseCorrector {
     int count = 0;
   };
   std::vector<Fused> fused_;
-  void loadWindow(const SonarGridMap& grid, const Pose2& centre, double reach_m);
   kernels::Match match_kernel_;  // the match kernel chosen for this CPU
   std::vector<float> xs_, ys_, ws_, offset_x_, offset_y_;  // scratch for the kernel
   std::vector<double> scores_;
@@ -130,6 +135,23 @@ class PoseCorrector {
   std::vector<Point> points_;
   // The global map around the prediction as 2 P - 1, in window cells of the grid's size.
   std::vector<float> window_;
+  // A grid's log-odds layer and where it lies.
+  struct MapView {
+    const float* log_odds = nullptr;  // row-major, nx x ny; null: no map
+    int nx = 0, ny = 0;
+    double x_min = 0, y_min = 0, res = 0;
+  };
+  MapView viewOf(const SonarGridMap& grid, std::vector<float>& scratch) const;
+  struct Snapshot {
+    std::vector<float> log_odds;
+    MapView view;  // of log_odds
+  };
+  void takeSnapshot(const SonarGridMap& grid, Snapshot& into) const;
+  void loadWindow(const MapView& map, const Pose2& centre, double reach_m);
+  Snapshot lagged_, pending_;  // the map lag_rings..2 lag_rings rings ago, and the next copy
+  std::vector<float> converted_;  // a grid without an exact layer, as log-odds
+  PoseCorrection matchView(const SonarRing& ring, const Pose2& predicted, double sigma_xy_m, double sigma_phi_rad,
+                           const MapView& map);
   int wx_ = 0, wy_ = 0;    // window size, cells
   double wx0_ = 0, wy0_ = 0;  // world position of window cell (0, 0)'s centre
   double inv_res_ = 20.0;
