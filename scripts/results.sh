@@ -347,8 +347,10 @@ print("The default stays at 20 degrees, which keeps every ring of these runs.\n"
 print(open(os.path.join(work, "ring_rotation.md")).read())
 
 print("## Pose correction (held-out plants)\n")
-print("Two corrections against raw odometry, by `scripts/evaluate_pose_correction.sh`: *matched*, `map --correct-poses` with")
-print("its defaults (each ring's local map matched against the one map before it is fused), and *filtered*, `map")
+print("Three corrections against raw odometry, by `scripts/evaluate_pose_correction.sh`: *matched*, `map --correct-poses` with")
+print("its defaults (each ring's local map matched against the one map before it is fused); *lagged*, `map --correct-poses")
+print("--correction-lag 20` (matched against a copy of the map taken 20 to 40 rings before, so that the rings just fused do")
+print("not pull the match; the lag was chosen on validation plants 500-511, README \"Pose correction\"); and *filtered*, `map")
 print("--correct-poses --particles 50` (a Rao-Blackwellised particle filter: each particle a trajectory with a map of its")
 print("own, moved by odometry with noise drawn from the motion model, weighed by the ring's local map against its map;")
 print("the answer is the particle whose lineage fits best). The B21 with odometry noise a on all four parameters, noise")
