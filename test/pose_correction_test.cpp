@@ -75,6 +75,13 @@ MappedRun mapRun(const RobotConfig& robot, const SimulatedRun& run, bool true_po
   return m;
 }
 
+// The B21 round the plant on its automatic trajectory with exact odometry (simulator seed 3).
+SimulatedRun exactRun(const Plant& plant, const RobotConfig& robot) {
+  SimulationOptions sim;
+  sim.seed = 3;
+  return simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+}
+
 double balancedAccuracy(const SonarGridMap& map, const Plant& plant, const SimulatedRun& run) {
   std::vector<Vec2> path;
   for (const auto& f : run.firings) path.emplace_back(f.true_pose.x, f.true_pose.y);
@@ -88,9 +95,7 @@ double balancedAccuracy(const SonarGridMap& map, const Plant& plant, const Simul
 TEST(PoseCorrection, RecoversAnInjectedOffsetInARoom) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   const Plant plant = makePreset("plant2");
-  SimulationOptions sim;
-  sim.seed = 3;
-  const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+  const SimulatedRun run = exactRun(plant, robot);
   MappedRun truth = mapRun(robot, run, true);
   MappedRun oracle_truth = mapRun(robot, run, true, nullptr, 14.0, &plant);
   const double dx = 0.06, dy = -0.04, dphi = 3.0 * M_PI / 180.0;
@@ -145,10 +150,7 @@ TEST(PoseCorrection, RecoversAnInjectedOffsetInARoom) {
 TEST(PoseCorrection, ALaggedMatchIgnoresWhatWasFusedSince) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   const Plant plant = makePreset("plant2");
-  SimulationOptions sim;
-  sim.seed = 3;
-  const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
-  const MappedRun truth = mapRun(robot, run, true);
+  const MappedRun truth = mapRun(robot, exactRun(plant, robot), true);
   SonarGridMap empty(-3, 14.0, -3, 10, 0.05f);
   const int lag = 4;
   PoseCorrectionOptions o;
