@@ -27,9 +27,7 @@ std::unique_ptr<PoseCorrector> PoseCorrector::clone() const {
   copy->rings_ = rings_;
   copy->window_rings_ = window_rings_;
   copy->lagged_ = lagged_;
-  copy->lagged_.view.log_odds = copy->lagged_.log_odds.empty() ? nullptr : copy->lagged_.log_odds.data();
   copy->pending_ = pending_;
-  copy->pending_.view.log_odds = copy->pending_.log_odds.empty() ? nullptr : copy->pending_.log_odds.data();
   return copy;
 }
 
@@ -44,7 +42,7 @@ void PoseCorrector::gatherPoints(std::vector<Point>& points) {
                          [&](const Vec2& at, double l) { points.push_back(Point{at, static_cast<float>(l)}); });
 }
 
-PoseCorrector::MapView PoseCorrector::viewOf(const SonarGridMap& grid, std::vector<float>& scratch) const {
+PoseCorrector::MapView PoseCorrector::viewOf(const SonarGridMap& grid) {
   MapView v;
   v.nx = static_cast<int>(grid.getSizeX());
   v.ny = static_cast<int>(grid.getSizeY());
@@ -54,24 +52,27 @@ PoseCorrector::MapView PoseCorrector::viewOf(const SonarGridMap& grid, std::vect
   const std::vector<float>& layer = grid.exactLayerValues();
   if (layer.size() == static_cast<size_t>(v.nx) * v.ny) {
     v.log_odds = layer.data();
-    return v;
+  } else {
+    v.grid = &grid;
   }
-  scratch.resize(static_cast<size_t>(v.nx) * v.ny);  // MRPT's cells only: their probability as log-odds
-  for (int iy = 0; iy < v.ny; ++iy) {
-    for (int ix = 0; ix < v.nx; ++ix) {
-      const double p = std::clamp(static_cast<double>(grid.getCell(ix, iy)), 1e-6, 1.0 - 1e-6);
-      scratch[static_cast<size_t>(iy) * v.nx + ix] = static_cast<float>(std::log(p / (1.0 - p)));
-    }
-  }
-  v.log_odds = scratch.data();
   return v;
 }
 
 void PoseCorrector::takeSnapshot(const SonarGridMap& grid, Snapshot& into) const {
-  const MapView v = viewOf(grid, into.log_odds);
-  if (v.log_odds != into.log_odds.data()) into.log_odds.assign(v.log_odds, v.log_odds + static_cast<size_t>(v.nx) * v.ny);
-  into.view = v;
-  into.view.log_odds = into.log_odds.data();
+  into.where = viewOf(grid);
+  const MapView& v = into.where;
+  const size_t cells = static_cast<size_t>(v.nx) * v.ny;
+  if (v.log_odds) {
+    into.log_odds.assign(v.log_odds, v.log_odds + cells);
+  } else {  // MRPT's cells only: their probability as log-odds
+    into.log_odds.resize(cells);
+    for (int iy = 0; iy < v.ny; ++iy) {
+      for (int ix = 0; ix < v.nx; ++ix) {
+        const double p = std::clamp(static_cast<double>(grid.getCell(ix, iy)), 1e-6, 1.0 - 1e-6);
+        into.log_odds[static_cast<size_t>(iy) * v.nx + ix] = static_cast<float>(std::log(p / (1.0 - p)));
+      }
+    }
+  }
 }
 
 void PoseCorrector::loadWindow(const MapView& map, const Pose2& centre, double reach_m) {
@@ -88,10 +89,14 @@ void PoseCorrector::loadWindow(const MapView& map, const Pose2& centre, double r
   for (int v = 0; v < wy_; ++v) {
     const int iy = iy0 + v;
     if (iy < 0 || iy >= ny || u0 >= u1) continue;
-    // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown (vectorised over the row).
-    const float* l = map.log_odds + static_cast<size_t>(iy) * nx + ix0;
     float* row = &window_[static_cast<size_t>(v) * wx_];
-    Eigen::Map<Eigen::ArrayXf>(row + u0, u1 - u0) = (0.5f * Eigen::Map<const Eigen::ArrayXf>(l + u0, u1 - u0)).tanh();
+    if (map.log_odds) {
+      // 2 P - 1 = tanh(l / 2): +1 occupied, -1 free, 0 unknown (vectorised over the row).
+      const float* l = map.log_odds + static_cast<size_t>(iy) * nx + ix0;
+      Eigen::Map<Eigen::ArrayXf>(row + u0, u1 - u0) = (0.5f * Eigen::Map<const Eigen::ArrayXf>(l + u0, u1 - u0)).tanh();
+    } else {
+      for (int u = u0; u < u1; ++u) row[u] = 2.0f * map.grid->getCell(ix0 + u, iy) - 1.0f;
+    }
   }
 }
 
@@ -116,7 +121,7 @@ const PoseCorrection& PoseCorrector::correct(const SonarRing& ring, const SonarG
       std::swap(lagged_, pending_);
       takeSnapshot(grid, pending_);
     }
-    last_ = matchView(ring, predicted, sigma_t, sigma_r, lagged_.view);
+    last_ = matchView(ring, predicted, sigma_t, sigma_r, lagged_.view());
   }
   ++rings_;
   return last_;
@@ -170,7 +175,7 @@ void PoseCorrector::windowPoints(const Pose2& odometry) {
 
 PoseCorrection PoseCorrector::match(const SonarRing& ring, const Pose2& predicted, double sigma_t, double sigma_r,
                                     const SonarGridMap& grid) {
-  return matchView(ring, predicted, sigma_t, sigma_r, viewOf(grid, converted_));
+  return matchView(ring, predicted, sigma_t, sigma_r, viewOf(grid));
 }
 
 PoseCorrection PoseCorrector::matchView(const SonarRing& ring, const Pose2& predicted, double sigma_t, double sigma_r,
@@ -183,7 +188,7 @@ PoseCorrection PoseCorrector::matchView(const SonarRing& ring, const Pose2& pred
   out.covariance.diagonal() << sigma_t * sigma_t, sigma_t * sigma_t, sigma_r * sigma_r;
   windowPoints(ring.pose);
   out.cells = static_cast<int>(points_.size());
-  if (out.cells < o.min_cells || !map.log_odds || !(map.res > 0.0)) return out;  // nothing to match, or no map yet
+  if (out.cells < o.min_cells || map.empty()) return out;  // nothing to match, or no map yet
 
   // The search grid: K steps of one prior sigma each side, per axis; each candidate's log
   // posterior is the match's log-likelihood plus the odometry prior's.

@@ -137,19 +137,26 @@ class PoseCorrector {
   std::vector<float> window_;
   // A grid's log-odds layer and where it lies.
   struct MapView {
-    const float* log_odds = nullptr;  // row-major, nx x ny; null: no map
+    const float* log_odds = nullptr;      // row-major, nx x ny; null: read `grid`'s cells
+    const SonarGridMap* grid = nullptr;   // a grid without an exact layer (MRPT's cells only)
     int nx = 0, ny = 0;
     double x_min = 0, y_min = 0, res = 0;
+    bool empty() const { return (!log_odds && !grid) || !(res > 0.0); }
   };
-  MapView viewOf(const SonarGridMap& grid, std::vector<float>& scratch) const;
+  static MapView viewOf(const SonarGridMap& grid);
   struct Snapshot {
     std::vector<float> log_odds;
-    MapView view;  // of log_odds
+    MapView where;  // the grid's size and place (its pointers unused)
+    MapView view() const {
+      MapView v = where;
+      v.log_odds = log_odds.empty() ? nullptr : log_odds.data();
+      v.grid = nullptr;
+      return v;
+    }
   };
   void takeSnapshot(const SonarGridMap& grid, Snapshot& into) const;
   void loadWindow(const MapView& map, const Pose2& centre, double reach_m);
   Snapshot lagged_, pending_;  // the map lag_rings..2 lag_rings rings ago, and the next copy
-  std::vector<float> converted_;  // a grid without an exact layer, as log-odds
   PoseCorrection matchView(const SonarRing& ring, const Pose2& predicted, double sigma_xy_m, double sigma_phi_rad,
                            const MapView& map);
   int wx_ = 0, wy_ = 0;    // window size, cells
