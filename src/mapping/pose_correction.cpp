@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sonar_nn_mapping/mapping/resample.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 
 namespace sonar_nn {
@@ -58,21 +59,20 @@ PoseCorrector::MapView PoseCorrector::viewOf(const SonarGridMap& grid) {
   return v;
 }
 
-void PoseCorrector::takeSnapshot(const SonarGridMap& grid, Snapshot& into) const {
-  into.where = viewOf(grid);
-  const MapView& v = into.where;
+void PoseCorrector::takeSnapshot(const SonarGridMap& grid, Snapshot& into) {
+  const MapView v = viewOf(grid);
   const size_t cells = static_cast<size_t>(v.nx) * v.ny;
   if (v.log_odds) {
     into.log_odds.assign(v.log_odds, v.log_odds + cells);
   } else {  // MRPT's cells only: their probability as log-odds
     into.log_odds.resize(cells);
     for (int iy = 0; iy < v.ny; ++iy) {
-      for (int ix = 0; ix < v.nx; ++ix) {
-        const double p = std::clamp(static_cast<double>(grid.getCell(ix, iy)), 1e-6, 1.0 - 1e-6);
-        into.log_odds[static_cast<size_t>(iy) * v.nx + ix] = static_cast<float>(std::log(p / (1.0 - p)));
-      }
+      for (int ix = 0; ix < v.nx; ++ix) into.log_odds[static_cast<size_t>(iy) * v.nx + ix] = static_cast<float>(logOdds(grid.getCell(ix, iy)));
     }
   }
+  into.where = v;
+  into.where.log_odds = nullptr;  // the copy's own buffer stands in (view())
+  into.where.grid = nullptr;
 }
 
 void PoseCorrector::loadWindow(const MapView& map, const Pose2& centre, double reach_m) {

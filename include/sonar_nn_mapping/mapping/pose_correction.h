@@ -146,15 +146,14 @@ class PoseCorrector {
   static MapView viewOf(const SonarGridMap& grid);
   struct Snapshot {
     std::vector<float> log_odds;
-    MapView where;  // the grid's size and place (its pointers unused)
+    MapView where;  // the grid's size and place; no pointers
     MapView view() const {
       MapView v = where;
       v.log_odds = log_odds.empty() ? nullptr : log_odds.data();
-      v.grid = nullptr;
       return v;
     }
   };
-  void takeSnapshot(const SonarGridMap& grid, Snapshot& into) const;
+  static void takeSnapshot(const SonarGridMap& grid, Snapshot& into);
   void loadWindow(const MapView& map, const Pose2& centre, double reach_m);
   Snapshot lagged_, pending_;  // the map lag_rings..2 lag_rings rings ago, and the next copy
   PoseCorrection matchView(const SonarRing& ring, const Pose2& predicted, double sigma_xy_m, double sigma_phi_rad,
