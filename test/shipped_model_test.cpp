@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "cli.h"
 #include "sonar_nn_mapping/common/error.h"
@@ -110,6 +112,54 @@ TEST(Training, ShortTrainingLearnsAndBeatsChance) {
   // Deterministic for a seed.
   const SensorNet again = trainSensorNet(b21, o);
   EXPECT_TRUE(again.net.layers()[0].weights == model.net.layers()[0].weights);
+}
+
+// The shortest distance between two segments that do not cross.
+double segmentGap(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
+  return std::min({distanceToSegment(a, c, d), distanceToSegment(b, c, d), distanceToSegment(c, a, b), distanceToSegment(d, a, b)});
+}
+
+TEST(Training, NearWallObstaclesLeaveANarrowPassageToOneWall) {
+  const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
+  const double diameter = 2.0 * b21.robot_radius_m;
+  int placed_total = 0;
+  for (std::uint64_t seed : {3u, 4u, 5u, 6u}) {
+    const Plant base = makeRandomPlant(seed, surfaceForSeed(seed));
+    Plant plant = base;
+    const int placed = addNearWallObstacles(plant, 3, b21.robot_radius_m, 11 * seed);
+    placed_total += placed;
+    const size_t old_obstacles = base.cylinders.size() + base.polygons.size();
+    ASSERT_EQ(plant.cylinders.size() + plant.polygons.size(), old_obstacles + static_cast<size_t>(placed));
+    EXPECT_EQ(plant.walls.size(), base.walls.size());
+    // Each new obstacle's nearest wall is a passage a little wider than the robot; everything
+    // else stands at least that far away.
+    auto check = [&](const std::vector<std::pair<Vec2, Vec2>>& sides, double radius, const Vec2& centre) {
+      double nearest = std::numeric_limits<double>::infinity();
+      for (const auto& w : base.walls) {
+        for (const auto& [a, b] : sides) nearest = std::min(nearest, segmentGap(a, b, w.a, w.b));
+        if (sides.empty()) nearest = std::min(nearest, distanceToSegment(centre, w.a, w.b) - radius);
+      }
+      EXPECT_GE(nearest, diameter + 0.05 - 1e-6) << "seed " << seed;
+      EXPECT_LE(nearest, diameter + 0.55 + 1e-6) << "seed " << seed;
+      EXPECT_FALSE(insideObstacle(base, centre));
+    };
+    for (size_t i = base.cylinders.size(); i < plant.cylinders.size(); ++i) check({}, plant.cylinders[i].radius_m, plant.cylinders[i].centre);
+    for (size_t i = base.polygons.size(); i < plant.polygons.size(); ++i) {
+      const auto& v = plant.polygons[i].vertices;
+      ASSERT_EQ(v.size(), 4u);
+      std::vector<std::pair<Vec2, Vec2>> sides;
+      for (size_t k = 0; k < 4; ++k) sides.emplace_back(v[k], v[(k + 1) % 4]);
+      check(sides, 0.0, (v[0] + v[2]) / 2.0);
+    }
+    // Deterministic per seed.
+    Plant again = base;
+    EXPECT_EQ(addNearWallObstacles(again, 3, b21.robot_radius_m, 11 * seed), placed);
+    if (placed > 0 && !again.polygons.empty()) EXPECT_TRUE(again.polygons.back().vertices == plant.polygons.back().vertices);
+  }
+  std::printf("[ figures  ] near-wall obstacles placed: %d of 12 asked in 4 plants\n", placed_total);
+  EXPECT_GE(placed_total, 8);
+  Plant none = makeRandomPlant(3, SurfaceMix::kRough);
+  EXPECT_EQ(addNearWallObstacles(none, 0, b21.robot_radius_m, 1), 0);
 }
 
 TEST(Training, SeedRangesKeepEvaluationSeedsOut) {

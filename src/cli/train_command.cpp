@@ -32,6 +32,7 @@ struct TrainCliOptions {
   std::string encoding = "mirrored";
   int plants = TrainingOptions{}.train_plants;
   int views = TrainingOptions{}.views_per_plant;
+  int near_wall_obstacles = TrainingOptions{}.near_wall_obstacles;
   int test_plants = 5;
   double dead_zone = kDefaultOutputDeadZone;
 };
@@ -51,6 +52,7 @@ std::string fixed(double v, int digits = 3) {
 void runTrain(const TrainCliOptions& c) {
   const RobotConfig robot = loadRobotConfig(givenOrShipped(c.robot, kShippedRobotFile));
   if (c.views < 1) throw InputError("--views: must be >= 1");
+  if (c.near_wall_obstacles < 0 || c.near_wall_obstacles > 20) throw InputError("--near-wall-obstacles: must be in [0, 20]");
   if (c.test_plants < 0 || c.test_plants > 100) throw InputError("--test-plants: must be in [0, 100]");
   TrainingOptions o;
   o.seed = c.seed;
@@ -61,6 +63,7 @@ void runTrain(const TrainCliOptions& c) {
   o.train_plants = c.plants;
   o.validation_plants = std::max(2, c.plants / 4);
   o.views_per_plant = c.views;
+  o.near_wall_obstacles = c.near_wall_obstacles;
   checkOutputFile(c.out, "--out");
 
   const auto started = std::chrono::steady_clock::now();
@@ -98,6 +101,7 @@ void runTrain(const TrainCliOptions& c) {
   std::ostringstream command;
   command << "sonar_nn train --robot " << (c.robot.empty() ? "params/b21.yaml" : c.robot) << " --seed " << c.seed
           << " --epochs " << c.epochs << " --hidden " << c.hidden << " --plants " << c.plants << " --views " << c.views
+          << " --near-wall-obstacles " << c.near_wall_obstacles
           << " --activation " << c.activation << " --encoding " << c.encoding << " --dead-zone " << c.dead_zone;
   model.provenance.emplace_back("command", command.str());
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
@@ -127,6 +131,10 @@ void addTrainCommand(CLI::App& app, Action& action) {
   cmd->add_option("--plants", o->plants, "Training plants (random seeds 0..N-1); validation uses N/4 from seed 500")
       ->capture_default_str();
   cmd->add_option("--views", o->views, "Robot poses sampled per plant")->capture_default_str();
+  cmd->add_option("--near-wall-obstacles", o->near_wall_obstacles,
+                  "Obstacles added to each training and validation plant, each a narrow passage (the robot's diameter\n"
+                  "plus 0.05-0.55 m) from a wall: random plants keep theirs 0.9 m from walls")
+      ->capture_default_str();
   cmd->add_option("--dead-zone", o->dead_zone,
                   "Output dead zone written into the model (outputs this near 0.5 fuse as 0.5; 0: the seed paper's)")
       ->capture_default_str()

@@ -18,6 +18,11 @@ namespace sonar_nn {
 namespace {
 
 constexpr std::uint64_t kValidationSeedBase = 500;
+// The obstacles addNearWallObstacles() places: sizes as the random plants' own, and the gap to
+// the wall beyond the robot's diameter.
+constexpr double kNearWallGapMin_m = 0.05, kNearWallGapMax_m = 0.5;
+constexpr double kCylinderMinRadius_m = 0.1, kCylinderMaxRadius_m = 0.3;
+constexpr double kBoxMinSide_m = 0.3, kBoxMaxSide_m = 0.7;
 
 Vec2 toWorld(const Pose2& pose, const Vec2& local) {
   const double c = std::cos(pose.phi), s = std::sin(pose.phi);
@@ -204,13 +209,61 @@ void checkTrainingOptions(const TrainingOptions& o) {
 
 using Log = std::function<void(const std::string&)>;
 
+}  // namespace
+
+int addNearWallObstacles(Plant& plant, int count, double robot_radius_m, std::uint64_t seed) {
+  if (count <= 0 || plant.walls.empty()) return 0;
+  const TruthGrid truth = rasteriseTruth(plant, RasterOptions{0.05, 0.5});
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  std::vector<double> cumulative;  // walls drawn by length
+  double total = 0.0;
+  for (const auto& w : plant.walls) cumulative.push_back(total += w.length());
+  auto interior = [&](const Vec2& q) {
+    const int ix = truth.xToIndex(q.x()), iy = truth.yToIndex(q.y());
+    return truth.contains(ix, iy) && truth.at(ix, iy) == TruthCell::kFree && !insideObstacle(plant, q);
+  };
+  int added = 0;
+  for (int attempt = 0; attempt < 50 * count && added < count; ++attempt) {
+    const double pick = unit(rng) * total;
+    const Wall& wall = plant.walls[std::lower_bound(cumulative.begin(), cumulative.end(), pick) - cumulative.begin()];
+    const Vec2 along = (wall.b - wall.a) / wall.length();
+    const Vec2 normal = Vec2(-along.y(), along.x()) * (unit(rng) < 0.5 ? 1.0 : -1.0);
+    // The gap between the obstacle and the wall: from a little more than the robot's
+    // diameter (a passage it can just take) to a comfortable one.
+    const double gap = 2.0 * robot_radius_m + kNearWallGapMin_m + unit(rng) * (kNearWallGapMax_m - kNearWallGapMin_m);
+    const bool cylinder = unit(rng) < 0.5;
+    const double half = cylinder ? kCylinderMinRadius_m + unit(rng) * (kCylinderMaxRadius_m - kCylinderMinRadius_m)
+                                 : 0.5 * (kBoxMinSide_m + unit(rng) * (kBoxMaxSide_m - kBoxMinSide_m));
+    const Vec2 foot = wall.a + (wall.b - wall.a) * (0.1 + 0.8 * unit(rng));
+    const Vec2 centre = foot + normal * (gap + half);
+    // Inside the building, and no nearer anything else than to the chosen wall: the extent's
+    // corner (a box's half diagonal) keeps the gap on every side.
+    const double reach = cylinder ? half : half * std::sqrt(2.0);
+    if (!interior(centre) || distanceToNearestSurface(plant, centre) < gap + reach - 1e-9) continue;
+    const Surface surface = wall.surface;
+    if (cylinder) {
+      plant.cylinders.push_back(Cylinder{centre, half, surface});
+    } else {
+      const Vec2 u = along * half, v = normal * half;
+      plant.polygons.push_back(PolygonObstacle{{centre - u - v, centre + u - v, centre + u + v, centre - u + v}, surface});
+    }
+    ++added;
+  }
+  return added;
+}
+
+namespace {
+
 // The labelled views of the random plants of these seeds (each plant's surfaces from its seed).
 std::vector<LabelledView> viewsOfPlants(const std::vector<std::uint64_t>& seeds, const char* what, const RobotConfig& robot,
-                                        const TrainingOptions& o, const Log& say) {
+                                        const TrainingOptions& o, const Log& say, int& added_obstacles) {
   constexpr std::uint64_t kViewSeedFactor = 7919;  // a prime: distinct view seeds per plant
   std::vector<LabelledView> views;
   for (size_t i = 0; i < seeds.size(); ++i) {
-    const Plant plant = makeRandomPlant(seeds[i], surfaceForSeed(seeds[i]));
+    Plant plant = makeRandomPlant(seeds[i], surfaceForSeed(seeds[i]));
+    constexpr std::uint64_t kObstacleSeedFactor = 104729;  // a prime: the added obstacles' own stream
+    added_obstacles += addNearWallObstacles(plant, o.near_wall_obstacles, robot.robot_radius_m, seeds[i] * kObstacleSeedFactor + o.seed);
     auto v = sampleViews(plant, robot, o.geometry, o.views_per_plant, seeds[i] * kViewSeedFactor + o.seed);
     views.insert(views.end(), std::make_move_iterator(v.begin()), std::make_move_iterator(v.end()));
     if ((i + 1) % 10 == 0 || i + 1 == seeds.size()) {
@@ -310,9 +363,10 @@ SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o, con
   say("generating training data: " + std::to_string(train_seeds.size()) + " plants (seeds 0-" +
       std::to_string(train_seeds.back()) + "), validation " + std::to_string(val_seeds.size()) + " plants (seeds " +
       std::to_string(val_seeds.front()) + "-" + std::to_string(val_seeds.back()) + "), " + std::to_string(o.views_per_plant) +
-      " views each");
-  SampleSet train = buildSamples(viewsOfPlants(train_seeds, "training", robot, o, say), robot, o.geometry, o.encoding);
-  SampleSet val = buildSamples(viewsOfPlants(val_seeds, "validation", robot, o, say), robot, o.geometry, o.encoding);
+      " views each" + (o.near_wall_obstacles > 0 ? ", " + std::to_string(o.near_wall_obstacles) + " obstacles added near walls in each" : std::string()));
+  int added_obstacles = 0;
+  SampleSet train = buildSamples(viewsOfPlants(train_seeds, "training", robot, o, say, added_obstacles), robot, o.geometry, o.encoding);
+  SampleSet val = buildSamples(viewsOfPlants(val_seeds, "validation", robot, o, say, added_obstacles), robot, o.geometry, o.encoding);
   say("samples: training " + std::to_string(train.size()) + " (occupied " + std::to_string(train.occupied) + ", free " +
       std::to_string(train.free) + ", unobservable " + std::to_string(train.unobservable) + "), validation " +
       std::to_string(val.size()));
@@ -341,6 +395,7 @@ SensorNet trainSensorNet(const RobotConfig& robot, const TrainingOptions& o, con
       {"training_plants", "random seeds 0-" + std::to_string(train_seeds.back()) + " (surfaces cycle smooth, rough, mixed)"},
       {"validation_plants", "random seeds " + std::to_string(val_seeds.front()) + "-" + std::to_string(val_seeds.back())},
       {"views_per_plant", std::to_string(o.views_per_plant)},
+      {"near_wall_obstacles", std::to_string(o.near_wall_obstacles) + " asked per plant, " + std::to_string(added_obstacles) + " placed in all"},
       {"training_samples", std::to_string(train.size())},
       {"validation_samples", std::to_string(val.size())},
       {"epochs_run", std::to_string(fit.epochs_run)},

@@ -59,12 +59,21 @@ struct TrainingOptions {
   int train_plants = 48;               ///< random plants, seeds from 0 (surfaces cycle smooth, rough, mixed)
   int validation_plants = 12;          ///< random plants, seeds from 500
   int views_per_plant = 40;
+  int near_wall_obstacles = 2;         ///< obstacles added near walls in each training and validation plant (addNearWallObstacles())
   int batch_size = 512;
   double learning_rate = 2e-3;
   double weight_decay = 1e-6;
   FeatureEncoding encoding = FeatureEncoding::kMirrored;
   LocalMapGeometry geometry;
 };
+
+/// Adds up to `count` obstacles (boxes and cylinders, half each, with the surface of the wall
+/// they stand by) to a plant, each a narrow passage away from one wall: the gap between it and
+/// the wall is between a little more than the robot's diameter and 0.5 m more, and nothing
+/// else is nearer. Random plants keep their obstacles 0.9 m from walls; training on these as
+/// well teaches the network what a passage beside an obstacle looks like. Returns how many
+/// were placed (fewer when the plant has no room for them). Deterministic per seed.
+int addNearWallObstacles(Plant& plant, int count, double robot_radius_m, std::uint64_t seed);
 
 /// Seeds of the training and validation plants: [0, train) and [500, 500 + validation),
 /// both within [0, 999]. Throws InputError when the counts leave that range.
