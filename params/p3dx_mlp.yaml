@@ -115,5 +115,5 @@ provenance:
   test_rough_cone_balanced_accuracy: 0.6233
   test_rough_cone_auc: 0.9216
   test_plants: random seeds 1000-1004, smooth and rough
-  command: sonar_nn train --robot params/p3dx.yaml --seed 1 --epochs 40 --hidden 32,32 --plants 48 --views 40 --activation tanh --encoding mirrored --dead-zone 0.15
+  command: sonar_nn train --robot params/p3dx.yaml --seed 1 --epochs 40 --hidden 32,32 --plants 48 --views 40 --near-wall-obstacles 0 --activation tanh --encoding mirrored --dead-zone 0.15
   total_seconds: 135.5
