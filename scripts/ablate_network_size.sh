@@ -34,7 +34,7 @@ for shape in $SHAPES; do
   net="$WORK/$name.yaml"
   if [ ! -f "$net" ]; then
     echo "ablate_network_size: training $act $hidden" >&2
-    "$SONAR_NN" train --robot "$ROOT/params/b21.yaml" --seed 1 --epochs 40 --hidden "$hidden" --plants 48 --views 40 \
+    "$SONAR_NN" train --robot "$ROOT/params/b21.yaml" --seed 1 --epochs 40 --hidden "$hidden" --plants 48 --views 40 --near-wall-obstacles 2 \
       --activation "$act" --encoding mirrored --dead-zone 0.15 --out "$net" > "$WORK/$name.train.log"
   fi
   models+=("$net")

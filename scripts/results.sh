@@ -116,6 +116,9 @@ have "$WORK/footprint_clearing.md" || "$ROOT/scripts/ablate_footprint_clearing.s
 echo "results: explaining away (validation plants)" >&2
 have "$WORK/explain_away.md" || "$ROOT/scripts/ablate_explain_away.sh" "$WORK/explain_away" "$WORK/explain_away.md" > /dev/null
 
+echo "results: obstacles near walls in training (validation plants)" >&2
+have "$WORK/training_obstacles.md" || "$ROOT/scripts/ablate_training_obstacles.sh" "$WORK/training_obstacles" "$WORK/training_obstacles.md" > /dev/null
+
 echo "results: network size ablation (validation plants)" >&2
 have "$WORK/network_size.md" || "$ROOT/scripts/ablate_network_size.sh" "$WORK/network_size" "$WORK/network_size.md" > /dev/null
 
@@ -153,7 +156,7 @@ print("## How the evaluation is made\n")
 print("- Robot: `params/b21.yaml` (24 sonars, 15 degrees apart, 4 rings/s). Runs: `sonar_nn simulate` with the automatic")
 print("  trajectory and seed 1; odometry noise-free, so every model sees the same poses and readings.")
 print("- Plants: the five presets, and random plants with **evaluation seeds 1000-1004** in smooth, rough and mixed versions")
-print("  (%d plants). The learned model was trained on seeds 0-47 and validated on 500-511; MRPT's tuned options were" % len(randoms))
+print("  (%d plants). The learned model was trained on seeds 0-47 and validated on 500-511 (with obstacles added near their walls); MRPT's tuned options were" % len(randoms))
 print("  grid-searched on training seeds 20-22 (`params/mrpt_tuned.ini`). No evaluation seed was used for any choice.")
 print("- Each plant: `sonar_nn compare --plant P/plant.yaml` maps the same rawlog with every model and scores all on the")
 print("  same cells: truth cells within 1.44 m (the local map's half width) of the true path, occupied at P >= 0.65,")
@@ -292,6 +295,16 @@ print("occupied log-odds are scaled by exp(-S x the excess). Free evidence is ne
 print("paper's configuration. By `scripts/ablate_explain_away.sh`: means over validation plants (random seeds 500-529) and six")
 print("rooms written for it, whose obstacles stand 0.75-1.0 m from a wall or in a corner, with those gaps as doorways.\n")
 print(open(os.path.join(work, "explain_away.md")).read())
+
+print("## Obstacles near walls in training (validation plants)\n")
+print("Random plants keep their obstacles 0.9 m from the walls, so a network trained on them alone never sees a passage")
+print("beside an obstacle that the robot could just take. `train --near-wall-obstacles N` adds N obstacles to each training")
+print("and validation plant (boxes and cylinders of the random plants' sizes, half each), each standing the robot's diameter")
+print("plus 0.05-0.55 m from one wall and no nearer anything else; the shipped B21 model is trained with 2 (the P3-DX models")
+print("with none). By `scripts/ablate_training_obstacles.sh`: three training seeds each, all else as the shipped recipe, on")
+print("validation plants (random seeds 500-517) and the ten rooms of `scripts/validation_rooms.py --pockets` (the six above and")
+print("four in which the passage beside a box leads into a pocket the robot sees only from afar).\n")
+print(open(os.path.join(work, "training_obstacles.md")).read())
 
 print("## The output dead zone (validation plants)\n")
 print("The learned model's outputs within the dead zone of 0.5 fuse as 0.5, those beyond move that much towards it")
