@@ -41,7 +41,12 @@ struct BagRun {
   }
 };
 
-// The acceptance bars: mean |dP| below 0.01 over the known cells, scores within 0.005.
+// The acceptance bars: mean |dP| below 0.01 over the known cells, balanced accuracy and
+// false-free rate within 0.005, wall recall within 0.01. The bag's poses come from TF,
+// interpolated between its messages: where a turn starts or stops between two of them (4 of
+// plant2's 318 rings) the ring's heading differs by up to 0.9 degrees from the rawlog's exact
+// pose, which flips a few wall cells near the threshold; 0.01 of wall recall is 5 of plant2's
+// 501 scored wall cells.
 void expectSameMap(const BagRun& r, const std::string& sim, const std::string& a, const std::string& b, const std::string& what) {
   const MapAgreement d = r.agreement(a, b);
   const MapScore sa = r.score(a, sim), sb = r.score(b, sim);
@@ -51,7 +56,7 @@ void expectSameMap(const BagRun& r, const std::string& sim, const std::string& a
   EXPECT_GT(d.cells_known, 1000u);
   EXPECT_LT(d.mean_abs_dp, 0.01) << what;
   EXPECT_NEAR(sa.balanced_accuracy, sb.balanced_accuracy, 0.005) << what;
-  EXPECT_NEAR(sa.wall_recall, sb.wall_recall, 0.005) << what;
+  EXPECT_NEAR(sa.wall_recall, sb.wall_recall, 0.01) << what;
   EXPECT_NEAR(sa.false_free_rate, sb.false_free_rate, 0.005) << what;
 }
 
