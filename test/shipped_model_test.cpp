@@ -122,8 +122,8 @@ double segmentGap(const Vec2& a, const Vec2& b, const Vec2& c, const Vec2& d) {
 TEST(Training, NearWallObstaclesLeaveANarrowPassageToOneWall) {
   const RobotConfig b21 = loadRobotConfig(kParams + "b21.yaml");
   const double diameter = 2.0 * b21.robot_radius_m;
-  int placed_total = 0;
-  for (std::uint64_t seed : {3u, 4u, 5u, 6u}) {
+  int placed_total = 0, boxes = 0;
+  for (std::uint64_t seed = 3; seed <= 10; ++seed) {
     const Plant base = makeRandomPlant(seed, surfaceForSeed(seed));
     Plant plant = base;
     const int placed = addNearWallObstacles(plant, 3, b21.robot_radius_m, 11 * seed);
@@ -145,6 +145,7 @@ TEST(Training, NearWallObstaclesLeaveANarrowPassageToOneWall) {
     };
     for (size_t i = base.cylinders.size(); i < plant.cylinders.size(); ++i) check({}, plant.cylinders[i].radius_m, plant.cylinders[i].centre);
     for (size_t i = base.polygons.size(); i < plant.polygons.size(); ++i) {
+      ++boxes;
       const auto& v = plant.polygons[i].vertices;
       ASSERT_EQ(v.size(), 4u);
       std::vector<std::pair<Vec2, Vec2>> sides;
@@ -156,8 +157,9 @@ TEST(Training, NearWallObstaclesLeaveANarrowPassageToOneWall) {
     EXPECT_EQ(addNearWallObstacles(again, 3, b21.robot_radius_m, 11 * seed), placed);
     if (placed > 0 && !again.polygons.empty()) EXPECT_TRUE(again.polygons.back().vertices == plant.polygons.back().vertices);
   }
-  std::printf("[ figures  ] near-wall obstacles placed: %d of 12 asked in 4 plants\n", placed_total);
-  EXPECT_GE(placed_total, 8);
+  std::printf("[ figures  ] near-wall obstacles placed: %d of 24 asked in 8 plants (%d boxes)\n", placed_total, boxes);
+  EXPECT_GE(placed_total, 12);
+  EXPECT_EQ(boxes, 0);  // cylinders only
   Plant none = makeRandomPlant(3, SurfaceMix::kRough);
   EXPECT_EQ(addNearWallObstacles(none, 0, b21.robot_radius_m, 1), 0);
 }

@@ -67,7 +67,7 @@ struct TrainingOptions {
   LocalMapGeometry geometry;
 };
 
-/// Adds up to `count` obstacles (boxes and cylinders, half each, with the surface of the wall
+/// Adds up to `count` obstacles (cylinders of radius 0.1-0.3 m, with the surface of the wall
 /// they stand by) to a plant, each a narrow passage away from one wall: the gap between it and
 /// the wall is between a little more than the robot's diameter and 0.5 m more, and nothing
 /// else is nearer. Random plants keep their obstacles 0.9 m from walls; training on these as
