@@ -183,6 +183,8 @@ TEST(TrainCli, BadOptionsExitTwoAndWriteNothing) {
   EXPECT_EQ(cli::run({"train", "--out", dir + "/b.yaml", "--plants", "700"}), 2);
   EXPECT_EQ(cli::run({"train", "--out", dir + "/c.yaml", "--activation", "swish"}), 2);
   EXPECT_EQ(cli::run({"train", "--out", dir + "/d.yaml", "--robot", dir + "/none.yaml"}), 2);
+  EXPECT_EQ(cli::run({"train", "--out", dir + "/e.yaml", "--near-wall-obstacles", "-1"}), 2);
+  EXPECT_EQ(cli::run({"train", "--out", dir + "/f.yaml", "--near-wall-obstacles", "21"}), 2);
   EXPECT_TRUE(test::isEmptyOrMissing(dir));
 }
 
