@@ -12,16 +12,16 @@
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/sensor/sonar_model.h"
 #include "sonar_nn_mapping/world/ground_truth.h"
+#include "sonar_nn_mapping/world/presets.h"
 #include "sonar_nn_mapping/world/raycast.h"
 
 namespace sonar_nn {
 namespace {
 
 constexpr std::uint64_t kValidationSeedBase = 500;
-// The obstacles addNearWallObstacles() places: radii as the random plants' cylinders, and the
-// gap to the wall beyond the robot's diameter.
+// The gap to the wall beyond the robot's diameter that addNearWallObstacles() leaves; its
+// cylinders have the random plants' radii.
 constexpr double kNearWallGapMin_m = 0.05, kNearWallGapMax_m = 0.5;
-constexpr double kCylinderMinRadius_m = 0.1, kCylinderMaxRadius_m = 0.3;
 
 Vec2 toWorld(const Pose2& pose, const Vec2& local) {
   const double c = std::cos(pose.phi), s = std::sin(pose.phi);
@@ -237,7 +237,7 @@ int addNearWallObstacles(Plant& plant, int count, double robot_radius_m, std::ui
     // the validation groups). The box draws stay in the stream, so that the shipped model's
     // recipe reproduces it.
     const bool cylinder = unit(rng) < 0.5;
-    const double radius = cylinder ? kCylinderMinRadius_m + unit(rng) * (kCylinderMaxRadius_m - kCylinderMinRadius_m) : unit(rng);
+    const double radius = cylinder ? kRandomCylinderMinRadius_m + unit(rng) * (kRandomCylinderMaxRadius_m - kRandomCylinderMinRadius_m) : unit(rng);
     const Vec2 foot = wall.a + (wall.b - wall.a) * (0.1 + 0.8 * unit(rng));
     if (!cylinder) continue;
     const Vec2 centre = foot + normal * (gap + radius);

@@ -99,7 +99,6 @@ constexpr double kMergeChance = 0.25;        // a tree edge becomes no wall: roo
 constexpr double kExtraDoorChance = 0.4;     // a non-tree edge still gets a doorway
 constexpr double kObstacleChance = 0.6;      // a room gets an obstacle ...
 constexpr double kCylinderChance = 0.5;      // ... a cylinder, else a box
-constexpr double kCylinderMin_m = 0.1, kCylinderMax_m = 0.3;  // radii
 constexpr double kBoxMin_m = 0.3, kBoxMax_m = 0.7;            // box sides
 constexpr double kObstacleStartGap_m = 0.8;  // obstacles keep this far from the start
 constexpr double kMixedRoughnessMin = 0.1, kMixedRoughnessMax = 0.9;
@@ -349,7 +348,7 @@ void addObstacles(Uniform& u, SurfaceMix mix, const GridLayout& grid, const Room
     const bool cylinder = u.chance(kCylinderChance);
     const double rough = drawRoughness(u, mix);
     if (cylinder) {
-      const double r = std::round(u.real(kCylinderMin_m, kCylinderMax_m) * 100.0) / 100.0;
+      const double r = std::round(u.real(kRandomCylinderMinRadius_m, kRandomCylinderMaxRadius_m) * 100.0) / 100.0;
       const Vec2 centre(u.real(x0 + r, std::max(x0 + r, x1 - r)), u.real(y0 + r, std::max(y0 + r, y1 - r)));
       if ((centre - start).norm() < r + kObstacleStartGap_m) continue;
       plant.cylinders.push_back(Cylinder{centre, r, Surface{rough}});

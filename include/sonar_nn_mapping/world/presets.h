@@ -36,6 +36,9 @@ inline constexpr std::uint64_t kFirstEvaluationSeed = 1000;
 /// tuning, seeds from 1000 up for evaluation only.
 Plant makeRandomPlant(std::uint64_t seed, SurfaceMix mix);
 
+/// The radii of the random plants' cylinders.
+inline constexpr double kRandomCylinderMinRadius_m = 0.1, kRandomCylinderMaxRadius_m = 0.3;
+
 /// Merges collinear walls that touch or overlap and share a surface into single walls,
 /// so that only true junctions remain between walls.
 std::vector<Wall> mergeCollinearWalls(const std::vector<Wall>& walls);
