@@ -8,7 +8,7 @@ usage() {
 Usage: scripts/ablate_dead_zone.sh [WORK_DIR] [OUT_MD]
 Maps validation plants (random seeds 500-506: smooth, rough, mixed, rough, rough, smooth,
 mixed) with the learned model for output dead zones 0 (the seed paper's) to 0.25, for the B21
-and the P3-DX front array, without occlusion (--occlusion 0: the condition the shipped zone
+and the P3-DX front array, without occlusion or explaining away (--occlusion 0 --explain-away 0: the condition the shipped zone
 was chosen in; scripts/ablate_occlusion.sh measures occlusion at that zone), and writes the mean scores as a markdown table to OUT_MD (default:
 WORK_DIR/dead_zone.md) and stdout.
   WORK_DIR  where the runs go (default: out/dead_zone)
@@ -31,7 +31,7 @@ for robot in b21 p3dx_front; do
     for p in $PLANTS; do
       seed=${p%%:*}
       "$SONAR_NN" compare --plant "$WORK/plant-$seed/plant.yaml" --robot "$ROOT/params/$robot.yaml" --models mlp \
-        --dead-zone "$dz" --occlusion 0 --out "$WORK/$robot/dz-$dz/$seed" > /dev/null
+        --dead-zone "$dz" --occlusion 0 --explain-away 0 --out "$WORK/$robot/dz-$dz/$seed" > /dev/null
     done
     echo "ablate_dead_zone: $robot $dz" >&2
   done

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Explaining away on validation plants (random seeds 500-529 and six hand-made rooms with
 # obstacles near walls; never an evaluation seed or preset): the learned map's scores and
-# doorways at several strengths.
+# doorways at several strengths, for the B21 and both P3-DX configurations.
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() {
@@ -10,9 +10,10 @@ Usage: scripts/ablate_explain_away.sh [WORK_DIR] [OUT_MD]
 Maps validation plants with the B21 and the learned model at explaining-away strengths 0 (off),
 0.3, 1 and 2 (map --explain-away) and scores each against the truth: random seeds 500-529, each
 smooth, rough and mixed, and six rooms written here whose obstacles stand 0.75-1.0 m from a wall
-or a corner, with those gaps as their doorways (each smooth and rough). Writes the mean scores
-and the doorways passable per group as a markdown table to OUT_MD (default:
-WORK_DIR/explain_away.md) and stdout. Takes about ten minutes on two cores.
+or a corner, with those gaps as their doorways (each smooth and rough); then the P3-DX (the
+16-sonar ring and the front array, each with its own network) on random seeds 500-509. Writes
+the mean scores and the doorways passable per group as markdown tables to OUT_MD (default:
+WORK_DIR/explain_away.md) and stdout. Takes about fifteen minutes on two cores.
   WORK_DIR  where the runs go (default: out/explain_away)
 USAGE
 }
@@ -44,6 +45,20 @@ for strength in $STRENGTHS; do
   wait
   echo "ablate_explain_away: strength $strength" >&2
 done
+for robot in p3dx p3dx_front; do
+  for strength in $STRENGTHS; do
+    for seed in $(seq 500 509); do
+      for surface in smooth rough mixed; do
+        out="$WORK/$robot/s$strength/random-$seed-$surface"
+        [ -f "$out/compare.json" ] || "$SONAR_NN" compare --plant "$WORK/plants/random-$seed-$surface/plant.yaml" --robot "$ROOT/params/$robot.yaml" \
+          --models mlp --explain-away "$strength" --out "$out" > /dev/null &
+        [ "$(jobs -rp | wc -l)" -lt 2 ] || wait -n
+      done
+    done
+    wait
+  done
+  echo "ablate_explain_away: $robot" >&2
+done
 /usr/bin/python3 - "$WORK" "$STRENGTHS" <<'PY' | tee "$OUT"
 import glob, json, os, statistics, sys
 work, strengths = sys.argv[1], sys.argv[2].split()
@@ -58,4 +73,15 @@ for group, pattern in [("random, smooth", "random-*-smooth"), ("random, rough", 
         passable = sum(round(r["doorways"] * r["doorways_passable"]) for r in runs if r["doorways"])
         print("| %s | %s, %d | %s | %d of %d |" % (s, group, len(runs), " | ".join("%.4f" % statistics.mean(r[k] for r in runs) for k in keys),
                                                   passable, doors))
+print()
+print("| robot | explain away | plants | " + " | ".join(keys) + " | doorways passable |")
+print("|---|---|---|" + "---|" * len(keys) + "---|")
+for robot in ["p3dx", "p3dx_front"]:
+    for surface in ["smooth", "rough", "mixed"]:
+        for s in strengths:
+            runs = [json.load(open(f))["models"]["mlp"] for f in sorted(glob.glob("%s/%s/s%s/random-*-%s/compare.json" % (work, robot, s, surface)))]
+            doors = sum(r["doorways"] for r in runs)
+            passable = sum(round(r["doorways"] * r["doorways_passable"]) for r in runs if r["doorways"])
+            print("| %s | %s | random, %s, %d | %s | %d of %d |" % (robot, s, surface, len(runs),
+                  " | ".join("%.4f" % statistics.mean(r[k] for r in runs) for k in keys), passable, doors))
 PY

@@ -10,7 +10,8 @@ Usage: scripts/ablate_footprint_clearing.sh [WORK_DIR] [OUT_MD]
 Simulates validation plants (random seeds 500-506: smooth, rough, mixed, rough, rough, smooth,
 mixed) with the B21 and the P3-DX front array, and the B21 again with odometry noise 0.03 (all
 four parameters); maps each run with the learned model with footprint clearing off and on
-(map --footprint-clearing 0/1) and scores both against the truth. Writes the mean scores per
+(map --footprint-clearing 0/1; without explaining away, --explain-away 0, as clearing was chosen)
+and scores both against the truth. Writes the mean scores per
 surface, the doorways passable and the share of the cells within the robot's radius of its
 path that the map calls occupied (P >= 0.65), along the path the map was made from (odometry,
 the map's frame) and along the true one, as markdown tables to OUT_MD (default:
@@ -42,7 +43,7 @@ for arm in b21 p3dx_front b21_noisy; do
     for clearing in 0 1; do
       out="$WORK/$arm/c$clearing/$seed"
       "$SONAR_NN" map --rawlog "$run/run.rawlog" --robot "$ROOT/params/$robot.yaml" --footprint-clearing "$clearing" \
-        --out "$out" > /dev/null
+        --explain-away 0 --out "$out" > /dev/null
       "$SONAR_NN" eval --map "$out/map.yaml" --truth "$WORK/plant-$seed/truth.yaml" --trajectory "$run/truth_path.txt" \
         --plant "$WORK/plant-$seed/plant.yaml" --robot "$ROOT/params/$robot.yaml" > "$out/score.json" 2> /dev/null
     done

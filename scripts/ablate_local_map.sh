@@ -9,7 +9,7 @@ usage() {
 Usage: scripts/ablate_local_map.sh [WORK_DIR] [OUT_MD]
 Maps validation plants (random seeds 500-506: smooth, rough, mixed, rough, rough, smooth,
 mixed) with the learned model on local maps of 12 cm (the seed paper's 24 x 24), 6 cm and
-4 cm cells, without occlusion (--occlusion 0, as measured before it), and writes the mean scores per surface as a markdown table to OUT_MD (default:
+4 cm cells, without occlusion or explaining away (--occlusion 0 --explain-away 0, as measured before them), and writes the mean scores per surface as a markdown table to OUT_MD (default:
 WORK_DIR/local_map.md) and stdout.
   WORK_DIR  where the runs go (default: out/local_map)
 EOF2
@@ -31,7 +31,7 @@ for p in $PLANTS; do
   fi
   for cell in $CELLS; do
     "$SONAR_NN" map --rawlog "$dir/run/run.rawlog" --robot "$ROOT/params/b21.yaml" --local-map-cell-size "$cell" \
-      --occlusion 0 --out "$dir/map-$cell" > /dev/null
+      --occlusion 0 --explain-away 0 --out "$dir/map-$cell" > /dev/null
     "$SONAR_NN" eval --map "$dir/map-$cell/map.yaml" --truth "$dir/plant/truth.yaml" --trajectory "$dir/run/truth_path.txt" \
       > "$dir/map-$cell/score.json" 2> /dev/null
   done

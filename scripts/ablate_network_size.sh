@@ -10,7 +10,7 @@ Usage: scripts/ablate_network_size.sh [WORK_DIR] [OUT_MD]
 Trains the B21 network with hidden layers 32,32 (the seed configuration), 24,24, 20,20,
 16,16 and 32 (tanh) and 32,32 (ReLU), all else as the shipped model's provenance says, maps
 the validation plants (random seeds 500-506: smooth, rough, mixed, rough, rough, smooth,
-mixed) with each (without occlusion, --occlusion 0, as measured before it), and writes the mean scores, the validation loss and the per-ring
+mixed) with each (without occlusion or explaining away, --occlusion 0 --explain-away 0, as measured before them), and writes the mean scores, the validation loss and the per-ring
 insertion time (one bench run for all) as a markdown table to OUT_MD (default:
 WORK_DIR/network_size.md) and stdout. Trained networks are kept in WORK_DIR and reused.
   WORK_DIR  where the networks and runs go (default: out/network_size)
@@ -41,7 +41,7 @@ for shape in $SHAPES; do
   for p in $PLANTS; do
     seed=${p%%:*}
     "$SONAR_NN" compare --plant "$WORK/plant-$seed/plant.yaml" --robot "$ROOT/params/b21.yaml" --models mlp \
-      --nn-model "$net" --occlusion 0 --out "$WORK/$name/$seed" > /dev/null
+      --nn-model "$net" --occlusion 0 --explain-away 0 --out "$WORK/$name/$seed" > /dev/null
   done
   echo "ablate_network_size: mapped with $act $hidden" >&2
 done

@@ -11,8 +11,8 @@ Maps validation plants (random seeds 500-506: smooth, rough, mixed, rough, rough
 mixed) with the learned model of the B21 and of the P3-DX front array for occlusion
 thresholds 0 (off) to 4 log-odds (compare --occlusion L); then the B21 with odometry noise
 0.03 (all four parameters) with occlusion off and at 2, 2.5 (the default) and 3; then the B21's classic
-cone and range_sensor_layer models with occlusion off and at the learned model's default.
-Writes the mean scores per surface as markdown tables to OUT_MD (default:
+cone and range_sensor_layer models with occlusion off and at the learned model's default. The
+learned model is mapped without explaining away (--explain-away 0), as occlusion was chosen. Writes the mean scores per surface as markdown tables to OUT_MD (default:
 WORK_DIR/occlusion.md) and stdout. Takes about four minutes.
   WORK_DIR  where the runs go (default: out/occlusion)
 USAGE
@@ -36,7 +36,7 @@ for robot in b21 p3dx_front; do
     for p in $PLANTS; do
       seed=${p%%:*}
       "$SONAR_NN" compare --plant "$WORK/plant-$seed/plant.yaml" --robot "$ROOT/params/$robot.yaml" --models mlp \
-        --occlusion "$level" --out "$WORK/$robot/o$level/$seed" > /dev/null
+        --occlusion "$level" --explain-away 0 --out "$WORK/$robot/o$level/$seed" > /dev/null
     done
     echo "ablate_occlusion: $robot occlusion $level" >&2
   done
@@ -49,7 +49,7 @@ for p in $PLANTS; do
     --out "$run" > /dev/null
   for level in $NOISY_LEVELS; do
     "$SONAR_NN" compare --rawlog "$run/run.rawlog" --truth "$WORK/plant-$seed/truth.yaml" --trajectory "$run/truth_path.txt" \
-      --plant "$WORK/plant-$seed/plant.yaml" --models mlp --occlusion "$level" --out "$WORK/noisy/o$level/$seed" > /dev/null
+      --plant "$WORK/plant-$seed/plant.yaml" --models mlp --occlusion "$level" --explain-away 0 --out "$WORK/noisy/o$level/$seed" > /dev/null
   done
 done
 echo "ablate_occlusion: noisy odometry" >&2

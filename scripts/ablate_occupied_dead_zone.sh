@@ -8,8 +8,8 @@ usage() {
 Usage: scripts/ablate_occupied_dead_zone.sh [WORK_DIR] [OUT_MD]
 Maps validation plants (random seeds 500-506: smooth, rough, mixed, rough, rough, smooth,
 mixed) with the B21's learned model for free-side dead zones 0.1 and 0.15 and occupied-side
-zones from 0.15 to 0.4 (compare --dead-zone F --dead-zone-occupied O), without occlusion
-(--occlusion 0, as they were measured before it), and writes the mean
+zones from 0.15 to 0.4 (compare --dead-zone F --dead-zone-occupied O), without occlusion or explaining away
+(--occlusion 0 --explain-away 0, as they were measured before them), and writes the mean
 scores per surface as a markdown table to OUT_MD (default: WORK_DIR/occupied_dead_zone.md)
 and stdout. Takes about two minutes.
   WORK_DIR  where the runs go (default: out/occupied_dead_zone)
@@ -31,7 +31,7 @@ for pair in $PAIRS; do
   free=${pair%%:*}; occ=${pair##*:}
   for p in $PLANTS; do
     seed=${p%%:*}
-    "$SONAR_NN" compare --plant "$WORK/plant-$seed/plant.yaml" --models mlp --dead-zone "$free" --dead-zone-occupied "$occ" --occlusion 0 \
+    "$SONAR_NN" compare --plant "$WORK/plant-$seed/plant.yaml" --models mlp --dead-zone "$free" --dead-zone-occupied "$occ" --occlusion 0 --explain-away 0 \
       --out "$WORK/f$free-o$occ/$seed" > /dev/null
   done
   echo "ablate_occupied_dead_zone: free $free occupied $occ" >&2

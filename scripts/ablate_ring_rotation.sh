@@ -11,7 +11,7 @@ usage() {
 Usage: scripts/ablate_ring_rotation.sh [WORK_DIR] [OUT_MD]
 Simulates the B21 and the P3-DX on validation plants (random seeds 500-506: smooth, rough,
 mixed, rough, rough, smooth, mixed; noise-free odometry) and maps each run with the learned
-model without occlusion (--occlusion 0, as measured before it), dropping rings whose readings span more than 20 (the default), 12, 8 or 5 degrees
+model without occlusion or explaining away (--occlusion 0 --explain-away 0, as measured before them), dropping rings whose readings span more than 20 (the default), 12, 8 or 5 degrees
 of robot rotation (map --max-ring-rotation). Writes the mean scores per robot and surface as a
 markdown table to OUT_MD (default: WORK_DIR/ring_rotation.md) and stdout. About 5 minutes.
   WORK_DIR  where the runs go (default: out/ring_rotation); runs already there are reused
@@ -35,7 +35,7 @@ for p in $PLANTS; do
       --seed 1 --out "$run" > /dev/null
     for deg in $ANGLES; do
       m="$WORK/$robot/$seed/map-$deg"
-      "$SONAR_NN" map --rawlog "$run/run.rawlog" --robot "$ROOT/params/$robot.yaml" --max-ring-rotation "$deg" --occlusion 0 --out "$m" > /dev/null
+      "$SONAR_NN" map --rawlog "$run/run.rawlog" --robot "$ROOT/params/$robot.yaml" --max-ring-rotation "$deg" --occlusion 0 --explain-away 0 --out "$m" > /dev/null
       "$SONAR_NN" eval --map "$m/map.yaml" --truth "$WORK/plant-$seed/truth.yaml" --robot "$ROOT/params/$robot.yaml" \
         --trajectory "$run/truth_path.txt" > "$m/score.json" 2> /dev/null
     done

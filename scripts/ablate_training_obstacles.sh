@@ -9,7 +9,8 @@ usage() {
 Usage: scripts/ablate_training_obstacles.sh [WORK_DIR] [OUT_MD]
 Trains the B21 network with 0 and 2 obstacles added near the walls of each training plant
 (train --near-wall-obstacles), seeds 1, 2 and 3, all else as the shipped model's recipe,
-maps validation plants with each (random seeds 500-517, each smooth, rough and mixed, and the
+maps validation plants with each (without explaining away, --explain-away 0, as the shipped
+recipe was chosen; random seeds 500-517, each smooth, rough and mixed, and the
 ten rooms of scripts/validation_rooms.py --pockets, each smooth and rough, whose obstacles
 leave 0.75-1.05 m passages to the walls) and writes the mean scores and the doorways passable
 per group, mean over the seeds and seed by seed, as markdown to OUT_MD (default:
@@ -52,7 +53,7 @@ for n in $SETTINGS; do
       [ "$name" = plant ] && name=$(basename "$(dirname "$plant")")
       out="$WORK/nw${n}_seed$s/$name"
       [ -f "$out/compare.json" ] || "$SONAR_NN" compare --plant "$plant" --models mlp --nn-model "$WORK/nw${n}_seed$s.yaml" \
-        --out "$out" > /dev/null &
+        --explain-away 0 --out "$out" > /dev/null &
       [ "$(jobs -rp | wc -l)" -lt 2 ] || wait -n
     done
     wait

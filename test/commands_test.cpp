@@ -292,14 +292,18 @@ TEST(Commands, FootprintClearingFreesThePathAndKeepsTheScores) {
   EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--footprint-clearing", "2", "--out", r.dir + "/two"}), 2);
 }
 
-// Explaining away is off by default and turned on with --explain-away: it only ever lowers
-// occupied evidence, so the map calls fewer cells occupied, with its balanced accuracy kept;
-// the summary says which was used, and with --config the .ini decides.
-TEST(Commands, ExplainAwayIsAnOptionThatThinsTheOccupiedCells) {
+// Explaining away is on by default for the learned model (kDefaultExplainAway) and off with
+// --explain-away 0: it only ever lowers occupied evidence, so the map calls fewer cells
+// occupied, and a stronger setting fewer still, with the balanced accuracy kept; the summary
+// says which was used, and with --config the .ini decides.
+TEST(Commands, ExplainAwayThinsTheOccupiedCells) {
   const SimulatedPlant r = simulatedPlant1();
-  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--out", r.dir + "/plain"}), 0);
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--explain-away", "0", "--out", r.dir + "/plain"}), 0);
+  ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--out", r.dir + "/default"}), 0);
   ASSERT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--explain-away", "1", "--out", r.dir + "/explained"}), 0);
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(readTextFile(r.dir + "/plain/summary.json"))["explain_away"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(nlohmann::json::parse(readTextFile(r.dir + "/default/summary.json"))["explain_away"].get<double>(), kDefaultExplainAway);
+  EXPECT_GT(kDefaultExplainAway, 0.0);
   EXPECT_DOUBLE_EQ(nlohmann::json::parse(readTextFile(r.dir + "/explained/summary.json"))["explain_away"].get<double>(), 1.0);
   auto occupied = [](const std::string& dir) {
     const Raster<double>& p = loadMapServer(dir + "/map.yaml").occupancy_probability;
@@ -308,11 +312,14 @@ TEST(Commands, ExplainAwayIsAnOptionThatThinsTheOccupiedCells) {
       for (int ix = 0; ix < p.width; ++ix) n += p.at(ix, iy) >= 0.65;
     return n;
   };
-  const int plain = occupied(r.dir + "/plain"), explained = occupied(r.dir + "/explained");
-  const MapScore s_plain = scoreOf(r, r.dir + "/plain"), s_explained = scoreOf(r, r.dir + "/explained");
-  std::printf("[ figures  ] plant1 occupied cells: %d off, %d with --explain-away 1; balanced accuracy %.4f / %.4f\n", plain, explained,
-              s_plain.balanced_accuracy, s_explained.balanced_accuracy);
-  EXPECT_LT(explained, plain);
+  const int plain = occupied(r.dir + "/plain"), by_default = occupied(r.dir + "/default"), explained = occupied(r.dir + "/explained");
+  const MapScore s_plain = scoreOf(r, r.dir + "/plain"), s_default = scoreOf(r, r.dir + "/default"),
+                 s_explained = scoreOf(r, r.dir + "/explained");
+  std::printf("[ figures  ] plant1 occupied cells: %d off, %d by default, %d with --explain-away 1; balanced accuracy %.4f / %.4f / %.4f\n",
+              plain, by_default, explained, s_plain.balanced_accuracy, s_default.balanced_accuracy, s_explained.balanced_accuracy);
+  EXPECT_LT(by_default, plain);
+  EXPECT_LT(explained, by_default);
+  EXPECT_GT(s_default.balanced_accuracy, s_plain.balanced_accuracy - 0.01);
   EXPECT_GT(s_explained.balanced_accuracy, s_plain.balanced_accuracy - 0.01);
   expectRefusedWithConfig(r, "--explain-away", "1");
   EXPECT_EQ(cli::run({"map", "--rawlog", r.dir + "/run/run.rawlog", "--explain-away", "-1", "--out", r.dir + "/negative"}), 2);

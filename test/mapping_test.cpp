@@ -734,7 +734,7 @@ TEST(Mapping, IniRouteCreatesThePluginThroughCMultiMetricMap) {
     ASSERT_TRUE(l) << model;
     EXPECT_EQ(l->footprintClearing(), want) << model << " " << value;
   }
-  // Explaining away: off (kDefaultExplainAway) unless the .ini says.
+  // Explaining away: kDefaultExplainAway for the learned model, off for the others, unless the .ini says.
   for (const auto& [model, value, want] : {std::tuple<const char*, double, double>{"mlp", -1.0, kDefaultExplainAway}, {"mlp", 1.0, 1.0},
                                            {"cone", -1.0, 0.0}, {"cone", 2.0, 2.0}}) {
     const auto g = remade(model, "explain_away", value);

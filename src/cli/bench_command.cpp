@@ -183,7 +183,7 @@ void runBench(const BenchOptions& o) {
   // 1. Per-ring insertion time, every model on the same rings.
   std::cout << "bench: per-ring insertion, " << rings.size() << " rings of plant2 x " << o.repetitions << " repetitions" << std::endl;
   md << "## Per-ring insertion time\n\n" << rings.size() << " rings of a simulated B21 run in plant2 (24 sonars), each model on the same rings, "
-     << o.repetitions << " repetitions; a fresh 5 cm grid each time. `mlp` includes occlusion (its default), `mlp, occlusion off` leaves it out, `mlp, explain away 1` adds explaining away (`--explain-away 1`); `mlp+correction`: the learned model with pose correction on (default settings), its match included; `mlp+particles`: the particle filter (`--particles " << ParticleFilterOptions{}.particles << "`, on both cores), every particle's weighing and insertion included.\n\n"
+     << o.repetitions << " repetitions; a fresh 5 cm grid each time. `mlp` includes occlusion and explaining away (its defaults), `mlp, explain away off` leaves explaining away out, `mlp, occlusion and explain away off` neither (the map is not read); `mlp+correction`: the learned model with pose correction on (default settings), its match included; `mlp+particles`: the particle filter (`--particles " << ParticleFilterOptions{}.particles << "`, on both cores), every particle's weighing and insertion included.\n\n"
      << "| model | median (ms) | p95 (ms) | median / MRPT stock |\n|---|---|---|---|\n";
   std::map<std::string, double> medians;
   std::vector<std::pair<std::string, std::vector<double>>> all;
@@ -192,13 +192,13 @@ void runBench(const BenchOptions& o) {
   for (const auto& model : comparedModels()) {
     if (wanted(model)) timed.emplace_back(model, makeInserter(model, robot, "", LocalMapGeometry{}, &plant));
   }
-  if (wanted("mlp")) {  // what occlusion costs: the learned model without it
-    ModelSettings off;
-    off.occlusion_log_odds = 0.0;
-    timed.emplace_back("mlp, occlusion off", makeInserter("mlp", robot, "", LocalMapGeometry{}, nullptr, off));
-    ModelSettings explain;  // and what explaining away (off by default) costs on top of the defaults
-    explain.explain_away = 1.0;
-    timed.emplace_back("mlp, explain away 1", makeInserter("mlp", robot, "", LocalMapGeometry{}, nullptr, explain));
+  if (wanted("mlp")) {  // what reading the map costs: the learned model without explaining away, then without occlusion too
+    ModelSettings no_explain;
+    no_explain.explain_away = 0.0;
+    timed.emplace_back("mlp, explain away off", makeInserter("mlp", robot, "", LocalMapGeometry{}, nullptr, no_explain));
+    ModelSettings neither = no_explain;
+    neither.occlusion_log_odds = 0.0;
+    timed.emplace_back("mlp, occlusion and explain away off", makeInserter("mlp", robot, "", LocalMapGeometry{}, nullptr, neither));
   }
   for (const auto& file : o.nn_models) {
     timed.emplace_back("mlp:" + std::filesystem::path(file).stem().string(), makeInserter("mlp", robot, file, LocalMapGeometry{}));

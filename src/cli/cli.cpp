@@ -85,8 +85,8 @@ void addModelSettingOptions(CLI::App& cmd, ModelSettings& settings) {
   cmd.add_option("--explain-away", settings.explain_away,
                  "Explaining-away strength: where the map already holds a confident surface on a reading's arc, that\n"
                  "surface explains the echo and the arc's other cells get less occupied evidence, so gaps beside known\n"
-                 "obstacles stay open; 1 is the strength measured on validation plants (default " + explain_text.str() + ": off, the\n"
-                 "seed paper's configuration; it costs some wall recall on smooth walls)")
+                 "obstacles stay open (0: off, the seed paper's configuration; default " + explain_text.str() + " for the learned\n"
+                 "model, off for the other models, which are mapped as published)")
       ->check(CLI::Range(0.0, 10.0));
 }
 

@@ -31,13 +31,13 @@ bool clearingFor(const SensorModelRequest& r, bool model_default) {
 }
 
 // A local-map inserter with the request's settings, the model's defaults elsewhere: the
-// learned model's are kDefaultOcclusionLogOdds and footprint clearing, the other models are
-// mapped as published (both off); explaining away is kDefaultExplainAway for every model.
+// learned model's are kDefaultOcclusionLogOdds, footprint clearing and kDefaultExplainAway,
+// the other models are mapped as published (all three off).
 std::shared_ptr<RingInserter> localMapInserter(std::shared_ptr<const InverseSensorModel> model, const SensorModelRequest& r,
                                                bool learned) {
   auto inserter = std::make_shared<LocalMapInserter>(std::move(model), occlusionFor(r, learned ? kDefaultOcclusionLogOdds : 0.0),
                                                      clearingFor(r, learned));
-  const double explain = r.settings.explain_away >= 0.0 ? r.settings.explain_away : kDefaultExplainAway;
+  const double explain = r.settings.explain_away >= 0.0 ? r.settings.explain_away : (learned ? kDefaultExplainAway : 0.0);
   inserter->setExplainAway(explain, r.robot.beam.main_lobe_half_angle_rad);
   return inserter;
 }

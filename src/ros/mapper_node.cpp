@@ -43,7 +43,7 @@ struct MapperParams {
   std::string nn_model;      // empty: the shipped params/b21_mlp.yaml
   double occlusion_log_odds = -1.0;  // < 0: the sensor model's default; 0: off
   int footprint_clearing = -1;       // < 0: the sensor model's default; 0: off; 1: on
-  double explain_away = -1.0;        // < 0: the sensor model's default; 0: off
+  double explain_away = -1.0;        // < 0: the sensor model's default (0.3 for mlp); 0: off
   std::vector<std::string> range_topics{"sonar"};
   std::vector<std::string> sonar_cloud_topics;
   std::string driver;      // range, rflex or rosaria; empty: rflex with cloud topics, else range

@@ -20,11 +20,12 @@ class InverseSensorModel;
 /// see LocalMapInserter::occlude(). Chosen on validation plants (scripts/ablate_occlusion.sh).
 constexpr double kDefaultOcclusionLogOdds = 2.5;
 
-/// The explaining-away strength unless a caller gives one (see LocalMapInserter::explainAway()):
-/// off. On validation plants (scripts/ablate_explain_away.sh) strength 1 opens gaps beside
-/// obstacles and raises balanced accuracy, but costs wall recall on smooth walls, so it is an
-/// option (--explain-away 1) rather than the default.
-constexpr double kDefaultExplainAway = 0.0;
+/// The learned model's explaining-away strength unless a caller gives one (see
+/// LocalMapInserter::explainAway()); the other models are mapped without it, as published. On
+/// validation plants (scripts/ablate_explain_away.sh) 0.3 raised the B21's balanced accuracy on
+/// every surface and kept the P3-DX's within 0.001 or better, for at most 0.005 of wall recall;
+/// strengths 1 and 2 open more gaps beside obstacles but cost smooth walls up to 0.014 of it.
+constexpr double kDefaultExplainAway = 0.3;
 
 /// Settings that replace a model's defaults; a negative value keeps the default.
 struct ModelSettings {
@@ -37,7 +38,7 @@ struct ModelSettings {
   /// default: on for the learned model, off for the others, which are mapped as published.
   int footprint_clearing = -1;
   /// Explaining away (LocalMapInserter::explainAway()): its strength, 0 off; the default is
-  /// kDefaultExplainAway (off).
+  /// kDefaultExplainAway for the learned model and off for the others.
   double explain_away = -1.0;
 };
 

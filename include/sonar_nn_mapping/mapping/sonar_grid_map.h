@@ -194,7 +194,8 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
     /// mapping), -1 the sensor model's default (on for the learned model).
     int footprint_clearing = -1;
     /// Explaining away (LocalMapInserter::explainAway()): its strength, 0 off (the seed
-    /// paper's mapping), -1 the default (kDefaultExplainAway: off).
+    /// paper's mapping), -1 the sensor model's default (kDefaultExplainAway for the learned
+    /// model, off for the others).
     double explain_away = -1.0;
     RingPolicy ring;
     void loadFromConfigFile(const mrpt::config::CConfigFileBase& source, const std::string& section) override;
