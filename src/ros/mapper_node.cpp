@@ -280,7 +280,12 @@ class MapperNode {
   std::string occlusionText() const {
     const auto* local = dynamic_cast<const LocalMapInserter*>(&map_->inserter());
     if (!local || local->occlusionLogOdds() <= 0.0) return "0 (off)";
-    return std::to_string(local->occlusionLogOdds());
+    return shortNumber(local->occlusionLogOdds());
+  }
+  static std::string shortNumber(double value) {  // 2.5, not std::to_string's 2.500000
+    std::ostringstream text;
+    text << value;
+    return text.str();
   }
   std::string clearingText() const {
     const auto* local = dynamic_cast<const LocalMapInserter*>(&map_->inserter());
@@ -289,7 +294,7 @@ class MapperNode {
   std::string explainText() const {
     const auto* local = dynamic_cast<const LocalMapInserter*>(&map_->inserter());
     if (!local || local->explainAwayStrength() <= 0.0) return "0 (off)";
-    return std::to_string(local->explainAwayStrength());
+    return shortNumber(local->explainAwayStrength());
   }
   void logParams() const {
     std::ostringstream s;
