@@ -11,7 +11,9 @@ Maps validation plants with the B21 and the learned model at explaining-away str
 0.3, 1 and 2 (map --explain-away) and scores each against the truth: random seeds 500-529, each
 smooth, rough and mixed, and six rooms written here whose obstacles stand 0.75-1.0 m from a wall
 or a corner, with those gaps as their doorways (each smooth and rough); then the P3-DX (the
-16-sonar ring and the front array, each with its own network) on random seeds 500-509. Writes
+16-sonar ring and the front array, each with its own network) on random seeds 500-509; then the
+B21 with odometry noise a = 0.01 and 0.03 (all four parameters, noise seed 1) on random seeds
+500-505, raw odometry, as a robot without pose correction maps. Writes
 the mean scores and the doorways passable per group as markdown tables to OUT_MD (default:
 WORK_DIR/explain_away.md) and stdout. Takes about fifteen minutes on two cores.
   WORK_DIR  where the runs go (default: out/explain_away)
@@ -59,6 +61,24 @@ for robot in p3dx p3dx_front; do
   done
   echo "ablate_explain_away: $robot" >&2
 done
+# Drifting odometry: one rawlog per plant and noise level for every strength.
+for a in 0.01 0.03; do
+  for seed in $(seq 500 505); do
+    for surface in smooth rough mixed; do
+      plant="$WORK/plants/random-$seed-$surface"
+      run="$WORK/noisy/a$a/run-$seed-$surface"
+      [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$plant/plant.yaml" --odometry-noise "$a,$a,$a,$a" --out "$run" > /dev/null
+      for strength in $STRENGTHS; do
+        out="$WORK/noisy/a$a/s$strength/random-$seed-$surface"
+        [ -f "$out/compare.json" ] || "$SONAR_NN" compare --rawlog "$run/run.rawlog" --truth "$plant/truth.yaml" --trajectory "$run/truth_path.txt" \
+          --plant "$plant/plant.yaml" --models mlp --explain-away "$strength" --out "$out" > /dev/null &
+        [ "$(jobs -rp | wc -l)" -lt 2 ] || wait -n
+      done
+    done
+  done
+  wait
+  echo "ablate_explain_away: odometry noise $a" >&2
+done
 /usr/bin/python3 - "$WORK" "$STRENGTHS" <<'PY' | tee "$OUT"
 import glob, json, os, statistics, sys
 work, strengths = sys.argv[1], sys.argv[2].split()
@@ -84,4 +104,16 @@ for robot in ["p3dx", "p3dx_front"]:
             passable = sum(round(r["doorways"] * r["doorways_passable"]) for r in runs if r["doorways"])
             print("| %s | %s | random, %s, %d | %s | %d of %d |" % (robot, s, surface, len(runs),
                   " | ".join("%.4f" % statistics.mean(r[k] for r in runs) for k in keys), passable, doors))
+print()
+print("The B21 with drifting odometry (raw, not corrected), random seeds 500-505:")
+print()
+print("| odometry noise a | explain away | plants | " + " | ".join(keys) + " | doorways passable |")
+print("|---|---|---|" + "---|" * len(keys) + "---|")
+for a in ["0.01", "0.03"]:
+    for s in strengths:
+        runs = [json.load(open(f))["models"]["mlp"] for f in sorted(glob.glob("%s/noisy/a%s/s%s/random-*/compare.json" % (work, a, s)))]
+        doors = sum(r["doorways"] for r in runs)
+        passable = sum(round(r["doorways"] * r["doorways_passable"]) for r in runs if r["doorways"])
+        print("| %s | %s | random, all surfaces, %d | %s | %d of %d |" % (a, s, len(runs),
+              " | ".join("%.4f" % statistics.mean(r[k] for r in runs) for k in keys), passable, doors))
 PY
