@@ -25,6 +25,8 @@ constexpr double kDefaultOcclusionLogOdds = 2.5;
 /// validation plants (scripts/ablate_explain_away.sh) 0.3 raised the B21's balanced accuracy on
 /// every surface and kept the P3-DX's within 0.001 or better, for at most 0.005 of wall recall;
 /// strengths 1 and 2 open more gaps beside obstacles but cost smooth walls up to 0.014 of it.
+/// Like occlusion it assumes good odometry: with drifting, uncorrected odometry 0.3 cost 0.004
+/// to 0.007 of balanced accuracy.
 constexpr double kDefaultExplainAway = 0.3;
 
 /// Settings that replace a model's defaults; a negative value keeps the default.
