@@ -80,40 +80,34 @@ for a in 0.01 0.03; do
   echo "ablate_explain_away: odometry noise $a" >&2
 done
 /usr/bin/python3 - "$WORK" "$STRENGTHS" <<'PY' | tee "$OUT"
-import glob, json, os, statistics, sys
+import glob, json, statistics, sys
 work, strengths = sys.argv[1], sys.argv[2].split()
 keys = ["balanced_accuracy", "wall_recall", "wall_precision", "false_free_rate", "free_recall"]
-print("| explain away | plants | " + " | ".join(keys) + " | doorways passable |")
-print("|---|---|" + "---|" * len(keys) + "---|")
+def header(labels):
+    print("| " + " | ".join(labels) + " | plants | " + " | ".join(keys) + " | doorways passable |")
+    print("|" + "---|" * (len(labels) + 1) + "---|" * len(keys) + "---|")
+def row(labels, plants, pattern):  # the mean scores of the runs matching pattern, one table row
+    runs = [json.load(open(f))["models"]["mlp"] for f in sorted(glob.glob(pattern))]
+    doors = sum(r["doorways"] for r in runs)
+    passable = sum(round(r["doorways"] * r["doorways_passable"]) for r in runs if r["doorways"])
+    print("| %s | %s, %d | %s | %d of %d |" % (" | ".join(labels), plants, len(runs),
+          " | ".join("%.4f" % statistics.mean(r[k] for r in runs) for k in keys), passable, doors))
+header(["explain away"])
 for group, pattern in [("random, smooth", "random-*-smooth"), ("random, rough", "random-*-rough"), ("random, mixed", "random-*-mixed"),
                        ("obstacle rooms, smooth", "room-*-smooth"), ("obstacle rooms, rough", "room-*-rough")]:
     for s in strengths:
-        runs = [json.load(open(f))["models"]["mlp"] for f in sorted(glob.glob("%s/s%s/%s/compare.json" % (work, s, pattern)))]
-        doors = sum(r["doorways"] for r in runs)
-        passable = sum(round(r["doorways"] * r["doorways_passable"]) for r in runs if r["doorways"])
-        print("| %s | %s, %d | %s | %d of %d |" % (s, group, len(runs), " | ".join("%.4f" % statistics.mean(r[k] for r in runs) for k in keys),
-                                                  passable, doors))
+        row([s], group, "%s/s%s/%s/compare.json" % (work, s, pattern))
 print()
-print("| robot | explain away | plants | " + " | ".join(keys) + " | doorways passable |")
-print("|---|---|---|" + "---|" * len(keys) + "---|")
+header(["robot", "explain away"])
 for robot in ["p3dx", "p3dx_front"]:
     for surface in ["smooth", "rough", "mixed"]:
         for s in strengths:
-            runs = [json.load(open(f))["models"]["mlp"] for f in sorted(glob.glob("%s/%s/s%s/random-*-%s/compare.json" % (work, robot, s, surface)))]
-            doors = sum(r["doorways"] for r in runs)
-            passable = sum(round(r["doorways"] * r["doorways_passable"]) for r in runs if r["doorways"])
-            print("| %s | %s | random, %s, %d | %s | %d of %d |" % (robot, s, surface, len(runs),
-                  " | ".join("%.4f" % statistics.mean(r[k] for r in runs) for k in keys), passable, doors))
+            row([robot, s], "random, " + surface, "%s/%s/s%s/random-*-%s/compare.json" % (work, robot, s, surface))
 print()
 print("The B21 with drifting odometry (raw, not corrected), random seeds 500-505:")
 print()
-print("| odometry noise a | explain away | plants | " + " | ".join(keys) + " | doorways passable |")
-print("|---|---|---|" + "---|" * len(keys) + "---|")
+header(["odometry noise a", "explain away"])
 for a in ["0.01", "0.03"]:
     for s in strengths:
-        runs = [json.load(open(f))["models"]["mlp"] for f in sorted(glob.glob("%s/noisy/a%s/s%s/random-*/compare.json" % (work, a, s)))]
-        doors = sum(r["doorways"] for r in runs)
-        passable = sum(round(r["doorways"] * r["doorways_passable"]) for r in runs if r["doorways"])
-        print("| %s | %s | random, all surfaces, %d | %s | %d of %d |" % (a, s, len(runs),
-              " | ".join("%.4f" % statistics.mean(r[k] for r in runs) for k in keys), passable, doors))
+        row([a, s], "random, all surfaces", "%s/noisy/a%s/s%s/random-*/compare.json" % (work, a, s))
 PY
