@@ -381,6 +381,41 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
   }
 
+  // --pose-graph: the poses of the second pass, one per ring in the map frame; the summary
+  // says what the graph did, and the readings are counted once. It excludes the particle filter
+  // and the matcher's own settings.
+  {
+    const std::string run = dir + "/run1";
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/graph", "--correct-poses", "--pose-graph"}), 0);
+    const auto poses = loadTimedTrajectory(run + "/graph/trajectory.txt");
+    std::ifstream in(run + "/graph/summary.json");
+    const nlohmann::json summary = nlohmann::json::parse(in);
+    std::ifstream raw_in(run + "/map/summary.json");
+    const nlohmann::json raw_summary = nlohmann::json::parse(raw_in);
+    EXPECT_EQ(poses.size(), summary["rings"].get<size_t>());
+    EXPECT_EQ(summary["rings"], raw_summary["rings"]);
+    EXPECT_EQ(summary["readings_used"], raw_summary["readings_used"]);
+    EXPECT_TRUE(summary["pose_correction"].get<bool>());
+    ASSERT_TRUE(summary.contains("pose_graph"));
+    EXPECT_GT(summary["pose_graph"]["submaps"].get<int>(), 1);
+    std::ifstream header(run + "/graph/trajectory.txt");
+    std::string first_line;
+    std::getline(header, first_line);
+    EXPECT_NE(first_line.find("corrected"), std::string::npos) << first_line;
+    const auto j = evalJson({"eval", "--map", run + "/graph/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
+                             run + "/truth_path.txt", "--estimated-trajectory", run + "/graph/trajectory.txt"});
+    std::printf("[ figures  ] odometry noise 0.03, --pose-graph (%d sub-maps, %d loop matches): rms position error %.4f m "
+                "(odometry %.4f m)\n",
+                summary["pose_graph"]["submaps"].get<int>(), summary["pose_graph"]["loop_matches"].get<int>(),
+                j["rms_position_error_m"].get<double>(), rms[1]);
+    EXPECT_NE(j["rms_position_error_m"].get<double>(), rms[1]);  // the graph's poses, not odometry's
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--pose-graph"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--particles", "20"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--correction-lag", "5"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--submap-rings", "30"}), 0);
+    EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
+  }
+
   // --correction-lag reaches the matcher: the lagged match places the rings elsewhere than the
   // match against the map as it is; without --correct-poses it is refused.
   {

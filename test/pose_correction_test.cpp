@@ -17,6 +17,7 @@
 #include "sonar_nn_mapping/mapping/oracle_model.h"
 #include "sonar_nn_mapping/mapping/particle_filter.h"
 #include "sonar_nn_mapping/mapping/pose_correction.h"
+#include "sonar_nn_mapping/mapping/pose_graph.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 #include "sonar_nn_mapping/sim/simulator.h"
@@ -347,6 +348,170 @@ TEST(ParticleFilter, ReducesTheDriftOfNoisyOdometry) {
                                            filtered.rings[k].pose.y - filtered.rings[k - 1].pose.y));
   }
   EXPECT_LT(largest, 0.3);
+}
+
+// The rings of a run with their odometry poses (as `map` collects them for the pose graph).
+std::vector<SonarRing> odometryRings(const RobotConfig& robot, const SimulatedRun& run) {
+  return mapRun(robot, run, false).rings;
+}
+
+// RMS position and heading error of poses given per ring against the truth at the rings' times.
+std::pair<double, double> poseErrors(const std::vector<SonarRing>& rings, const std::vector<Pose2>& poses, const SimulatedRun& run) {
+  std::map<double, Pose2> truth;
+  for (const auto& f : run.firings) truth[f.t] = f.true_pose;
+  double sq = 0.0, sq_h = 0.0;
+  for (size_t k = 0; k < rings.size(); ++k) {
+    const Pose2& t = truth.at(rings[k].time_s);
+    sq += std::pow(poses[k].x - t.x, 2) + std::pow(poses[k].y - t.y, 2);
+    sq_h += std::pow(wrapPi(poses[k].phi - t.phi) * 180.0 / M_PI, 2);
+  }
+  return {std::sqrt(sq / rings.size()), std::sqrt(sq_h / rings.size())};
+}
+
+// Sub-map matching: a sub-map matched against itself from an offset guess comes back to the
+// identity, to the fine search's step; against the overlapping sub-map that follows it (exact poses), an offset
+// guess is pulled back towards the true relative pose.
+TEST(PoseGraph, SubmapMatchPullsAnOffsetGuessBack) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  const SimulatedRun run = exactRun(plant, robot);
+  const std::vector<SonarRing> rings = odometryRings(robot, run);  // exact odometry: the true poses
+  const auto inserter = makeInserter("mlp", robot, "", LocalMapGeometry{});
+  const PoseGraphOptions o;
+  const Pose2 offset{0.15, -0.10, 3.0 * M_PI / 180.0};
+  const Submap first = buildSubmap(rings, 40, 40 + o.submap_rings, *inserter, robot, o);
+  const SubmapMatch self = matchSubmaps(first, first, offset, o);
+  EXPECT_TRUE(self.accepted);
+  // Within one step of the fine search (a quarter of the coarse one).
+  EXPECT_LE(std::abs(self.pose.x), o.coarse_step_xy_m / 4.0 + 1e-9);
+  EXPECT_LE(std::abs(self.pose.y), o.coarse_step_xy_m / 4.0 + 1e-9);
+  EXPECT_LE(std::abs(self.pose.phi), o.coarse_step_phi_rad / 4.0 + 1e-9);
+  EXPECT_GT(self.agreement, 0.99);
+
+  double before_xy = 0, after_xy = 0, before_phi = 0, after_phi = 0;
+  int n = 0;
+  const int step = o.submap_rings / 2;
+  for (int a = 0; a + o.submap_rings + step <= static_cast<int>(rings.size()); a += step) {
+    const Submap target = buildSubmap(rings, a, a + o.submap_rings, *inserter, robot, o);
+    const Submap source = buildSubmap(rings, a + step, a + step + o.submap_rings, *inserter, robot, o);
+    const Pose2 truth = between(target.anchor_odometry, source.anchor_odometry);
+    const SubmapMatch m = matchSubmaps(target, source, compose(truth, offset), o);
+    if (!m.accepted) continue;
+    ++n;
+    const Pose2 guess = compose(truth, offset);
+    before_xy += std::hypot(guess.x - truth.x, guess.y - truth.y);
+    after_xy += std::hypot(m.pose.x - truth.x, m.pose.y - truth.y);
+    before_phi += std::abs(wrapPi(guess.phi - truth.phi)) * 180.0 / M_PI;
+    after_phi += std::abs(wrapPi(m.pose.phi - truth.phi)) * 180.0 / M_PI;
+  }
+  ASSERT_GT(n, 5);
+  std::printf("[ figures  ] plant2, %d overlapping sub-map pairs of %d rings, guess offset (%.2f m, %.2f m, %.1f deg): mean error "
+              "%.4f m, %.2f deg before the match, %.4f m, %.2f deg after\n",
+              n, o.submap_rings, offset.x, offset.y, offset.phi * 180 / M_PI, before_xy / n, before_phi / n, after_xy / n, after_phi / n);
+  EXPECT_LT(after_xy, 0.5 * before_xy);
+  EXPECT_LT(after_phi, 0.7 * before_phi);
+}
+
+// The whole correction on plant2, its tour driven there and back (so that places are seen
+// again): with drifting odometry (0.03) the poses come nearer the truth and the map is better;
+// with exact odometry they stay near it. With every match turned away (no overlap is enough)
+// the poses are odometry's, to rounding.
+TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  const auto inserter = makeInserter("mlp", robot, "", LocalMapGeometry{});
+  Trajectory there_and_back = planAutoTrajectory(plant, robot);
+  there_and_back.points.insert(there_and_back.points.end(), there_and_back.points.rbegin() + 1, there_and_back.points.rend());
+  SimulationOptions noisy;
+  noisy.seed = 7;
+  noisy.odometry_noise = {0.03, 0.03, 0.03, 0.03};
+  const SimulatedRun drifting = simulateRun(plant, robot, there_and_back, noisy);
+  const std::vector<SonarRing> rings = odometryRings(robot, drifting);
+  std::vector<Pose2> odometry;
+  for (const SonarRing& r : rings) odometry.push_back(r.pose);
+  const PoseGraphResult result = optimiseTrajectory(rings, *inserter, robot);
+  ASSERT_EQ(result.poses.size(), rings.size());
+  const auto raw = poseErrors(rings, odometry, drifting), corrected = poseErrors(rings, result.poses, drifting);
+  // The map at the corrected poses.
+  auto mapAt = [&](const std::vector<Pose2>& poses) {
+    SonarGridMap map(-3, 14, -3, 10, 0.05f);
+    map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
+    for (size_t k = 0; k < rings.size(); ++k) {
+      SonarRing r = rings[k];
+      r.pose = poses[k];
+      map.insertRing(r);
+    }
+    map.finishInsertions();
+    return balancedAccuracy(map, plant, drifting);
+  };
+  const double ba_raw = mapAt(odometry), ba_corrected = mapAt(result.poses);
+  std::printf("[ figures  ] plant2, odometry noise 0.03, %zu rings, %d sub-maps (%d sequential, %d loop matches, %d rejected): "
+              "rms position error %.4f m raw, %.4f m corrected; heading %.2f, %.2f deg; balanced accuracy %.4f, %.4f\n",
+              rings.size(), result.submaps, result.sequential_matches, result.loop_matches, result.rejected_matches, raw.first,
+              corrected.first, raw.second, corrected.second, ba_raw, ba_corrected);
+  EXPECT_GT(result.loop_matches, 0);
+  EXPECT_LT(corrected.first, 0.8 * raw.first);
+  EXPECT_GT(ba_corrected, ba_raw + 0.02);
+
+  SimulationOptions exact_odometry = noisy;
+  exact_odometry.odometry_noise = {0, 0, 0, 0};
+  const SimulatedRun clean = simulateRun(plant, robot, there_and_back, exact_odometry);
+  const std::vector<SonarRing> exact = odometryRings(robot, clean);
+  std::vector<Pose2> exact_poses;
+  for (const SonarRing& r : exact) exact_poses.push_back(r.pose);
+  const auto kept = poseErrors(exact, optimiseTrajectory(exact, *inserter, robot).poses, clean);
+  std::printf("[ figures  ] plant2, exact odometry: corrected poses rms %.4f m, %.2f deg from the truth\n", kept.first, kept.second);
+  EXPECT_LT(kept.first, 0.10);
+  EXPECT_LT(kept.second, 2.0);
+  PoseGraphOptions none;
+  none.min_overlap = 2.0;  // no match can be used
+  const PoseGraphResult unmatched = optimiseTrajectory(rings, *inserter, robot, none);
+  EXPECT_EQ(unmatched.loop_matches + unmatched.sequential_matches, 0);
+  double largest = 0.0;
+  for (size_t k = 0; k < rings.size(); ++k) {
+    largest = std::max({largest, std::abs(unmatched.poses[k].x - odometry[k].x), std::abs(unmatched.poses[k].y - odometry[k].y),
+                        std::abs(wrapPi(unmatched.poses[k].phi - odometry[k].phi))});
+  }
+  EXPECT_LT(largest, 1e-6);
+  PoseGraphOptions bad;
+  bad.submap_rings = 1;
+  EXPECT_THROW(optimiseTrajectory(rings, *inserter, robot, bad), std::invalid_argument);
+  EXPECT_TRUE(optimiseTrajectory({}, *inserter, robot).poses.empty());
+}
+
+// In the featureless corridor with exact odometry, the sub-maps say nothing along the axis:
+// the graph leaves the along-axis position to odometry.
+TEST(PoseGraph, FeaturelessCorridorLeavesTheAxisToOdometry) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  Plant plant;
+  plant.name = "straight-corridor";
+  const std::vector<Vec2> v{Vec2(0, 0), Vec2(14, 0), Vec2(14, 1.8), Vec2(0, 1.8)};
+  for (size_t i = 0; i < v.size(); ++i) plant.walls.push_back(Wall{v[i], v[(i + 1) % v.size()], Surface{Surface::kRough}});
+  plant.start = Pose2{1.0, 0.9, 0.0};
+  Trajectory t;
+  t.points = {Vec2(1.0, 0.9), Vec2(13.0, 0.9)};
+  SimulationOptions sim;
+  sim.seed = 4;
+  const SimulatedRun run = simulateRun(plant, robot, t, sim);
+  const std::vector<SonarRing> rings = mapRun(robot, run, false, nullptr, 16.0).rings;
+  const PoseGraphResult result = optimiseTrajectory(rings, *makeInserter("mlp", robot, "", LocalMapGeometry{}), robot);
+  double along = 0.0, across = 0.0, heading = 0.0;
+  int n = 0;
+  for (size_t k = 0; k < rings.size(); ++k) {
+    const Pose2& p = rings[k].pose;  // odometry, exact here
+    if (p.x < 3.0 || p.x > 11.0) continue;
+    ++n;
+    along = std::max(along, std::abs(result.poses[k].x - p.x));
+    across = std::max(across, std::abs(result.poses[k].y - p.y));
+    heading = std::max(heading, std::abs(wrapPi(result.poses[k].phi - p.phi)) * 180.0 / M_PI);
+  }
+  std::printf("[ figures  ] corridor, pose graph (%d sub-maps, %d matches), %d rings in the middle 8 m: largest correction along "
+              "the axis %.4f m, across %.4f m, heading %.2f deg\n",
+              result.submaps, result.sequential_matches + result.loop_matches, n, along, across, heading);
+  ASSERT_GT(n, 50);
+  EXPECT_LT(along, 0.05);
+  EXPECT_LT(across, 0.05);
+  EXPECT_LT(heading, 1.5);
 }
 
 // The match kernel of every instruction set against its definition computed in double: the

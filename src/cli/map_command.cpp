@@ -22,6 +22,7 @@
 #include "sonar_nn_mapping/io/map_files.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
 #include "sonar_nn_mapping/mapping/pose_correction.h"
+#include "sonar_nn_mapping/mapping/pose_graph.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/world/plant_io.h"
@@ -60,6 +61,8 @@ struct MapOptions {
   int correction_steps = 0;
   int correction_window = 0;
   int correction_lag = -1;  // -1: the default
+  bool pose_graph = false;        ///< with correct_poses: sub-maps and a pose graph, offline
+  int submap_rings = 0;           ///< 0: PoseGraphOptions' default
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
   std::string out;
@@ -203,9 +206,8 @@ void replayRecording(const MapOptions& o, const RobotConfig& robot, const FirstP
   }
 }
 
-nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const FirstPass& first, SonarGridMap& map,
-                         double seconds) {
-  const InsertionStats& s = map.stats();
+nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const FirstPass& first, const InsertionStats& s,
+                         SonarGridMap& map, double seconds) {
   nlohmann::json summary;
   if (!o.rawlog.empty()) summary["rawlog"] = o.rawlog;
   if (!first.recording.is_null()) summary["bag"] = first.recording;
@@ -232,7 +234,7 @@ nlohmann::json summaryOf(const MapOptions& o, const RobotConfig& robot, const Fi
   const auto* local = dynamic_cast<const LocalMapInserter*>(&map.inserter());
   summary["footprint_clearing"] = local != nullptr && local->footprintClearing();
   summary["explain_away"] = local != nullptr ? local->explainAwayStrength() : 0.0;
-  summary["pose_correction"] = map.poseCorrector() != nullptr || map.particleFilter() != nullptr;
+  summary["pose_correction"] = o.correct_poses;
   if (const ParticleFilter* filter = map.particleFilter()) {
     summary["particles"] = filter->particles();
     summary["resamplings"] = filter->resamplings();
@@ -254,19 +256,20 @@ void runMap(const MapOptions& o) {
   if (o.rawlog.empty() == o.bag.files.empty()) throw InputError("map: give --rawlog or --bag (one of them)");
   std::cout << "map: reading " << inputName(o) << std::endl;
   const FirstPass first = scanRecording(o, robot);
-  std::shared_ptr<SonarGridMap> map;
-  if (!o.config.empty()) {
-    if (o.max_ring_rotation_deg > 0.0) throw InputError("--max-ring-rotation: with --config, set max_ring_rotation_deg in " + o.config);
-    if (o.settings.dead_zone >= 0.0 || o.settings.dead_zone_occupied >= 0.0) {
-      throw InputError("--dead-zone, --dead-zone-occupied: with --config, the model file named in " + o.config + " decides");
+  // The map, sized to an extent (a pose graph's second pass sizes it to the corrected poses).
+  auto makeMap = [&](const PoseExtent& e) {
+    std::shared_ptr<SonarGridMap> made;
+    if (!o.config.empty()) {
+      if (o.max_ring_rotation_deg > 0.0) throw InputError("--max-ring-rotation: with --config, set max_ring_rotation_deg in " + o.config);
+      if (o.settings.dead_zone >= 0.0 || o.settings.dead_zone_occupied >= 0.0) {
+        throw InputError("--dead-zone, --dead-zone-occupied: with --config, the model file named in " + o.config + " decides");
+      }
+      if (o.settings.occlusion_log_odds >= 0.0) throw InputError("--occlusion: with --config, set occlusion_log_odds in " + o.config);
+      if (o.settings.footprint_clearing >= 0) throw InputError("--footprint-clearing: with --config, set footprint_clearing in " + o.config);
+      if (o.settings.explain_away >= 0.0) throw InputError("--explain-away: with --config, set explain_away in " + o.config);
+      return loadSonarMapDefinition(o.config);
     }
-    if (o.settings.occlusion_log_odds >= 0.0) throw InputError("--occlusion: with --config, set occlusion_log_odds in " + o.config);
-    if (o.settings.footprint_clearing >= 0) throw InputError("--footprint-clearing: with --config, set footprint_clearing in " + o.config);
-    if (o.settings.explain_away >= 0.0) throw InputError("--explain-away: with --config, set explain_away in " + o.config);
-    map = loadSonarMapDefinition(o.config);
-  } else {
-    const PoseExtent& e = first.extent;
-    map = std::make_shared<SonarGridMap>(e.lo.x(), e.hi.x(), e.lo.y(), e.hi.y(), o.resolution_m);
+    made = std::make_shared<SonarGridMap>(e.lo.x(), e.hi.x(), e.lo.y(), e.hi.y(), o.resolution_m);
     // The local map: the same square (and the same footprint in metres) at another cell size
     // when only that is given, so that a finer grid asks the network at more points.
     LocalMapGeometry geometry;
@@ -280,9 +283,12 @@ void runMap(const MapOptions& o) {
     geometry.footprint_cells = std::max(1, static_cast<int>(std::lround(footprint / geometry.cell_m)));
     if ((geometry.cells - geometry.footprint_cells) % 2 != 0) ++geometry.footprint_cells;  // centred
     if (geometry.cells < 4 || geometry.cells > 400) throw InputError("--local-map-cells: the local map must have 4 to 400 cells a side");
-    if (o.max_ring_rotation_deg > 0.0) map->sonarOptions.ring.max_ring_rotation_rad = o.max_ring_rotation_deg * M_PI / 180.0;
-    map->configure(robot, makeInserter(o.model, robot, o.nn_model, geometry, plant.get(), o.settings));
-  }
+    if (o.max_ring_rotation_deg > 0.0) made->sonarOptions.ring.max_ring_rotation_rad = o.max_ring_rotation_deg * M_PI / 180.0;
+    made->configure(robot, makeInserter(o.model, robot, o.nn_model, geometry, plant.get(), o.settings));
+    return made;
+  };
+  std::shared_ptr<SonarGridMap> map = makeMap(first.extent);
+  const bool graph = o.correct_poses && o.pose_graph;
   if (o.correct_poses) {
     PoseCorrectionOptions c;
     if (!o.correction_noise.empty()) {
@@ -302,17 +308,56 @@ void runMap(const MapOptions& o) {
       if (!o.correction_noise.empty()) f.odometry_noise = c.odometry_noise;
       if (o.particle_weight >= 0.0) f.likelihood_weight = o.particle_weight;
       map->setParticleFilter(std::make_unique<ParticleFilter>(*map, f));
-    } else {
+    } else if (!graph) {  // the graph works offline, after the replay below
       map->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, o.nn_model), c));
     }
   }
-  TrajectoryWriter trajectory(first.start_s.value_or(0.0), map->poseCorrector() != nullptr || map->particleFilter() != nullptr);
-  map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
+  TrajectoryWriter trajectory(first.start_s.value_or(0.0), o.correct_poses);
+  std::vector<SonarRing> rings;  // with the pose graph: every ring, for the second pass
+  if (graph) {
+    map->setRingObserver([&rings](const SonarRing& ring) { rings.push_back(ring); });
+  } else {
+    map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
+  }
   std::cout << "map: " << first.observations << " observations, model " << map->inserter().name() << ", " << map->getSizeX()
             << " x " << map->getSizeY() << " cells of " << map->getResolution() << " m" << std::endl;
   map->setPipelined(true);  // local maps filled on a second core, fused here in order
   replayRecording(o, robot, first, *map);
   map->finishInsertions();
+  const InsertionStats stats = map->stats();
+  nlohmann::json graph_summary;
+  if (graph) {
+    PoseGraphOptions g;
+    if (!o.correction_noise.empty()) {
+      const auto a = parseNumbers(o.correction_noise, 4, "--correction-noise");
+      for (int k = 0; k < 4; ++k) g.odometry_noise[k] = a[k];
+    }
+    if (o.submap_rings > 0) g.submap_rings = o.submap_rings;
+    std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
+    // The sub-maps are the learned model's with its defaults, whichever model fills the map.
+    const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
+    const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot, g);
+    std::cout << "map: " << result.submaps << " sub-maps, " << result.sequential_matches << " sequential and " << result.loop_matches
+              << " loop-closing matches (" << result.rejected_matches << " rejected); mapping again at the corrected poses" << std::endl;
+    graph_summary = {{"submaps", result.submaps},
+                     {"sequential_matches", result.sequential_matches},
+                     {"loop_matches", result.loop_matches},
+                     {"rejected_matches", result.rejected_matches}};
+    PoseExtent e = first.extent;  // the corrected poses may reach beyond odometry's extent
+    for (const Pose2& p : result.poses) {
+      e.lo = e.lo.cwiseMin(Vec2(p.x - o.margin_m, p.y - o.margin_m));
+      e.hi = e.hi.cwiseMax(Vec2(p.x + o.margin_m, p.y + o.margin_m));
+    }
+    map = makeMap(e);
+    map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
+    map->setPipelined(true);
+    for (size_t k = 0; k < rings.size(); ++k) {
+      SonarRing ring = rings[k];
+      ring.pose = result.poses[k];
+      map->insertRing(ring);
+    }
+    map->finishInsertions();
+  }
   if (const ParticleFilter* filter = map->particleFilter()) {
     SonarRing ring;
     for (const ParticleFilter::Stamped& s : filter->trajectory(filter->best())) {
@@ -322,13 +367,14 @@ void runMap(const MapOptions& o) {
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  const nlohmann::json summary = summaryOf(o, robot, first, *map, seconds);
+  nlohmann::json summary = summaryOf(o, robot, first, stats, *map, seconds);
+  if (graph) summary["pose_graph"] = graph_summary;
 
   makeDirectories(o.out);
   writeMapFiles(o.out, *map);
   trajectory.writeTo(o.out + "/trajectory.txt");
   writeFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
-  std::cout << "map: " << describeStats(map->stats()) << "\nmap: " << std::fixed << std::setprecision(2) << seconds
+  std::cout << "map: " << describeStats(stats) << "\nmap: " << std::fixed << std::setprecision(2) << seconds
             << " s, peak memory " << std::setprecision(1) << summary["peak_memory_mib"].get<double>() << " MiB; wrote " << o.out
             << "/map.png, map.yaml, map.pgm, map.gridmap.gz, trajectory.txt, summary.json\n";
 }
@@ -400,6 +446,22 @@ void addMapCommand(CLI::App& app, Action& action) {
                       std::to_string(PoseCorrectionOptions{}.lag_rings) + "; 0: the map as it is)")
       ->check(CLI::Range(0, 100000))
       ->needs("--correct-poses");
+  CLI::Option* pose_graph = cmd->add_flag(
+      "--pose-graph", o->pose_graph,
+      "With --correct-poses: offline, group the rings into sub-maps, match each against the sub-maps near it (the\n"
+      "last ones and, closing loops, older ones), optimise the sub-maps' poses as a graph (MRPT's sparse pose\n"
+      "adjustment) and map again at the corrected poses (the rings are kept in memory meanwhile). Better than\n"
+      "the matcher under drifting odometry, worse when odometry is good: docs/RESULTS.md, \"Pose correction\"")
+      ->needs("--correct-poses")
+      ->excludes(particles)
+      ->excludes("--correction-weight")
+      ->excludes("--correction-steps")
+      ->excludes("--correction-window")
+      ->excludes("--correction-lag");
+  cmd->add_option("--submap-rings", o->submap_rings,
+                  "With --pose-graph: rings per sub-map (default " + std::to_string(PoseGraphOptions{}.submap_rings) + ")")
+      ->check(CLI::Range(2, 10000))
+      ->needs(pose_graph);
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
   cmd->add_option("--out", o->out,

@@ -1,0 +1,115 @@
+// Correcting odometry drift offline with sub-maps and a pose graph: the rings are grouped into
+// short sub-maps (odometry is good over a few tens of rings), each sub-map is matched against
+// the sub-maps near it, before it in time or long before (a loop closed), and the sub-maps'
+// poses are optimised over odometry's and the matches' constraints. Each ring is then placed
+// by its sub-maps' corrections, and the map is made again at those poses.
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "sonar_nn_mapping/sensor/robot_config.h"
+#include "sonar_nn_mapping/mapping/inverse_model.h"
+
+namespace sonar_nn {
+
+class RingInserter;
+
+/// Settings of the sub-map pose graph. The defaults were chosen on validation plants (random
+/// seeds 500-505); docs/RESULTS.md has the measurements.
+struct PoseGraphOptions {
+  /// The odometry error assumed between two rings (Probabilistic Robotics' a1..a4, variances per
+  /// squared motion, as PoseCorrectionOptions::odometry_noise): the odometry edges' covariance.
+  std::array<double, 4> odometry_noise{0.003, 0.003, 0.003, 0.003};
+  int submap_rings = 45;          ///< rings per sub-map (fewer when the log ends)
+  double resolution_m = 0.05;     ///< the sub-maps' cell size
+  /// The match's search around the current estimate of a sub-map's pose relative to another:
+  /// +- this far per axis, coarse steps of coarse_step_xy_m / coarse_step_phi_rad, then a
+  /// search four times finer around the coarse optimum.
+  double search_xy_m = 0.4;
+  double search_phi_rad = 6.0 * M_PI / 180.0;
+  double coarse_step_xy_m = 0.05;
+  double coarse_step_phi_rad = 1.0 * M_PI / 180.0;
+  /// The match as a log-likelihood: score_weight x the sum over the source sub-map's cells of
+  /// their log-odds times (2 P - 1) of the target sub-map where they land.
+  double score_weight = 0.01;
+  double min_abs_log_odds = 0.5;  ///< source cells nearer 0.5 than this are left out
+  double max_abs_log_odds = 4.0;  ///< a source cell's weight is clamped here
+  /// Free source cells count this much of their log-odds (occupied cells fully): walls fix a
+  /// pose, open floor mostly agrees with itself wherever it is put.
+  double free_weight = 0.0;
+  /// A match becomes a constraint when, at its optimum, at least min_overlap of the source's
+  /// weight lands on cells the target knows (|2 P - 1| > 0.2) and their agreement (the score
+  /// over the sum of |weight x (2 P - 1)|) is at least min_agreement.
+  double min_overlap = 0.3;
+  double min_agreement = 0.4;
+  /// Loop closures: a sub-map is also matched against up to max_loop_candidates older sub-maps
+  /// (not the last two) whose estimated centres lie within loop_radius_m of its own.
+  double loop_radius_m = 3.5;
+  /// Each sub-map is matched against this many sub-maps just before it (0: none; odometry alone
+  /// links neighbours in time).
+  int sequential_matches = 2;
+  int max_loop_candidates = 6;
+  /// Added to a match's covariance: about the RMS error of matches between sub-maps built from
+  /// exact poses on validation plants (2 degrees, 10 cm). The learned maps of one place seen
+  /// from two viewpoints differ, so two sub-maps never align better than that, however sure
+  /// the search's posterior is.
+  double min_sigma_xy_m = 0.10;
+  double min_sigma_phi_rad = 2.0 * M_PI / 180.0;
+  /// After optimisation, match constraints whose squared Mahalanobis residual exceeds this are
+  /// dropped and the graph optimised again (a false loop closure is worse than none).
+  double max_residual_chi2 = 16.0;
+  /// The matches' Cauchy kernel: scale in Mahalanobis units, and reweighting rounds.
+  double robust_scale = 2.0;
+  int robust_rounds = 4;
+};
+
+/// What the pose graph did.
+struct PoseGraphResult {
+  std::vector<Pose2> poses;  ///< per ring given, the corrected pose (map frame: odometry's at the first ring)
+  int submaps = 0;
+  int sequential_matches = 0;  ///< match constraints between sub-maps adjacent in time (1 or 2 apart)
+  int loop_matches = 0;        ///< match constraints between sub-maps further apart in time
+  int rejected_matches = 0;    ///< matches tried and not used (too little overlap or agreement, or dropped as outliers)
+};
+
+/// One correlative match: the pose of the source (points in its own frame) in the target's
+/// frame, searched around `guess`.
+struct SubmapMatch {
+  Pose2 pose;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  double overlap = 0.0;    ///< fraction of the source's weight on cells the target knows
+  double agreement = 0.0;  ///< score / sum |w (2 P - 1)| at the optimum, in [-1, 1]
+  bool accepted = false;
+};
+
+/// A sub-map: the learned local maps of consecutive rings fused at their odometry poses
+/// relative to the anchor (its middle ring), as 2 P - 1 on a grid (the target of a match) and
+/// as informative cells (the source of one).
+struct Submap {
+  int first_ring = 0, end_ring = 0, anchor_ring = 0;
+  Pose2 anchor_odometry;
+  int nx = 0, ny = 0;
+  double x0 = 0.0, y0 = 0.0, res = 0.05;  ///< centre of cell (0, 0) in the anchor frame
+  std::vector<float> field;               ///< 2 P - 1, row-major nx x ny
+  std::vector<float> px, py, pw;          ///< informative cells: centre (anchor frame) and clamped log-odds
+  std::vector<float> cx, cy, cw;          ///< the same, fused into cells four times larger (the coarse search)
+};
+
+/// Builds a sub-map from rings [first, end) of `rings` (poses: odometry's).
+Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
+                   const RobotConfig& robot, const PoseGraphOptions& options);
+
+/// Matches `source` against `target` around `guess` (the source anchor's pose in the target
+/// anchor's frame).
+SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2& guess, const PoseGraphOptions& options);
+
+/// The whole correction: sub-maps, matches, optimisation (MRPT's sparse pose adjustment), and
+/// per ring the corrected pose.
+PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
+                                   const PoseGraphOptions& options = {});
+
+}  // namespace sonar_nn

@@ -1,0 +1,376 @@
+#include "sonar_nn_mapping/mapping/pose_graph.h"
+
+#include <mrpt/graphs/CNetworkOfPoses.h>
+#include <mrpt/graphslam/levmarq.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include "sonar_nn_mapping/mapping/kernels.h"
+#include "sonar_nn_mapping/mapping/sonar_grid_map.h"
+
+namespace sonar_nn {
+
+namespace {
+
+// Covariance of a ⊕ b given those of a and b (first order).
+Eigen::Matrix3d composeCovariance(const Pose2& a, const Eigen::Matrix3d& cov_a, const Pose2& b, const Eigen::Matrix3d& cov_b) {
+  const double c = std::cos(a.phi), s = std::sin(a.phi);
+  Eigen::Matrix3d ja = Eigen::Matrix3d::Identity(), jb = Eigen::Matrix3d::Identity();
+  ja(0, 2) = -s * b.x - c * b.y;
+  ja(1, 2) = c * b.x - s * b.y;
+  jb.topLeftCorner<2, 2>() << c, -s, s, c;
+  return ja * cov_a * ja.transpose() + jb * cov_b * jb.transpose();
+}
+
+// Odometry's relative motion from ring `from` to ring `to` and its covariance under the
+// motion model, accumulated ring by ring.
+void odometryBetween(const std::vector<SonarRing>& rings, int from, int to, const PoseGraphOptions& o, Pose2& rel,
+                     Eigen::Matrix3d& cov) {
+  constexpr double kFloorXy = 0.001, kFloorPhi = 0.05 * M_PI / 180.0;  // per ring: a robot standing still
+  rel = Pose2{};
+  cov = Eigen::Matrix3d::Zero();
+  for (int r = from; r < to; ++r) {
+    const Pose2 m = between(rings[r].pose, rings[r + 1].pose);
+    const double d2 = m.x * m.x + m.y * m.y, r2 = m.phi * m.phi;
+    const double st2 = o.odometry_noise[2] * d2 + o.odometry_noise[3] * r2 + kFloorXy * kFloorXy;
+    const double sr2 = o.odometry_noise[0] * r2 + o.odometry_noise[1] * d2 + kFloorPhi * kFloorPhi;
+    const Eigen::Matrix3d q = Eigen::Vector3d(st2, st2, sr2).asDiagonal();
+    cov = composeCovariance(rel, cov, m, q);
+    rel = compose(rel, m);
+  }
+}
+
+// Fuses points into cells `factor` times the sub-map's: the sum of their weights at their mean.
+void coarsen(const Submap& s, double cell, std::vector<float>& cx, std::vector<float>& cy, std::vector<float>& cw) {
+  struct Acc {
+    double x = 0, y = 0, w = 0;
+    int n = 0;
+  };
+  double x_min = 1e300, y_min = 1e300, x_max = -1e300, y_max = -1e300;
+  for (size_t k = 0; k < s.px.size(); ++k) {
+    x_min = std::min<double>(x_min, s.px[k]);
+    y_min = std::min<double>(y_min, s.py[k]);
+    x_max = std::max<double>(x_max, s.px[k]);
+    y_max = std::max<double>(y_max, s.py[k]);
+  }
+  cx.clear();
+  cy.clear();
+  cw.clear();
+  if (s.px.empty()) return;
+  const int nx = static_cast<int>((x_max - x_min) / cell) + 1, ny = static_cast<int>((y_max - y_min) / cell) + 1;
+  std::vector<Acc> acc(static_cast<size_t>(nx) * ny);
+  for (size_t k = 0; k < s.px.size(); ++k) {
+    const int i = static_cast<int>((s.px[k] - x_min) / cell), j = static_cast<int>((s.py[k] - y_min) / cell);
+    Acc& a = acc[static_cast<size_t>(j) * nx + i];
+    a.x += s.px[k];
+    a.y += s.py[k];
+    a.w += s.pw[k];
+    ++a.n;
+  }
+  for (const Acc& a : acc) {
+    if (a.n == 0 || a.w == 0.0) continue;
+    cx.push_back(static_cast<float>(a.x / a.n));
+    cy.push_back(static_cast<float>(a.y / a.n));
+    cw.push_back(static_cast<float>(a.w));
+  }
+}
+
+// The target's field where the point lands, bilinear; false outside.
+bool fieldAt(const Submap& t, double x, double y, float& out) {
+  const double fx = (x - t.x0) / t.res, fy = (y - t.y0) / t.res;
+  const double fi = std::floor(fx), fj = std::floor(fy);
+  if (!(fi >= 0 && fj >= 0 && fi <= t.nx - 2 && fj <= t.ny - 2)) return false;
+  const int i = static_cast<int>(fi), j = static_cast<int>(fj);
+  const double u = fx - fi, v = fy - fj;
+  const float* r0 = &t.field[static_cast<size_t>(j) * t.nx + i];
+  const float* r1 = r0 + t.nx;
+  out = static_cast<float>((1 - v) * ((1 - u) * r0[0] + u * r0[1]) + v * ((1 - u) * r1[0] + u * r1[1]));
+  return true;
+}
+
+// A correlative search: headings guess.phi + a * step_phi (|a| <= ka) and translations
+// guess + (b, e) * step_xy (|b|, |e| <= kt); returns the log-likelihood of each candidate,
+// index (a, b, e) row-major.
+std::vector<double> searchGrid(const Submap& target, const std::vector<float>& px, const std::vector<float>& py,
+                               const std::vector<float>& pw, const Pose2& guess, int ka, double step_phi, int kt,
+                               double step_xy, double weight) {
+  static const kernels::Match match = kernels::bestKernels().match;
+  const int n = static_cast<int>(px.size()), nt = 2 * kt + 1;
+  std::vector<float> xs(n), ys(n), dx, dy;
+  for (int b = -kt; b <= kt; ++b) {
+    for (int e = -kt; e <= kt; ++e) {
+      dx.push_back(static_cast<float>(b * step_xy / target.res));
+      dy.push_back(static_cast<float>(e * step_xy / target.res));
+    }
+  }
+  std::vector<double> scores(dx.size()), out;
+  out.reserve(static_cast<size_t>(2 * ka + 1) * nt * nt);
+  for (int a = -ka; a <= ka; ++a) {
+    const double phi = guess.phi + a * step_phi, c = std::cos(phi), s = std::sin(phi);
+    for (int k = 0; k < n; ++k) {
+      xs[k] = static_cast<float>((c * px[k] - s * py[k] + guess.x - target.x0) / target.res);
+      ys[k] = static_cast<float>((s * px[k] + c * py[k] + guess.y - target.y0) / target.res);
+    }
+    const kernels::MatchInput in{xs.data(), ys.data(), pw.data(), n, target.field.data(), target.nx, target.ny,
+                                 dx.data(), dy.data(), static_cast<int>(dx.size())};
+    match(in, scores.data());
+    for (double sc : scores) out.push_back(weight * sc);
+  }
+  return out;
+}
+
+}  // namespace
+
+Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
+                   const RobotConfig& robot, const PoseGraphOptions& o) {
+  if (first < 0 || end > static_cast<int>(rings.size()) || first >= end) throw std::invalid_argument("buildSubmap: bad ring range");
+  Submap s;
+  s.first_ring = first;
+  s.end_ring = end;
+  s.anchor_ring = (first + end - 1) / 2;
+  s.anchor_odometry = rings[s.anchor_ring].pose;
+  const auto* local_inserter = dynamic_cast<const LocalMapInserter*>(&inserter);
+  const double half = local_inserter ? local_inserter->model()->geometry().halfWidth() : robot.range.max_m;
+  const double reach = half + 2.0 * o.resolution_m;
+  double x_min = 1e300, y_min = 1e300, x_max = -1e300, y_max = -1e300;
+  std::vector<SonarRing> local(rings.begin() + first, rings.begin() + end);
+  for (SonarRing& r : local) {
+    r.pose = between(s.anchor_odometry, r.pose);
+    x_min = std::min(x_min, r.pose.x - reach);
+    y_min = std::min(y_min, r.pose.y - reach);
+    x_max = std::max(x_max, r.pose.x + reach);
+    y_max = std::max(y_max, r.pose.y + reach);
+  }
+  SonarGridMap grid(static_cast<float>(x_min), static_cast<float>(x_max), static_cast<float>(y_min), static_cast<float>(y_max),
+                    static_cast<float>(o.resolution_m));
+  grid.configure(robot, inserter.clone());
+  for (const SonarRing& r : local) grid.insertRing(r);
+  grid.finishInsertions();
+  s.nx = static_cast<int>(grid.getSizeX());
+  s.ny = static_cast<int>(grid.getSizeY());
+  s.res = grid.getResolution();
+  s.x0 = grid.getXMin() + 0.5 * s.res;
+  s.y0 = grid.getYMin() + 0.5 * s.res;
+  const std::vector<float>& l = grid.exactLayerValues();
+  s.field.resize(static_cast<size_t>(s.nx) * s.ny);
+  for (int j = 0; j < s.ny; ++j) {
+    for (int i = 0; i < s.nx; ++i) {
+      const size_t k = static_cast<size_t>(j) * s.nx + i;
+      const float v = k < l.size() ? l[k] : 0.0f;
+      s.field[k] = std::tanh(0.5f * v);
+      const double w = std::clamp<double>(v, -o.max_abs_log_odds, o.max_abs_log_odds) * (v < 0.0 ? o.free_weight : 1.0);
+      if (std::abs(v) >= o.min_abs_log_odds && w != 0.0) {
+        s.px.push_back(static_cast<float>(s.x0 + i * s.res));
+        s.py.push_back(static_cast<float>(s.y0 + j * s.res));
+        s.pw.push_back(static_cast<float>(w));
+      }
+    }
+  }
+  coarsen(s, 4.0 * s.res, s.cx, s.cy, s.cw);
+  return s;
+}
+
+SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2& guess, const PoseGraphOptions& o) {
+  SubmapMatch m;
+  m.pose = guess;
+  if (source.px.empty() || target.field.empty()) return m;
+  // Coarse: the whole window with the source's coarse cells; its posterior gives the covariance.
+  const int ka = std::max(1, static_cast<int>(std::lround(o.search_phi_rad / o.coarse_step_phi_rad)));
+  const int kt = std::max(1, static_cast<int>(std::lround(o.search_xy_m / o.coarse_step_xy_m)));
+  const std::vector<double> coarse = searchGrid(target, source.cx, source.cy, source.cw, guess, ka, o.coarse_step_phi_rad, kt,
+                                                o.coarse_step_xy_m, o.score_weight);
+  const int nt = 2 * kt + 1;
+  const size_t best = static_cast<size_t>(std::max_element(coarse.begin(), coarse.end()) - coarse.begin());
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  double total = 0.0;
+  for (size_t k = 0; k < coarse.size(); ++k) {
+    const double w = std::exp(coarse[k] - coarse[best]);
+    const Eigen::Vector3d d(((static_cast<int>(k / nt) % nt) - kt) * o.coarse_step_xy_m,
+                            (static_cast<int>(k % nt) - kt) * o.coarse_step_xy_m,
+                            (static_cast<int>(k / (nt * nt)) - ka) * o.coarse_step_phi_rad);
+    mean += w * d;
+    second += w * d * d.transpose();
+    total += w;
+  }
+  mean /= total;
+  m.covariance = second / total - mean * mean.transpose();
+
+  // Fine: four times finer around the coarse posterior's mean (its mode where the geometry fixes
+  // the pose; the guess along a direction it leaves open, such as a corridor's axis), with every
+  // informative cell.
+  const Pose2 centre{guess.x + mean.x(), guess.y + mean.y(), wrapPi(guess.phi + mean.z())};
+  const double fine_xy = o.coarse_step_xy_m / 4.0, fine_phi = o.coarse_step_phi_rad / 4.0;
+  const std::vector<double> fine = searchGrid(target, source.px, source.py, source.pw, centre, 4, fine_phi, 4, fine_xy, 1.0);
+  const size_t fb = static_cast<size_t>(std::max_element(fine.begin(), fine.end()) - fine.begin());
+  const int fa = static_cast<int>(fb / 81) - 4, fx = static_cast<int>((fb / 9) % 9) - 4, fy = static_cast<int>(fb % 9) - 4;
+  m.pose = Pose2{centre.x + fx * fine_xy, centre.y + fy * fine_xy, wrapPi(centre.phi + fa * fine_phi)};
+
+  // Quality at the optimum.
+  const double c = std::cos(m.pose.phi), s = std::sin(m.pose.phi);
+  double score = 0.0, abs_score = 0.0, known = 0.0, all = 0.0;
+  for (size_t k = 0; k < source.px.size(); ++k) {
+    const double w = source.pw[k];
+    all += std::abs(w);
+    float f = 0.0f;
+    if (!fieldAt(target, c * source.px[k] - s * source.py[k] + m.pose.x, s * source.px[k] + c * source.py[k] + m.pose.y, f)) continue;
+    score += w * f;
+    abs_score += std::abs(w * f);
+    if (std::abs(f) > 0.2f) known += std::abs(w);
+  }
+  m.overlap = all > 0.0 ? known / all : 0.0;
+  m.agreement = abs_score > 0.0 ? score / abs_score : 0.0;
+  // A posterior mean within a coarse step of the window's edge: the true pose may lie beyond it.
+  const double edge_xy = o.search_xy_m - o.coarse_step_xy_m, edge_phi = o.search_phi_rad - o.coarse_step_phi_rad;
+  const bool on_edge = std::abs(mean.x()) > edge_xy || std::abs(mean.y()) > edge_xy || std::abs(mean.z()) > edge_phi;
+  m.accepted = !on_edge && m.overlap >= o.min_overlap && m.agreement >= o.min_agreement;
+  // Floors: the search's own resolution, and correlated cells make the posterior too sure.
+  m.covariance(0, 0) += o.min_sigma_xy_m * o.min_sigma_xy_m;
+  m.covariance(1, 1) += o.min_sigma_xy_m * o.min_sigma_xy_m;
+  m.covariance(2, 2) += o.min_sigma_phi_rad * o.min_sigma_phi_rad;
+  return m;
+}
+
+PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
+                                   const PoseGraphOptions& options) {
+  const PoseGraphOptions& o = options;
+  if (o.submap_rings < 2) throw std::invalid_argument("optimiseTrajectory: submap_rings must be >= 2");
+  PoseGraphResult result;
+  const int n_rings = static_cast<int>(rings.size());
+  result.poses.reserve(rings.size());
+  if (n_rings == 0) return result;
+
+  using Graph = mrpt::graphs::CNetworkOfPoses2DInf;
+  Graph graph;
+  graph.root = 0;
+  std::vector<Submap> submaps;
+  std::vector<Pose2> estimate;  // per sub-map, its anchor's pose in the map frame
+  struct MatchEdge {
+    int from, to;
+    Pose2 mean;
+    Eigen::Matrix3d information;  // the match's own
+    Graph::edges_map_t::iterator edge;
+    bool loop;
+    double weight = 1.0;  // the robust kernel's, from the last optimisation
+    bool dropped = false;
+  };
+  std::vector<MatchEdge> match_edges;
+  auto toMrpt = [](const Pose2& p) { return mrpt::poses::CPose2D(p.x, p.y, p.phi); };
+  auto setInformation = [](Graph::edges_map_t::iterator edge, const Eigen::Matrix3d& information) {
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) edge->second.cov_inv(r, c) = information(r, c);
+  };
+  auto addEdge = [&](int from, int to, const Pose2& mean, const Eigen::Matrix3d& cov) {
+    auto edge = graph.edges.insert({{static_cast<mrpt::graphs::TNodeID>(from), static_cast<mrpt::graphs::TNodeID>(to)},
+                                    mrpt::poses::CPosePDFGaussianInf(toMrpt(mean))});
+    setInformation(edge, cov.inverse());
+    return edge;
+  };
+  auto residualChi2 = [&](const MatchEdge& e) {
+    const Pose2 r = between(compose(estimate[e.from], e.mean), estimate[e.to]);
+    const Eigen::Vector3d v(r.x, r.y, r.phi);
+    return v.dot(e.information * v);
+  };
+  // Sparse pose adjustment with a Cauchy kernel on the matches, by iterated reweighting: a match
+  // the others contradict (a biased or false one) is weighed down instead of bending the path.
+  auto optimise = [&](int rounds) {
+    for (int round = 0; round < rounds; ++round) {
+      for (size_t k = 0; k < estimate.size(); ++k) graph.nodes[k] = toMrpt(estimate[k]);
+      mrpt::graphslam::TResultInfoSpaLevMarq info;
+      mrpt::containers::yaml params = mrpt::containers::yaml::Map();
+      params["max_iterations"] = 30;
+      mrpt::graphslam::optimize_graph_spa_levmarq(graph, info, nullptr, params);
+      for (size_t k = 0; k < estimate.size(); ++k) {
+        const mrpt::poses::CPose2D& p = graph.nodes[k];
+        estimate[k] = Pose2{p.x(), p.y(), p.phi()};
+      }
+      for (MatchEdge& e : match_edges) {
+        if (e.dropped) continue;
+        e.weight = 1.0 / (1.0 + residualChi2(e) / (o.robust_scale * o.robust_scale));
+        setInformation(e.edge, e.weight * e.information);
+      }
+    }
+  };
+
+  for (int first = 0; first < n_rings; first += o.submap_rings) {
+    int end = std::min(n_rings, first + o.submap_rings);
+    if (n_rings - end < o.submap_rings / 2) end = n_rings;  // no short last sub-map
+    submaps.push_back(buildSubmap(rings, first, end, inserter, robot, o));
+    const int k = static_cast<int>(submaps.size()) - 1;
+    const Submap& cur = submaps.back();
+    if (k == 0) {
+      estimate.push_back(cur.anchor_odometry);
+      graph.nodes[0] = toMrpt(cur.anchor_odometry);
+      if (end == n_rings) break;
+      continue;
+    }
+    Pose2 rel;
+    Eigen::Matrix3d cov;
+    odometryBetween(rings, submaps[k - 1].anchor_ring, cur.anchor_ring, o, rel, cov);
+    estimate.push_back(compose(estimate[k - 1], rel));
+    addEdge(k - 1, k, rel, cov);
+    bool loop_added = false;
+    // The sub-maps just before (their matches carry the heading odometry loses) and older ones nearby.
+    std::vector<int> candidates;
+    for (int i = k - 1; i >= std::max(0, k - o.sequential_matches); --i) candidates.push_back(i);
+    std::vector<std::pair<double, int>> near;
+    for (int i = 0; i + std::max(2, o.sequential_matches) < k; ++i) {
+      const double d = std::hypot(estimate[i].x - estimate[k].x, estimate[i].y - estimate[k].y);
+      if (d < o.loop_radius_m) near.emplace_back(d, i);
+    }
+    std::sort(near.begin(), near.end());
+    for (size_t q = 0; q < near.size() && static_cast<int>(q) < o.max_loop_candidates; ++q) candidates.push_back(near[q].second);
+    for (int i : candidates) {
+      const Pose2 guess = between(estimate[i], estimate[k]);
+      const SubmapMatch m = matchSubmaps(submaps[i], cur, guess, o);
+      if (!m.accepted) {
+        ++result.rejected_matches;
+        continue;
+      }
+      const bool loop = k - i > std::max(2, o.sequential_matches);
+      match_edges.push_back(MatchEdge{i, k, m.pose, m.covariance.inverse(), addEdge(i, k, m.pose, m.covariance), loop});
+      if (i == k - 1) estimate[k] = compose(estimate[i], m.pose);
+      loop_added |= loop;
+    }
+    if (loop_added || k % 10 == 0) optimise(1);
+    if (end == n_rings) break;
+  }
+  result.submaps = static_cast<int>(submaps.size());
+  if (submaps.size() > 1) {
+    optimise(o.robust_rounds);
+    // Outliers: matches the optimum still disagrees with far beyond their covariance.
+    int dropped = 0;
+    for (MatchEdge& e : match_edges) {
+      if (residualChi2(e) <= o.max_residual_chi2) continue;
+      setInformation(e.edge, 1e-9 * e.information);
+      e.weight = 0.0;
+      e.dropped = true;
+      ++dropped;
+    }
+    if (dropped > 0) optimise(1);
+    result.rejected_matches += dropped;
+    for (const MatchEdge& e : match_edges) (e.loop ? result.loop_matches : result.sequential_matches)++;
+  }
+
+  // Per ring: its odometry pose moved by the corrections of the anchors around it, blended.
+  std::vector<Pose2> correction(submaps.size());
+  for (size_t k = 0; k < submaps.size(); ++k) correction[k] = compose(estimate[k], inverse(submaps[k].anchor_odometry));
+  size_t k = 0;
+  for (int r = 0; r < n_rings; ++r) {
+    while (k + 1 < submaps.size() && submaps[k + 1].anchor_ring <= r) ++k;
+    const Pose2 a = compose(correction[k], rings[r].pose);
+    if (k + 1 >= submaps.size() || r <= submaps[k].anchor_ring) {
+      result.poses.push_back(a);
+      continue;
+    }
+    const Pose2 b = compose(correction[k + 1], rings[r].pose);
+    const double t = static_cast<double>(r - submaps[k].anchor_ring) / (submaps[k + 1].anchor_ring - submaps[k].anchor_ring);
+    result.poses.push_back(Pose2{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), wrapPi(a.phi + t * wrapPi(b.phi - a.phi))});
+  }
+  return result;
+}
+
+}  // namespace sonar_nn
