@@ -11,8 +11,8 @@ Simulates the B21 on plant2, corridor2 and five random evaluation plants (seeds 
 smooth, rough, mixed, smooth, rough) with odometry noise a = 0, 0.01 and 0.03 (all four
 parameters) and noise seeds 1, 2 and 3; maps each run with the learned model without and with
 --correct-poses (the scan matcher), with --correct-poses --correction-lag 20 (the matcher
-against a lagged copy of the map) and with --correct-poses --particles 50 (the particle
-filter); scores the maps and the poses against the truth. Then drives corridor2's long
+against a lagged copy of the map), with --correct-poses --particles 50 (the particle
+filter) and with --correct-poses --pose-graph (sub-maps and a pose graph); scores the maps and the poses against the truth. Then drives corridor2's long
 leg out and back with a = 0.03 and measures where each pass puts the same wall points.
 Prints the tables (Markdown) on stdout and writes OUT_DIR/pose_correction.md.
   OUT_DIR         where the runs go (default: out/pose_correction); runs already there are reused
@@ -61,6 +61,7 @@ for p in $PLANTS; do
       map_and_score "$dir/run" "$dir/corrected" "$OUT/$p/plant" --correct-poses $EXTRA
       map_and_score "$dir/run" "$dir/lagged" "$OUT/$p/plant" --correct-poses --correction-lag 20
       map_and_score "$dir/run" "$dir/filtered" "$OUT/$p/plant" --correct-poses --particles 50
+      map_and_score "$dir/run" "$dir/graph" "$OUT/$p/plant" --correct-poses --pose-graph
     done
   done
   echo "evaluate_pose_correction: $p done" >&2
@@ -77,16 +78,18 @@ map_and_score "$C/run" "$C/raw" "$OUT/corridor2/plant"
 map_and_score "$C/run" "$C/corrected" "$OUT/corridor2/plant" --correct-poses $EXTRA
 map_and_score "$C/run" "$C/lagged" "$OUT/corridor2/plant" --correct-poses --correction-lag 20
 map_and_score "$C/run" "$C/filtered" "$OUT/corridor2/plant" --correct-poses --particles 50
+map_and_score "$C/run" "$C/graph" "$OUT/corridor2/plant" --correct-poses --pose-graph
 
 /usr/bin/python3 - "$OUT" "$PLANTS" <<'PY' | tee "$OUT/pose_correction.md"
 import json, math, statistics, sys
 out, plants = sys.argv[1], sys.argv[2].split()
 def score(p, a, s, kind):
     return json.load(open("%s/%s/a%s-s%d/%s/score.json" % (out, p, a, s, kind)))
-KINDS = ("raw", "corrected", "lagged", "filtered")
-print("| plant | a | BA noise-free | BA raw | BA matched | BA lagged | BA filtered | RMS position raw, matched, lagged, filtered (m) | RMS heading raw, matched, lagged, filtered (deg) |")
-print("|---|---|---|---|---|---|---|---|---|")
+KINDS = ("raw", "corrected", "lagged", "filtered", "graph")
+print("| plant | a | BA noise-free | BA raw | BA matched | BA lagged | BA filtered | BA graph | RMS position raw, matched, lagged, filtered, graph (m) | RMS heading raw, matched, lagged, filtered, graph (deg) |")
+print("|---|---|---|---|---|---|---|---|---|---|")
 totals = {}
+FORMAT = "| %s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f, %.3f, %.3f, %.3f, %.3f | %.2f, %.2f, %.2f, %.2f, %.2f |"
 m = lambda rows, k: statistics.mean(x[k] for x in rows)
 for p in plants:
     free = statistics.mean(score(p, "0", s, "raw")["balanced_accuracy"] for s in (1, 2, 3))
@@ -95,10 +98,10 @@ for p in plants:
         row = ((free,) + tuple(m(runs[k], "balanced_accuracy") for k in KINDS) +
                tuple(m(runs[k], "rms_position_error_m") for k in KINDS) + tuple(m(runs[k], "rms_heading_error_deg") for k in KINDS))
         totals.setdefault(a, []).append(row)
-        print("| %s | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f, %.3f, %.3f, %.3f | %.2f, %.2f, %.2f, %.2f |" % ((p, a) + row))
+        print(FORMAT % ((p, a) + row))
 for a, rows in totals.items():
-    mean = [statistics.mean(r[k] for r in rows) for k in range(13)]
-    print("| **mean** | %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f, %.3f, %.3f, %.3f | %.2f, %.2f, %.2f, %.2f |" % ((a,) + tuple(mean)))
+    mean = [statistics.mean(r[k] for r in rows) for k in range(len(rows[0]))]
+    print(FORMAT % (("**mean**", a) + tuple(mean)))
 
 # Out and back: each pass (before / after the turn at the far end) places the corridor's wall
 # points y = 0 and y = 1.6 beside the robot; how far apart the two passes put the same point.
@@ -142,7 +145,7 @@ print()
 print("| corridor2 out and back, a = 0.03 | mean gap between the passes' walls (m) | largest (m) | RMS position error (m) |")
 print("|---|---|---|---|")
 for kind, name in (("raw", "odometry"), ("corrected", "matched (--correct-poses)"), ("lagged", "lagged (--correction-lag 20)"),
-                   ("filtered", "filtered (--particles 50)")):
+                   ("filtered", "filtered (--particles 50)"), ("graph", "pose graph (--pose-graph)")):
     mean_gap, worst = offsets(kind)
     rms = json.load(open("%s/corridor-out-and-back/%s/score.json" % (out, kind)))["rms_position_error_m"]
     print("| %s | %.3f | %.3f | %.3f |" % (name, mean_gap, worst, rms))
