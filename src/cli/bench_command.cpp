@@ -29,6 +29,7 @@
 #include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/mapping/pose_correction.h"
+#include "sonar_nn_mapping/mapping/pose_graph.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/sim/simulator.h"
 #include "sonar_nn_mapping/world/presets.h"
@@ -164,6 +165,7 @@ void runBench(const BenchOptions& o) {
   std::vector<std::string> known = comparedModels();
   known.push_back("mlp+correction");
   known.push_back("mlp+particles");
+  known.push_back("mlp+graph");
   for (const auto& m : models) {
     if (std::find(known.begin(), known.end(), m) == known.end()) throw InputError("--models: unknown model '" + m + "'");
   }
@@ -241,6 +243,24 @@ void runBench(const BenchOptions& o) {
     medians[name] = percentile(ms[m], 0.5);
     all.emplace_back(name, ms[m]);
   }
+  // The pose graph works offline on the whole run: its time a ring is the whole (sub-maps,
+  // matches, optimisation, then the map made again at the corrected poses) over the rings.
+  std::vector<double> graph_ms;
+  if (wanted("mlp+graph")) {
+    const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, "", LocalMapGeometry{});
+    for (int rep = 0; rep < o.repetitions; ++rep) {
+      const auto t0 = Clock::now();
+      const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot);
+      SonarGridMap map(-3, 10, -3, 8, 0.05f);
+      map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
+      for (size_t k = 0; k < rings.size(); ++k) {
+        SonarRing ring = rings[k];
+        ring.pose = result.poses[k];
+        map.insertRing(ring);
+      }
+      graph_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / rings.size());
+    }
+  }
   nlohmann::json js;
   js["robot"] = robot.name;
   js["insertion_rings"] = rings.size();
@@ -251,6 +271,13 @@ void runBench(const BenchOptions& o) {
     js["insertion_ms"][model] = percentile(ms, 0.5);
     js["insertion_p95_ms"][model] = percentile(ms, 0.95);
     js["insertion_ratio"][model] = percentile(ms, 0.5) / medians["mrpt"];
+  }
+  if (!graph_ms.empty()) {
+    md << "\n`mlp+graph` (`map --correct-poses --pose-graph`, offline): the whole run's sub-maps, matches, optimisation and "
+       << "second mapping pass over its " << rings.size() << " rings, median of " << graph_ms.size() << " repetitions: **"
+       << fmt(percentile(graph_ms, 0.5), 4) << " ms a ring**, " << fmt(percentile(graph_ms, 0.5) / medians["mrpt"], 2)
+       << " x MRPT stock's insertion.\n";
+    js["pose_graph_ms_per_ring"] = percentile(graph_ms, 0.5);
   }
   auto finish = [&] {
     std::cout << "\n" << md.str();
@@ -313,6 +340,13 @@ void runBench(const BenchOptions& o) {
      << fmt(1000.0 * hour_corrected.seconds / hour_rings, 3) << " ms a ring), peak memory " << fmt(hour_corrected.peak_mib, 1)
      << " MiB.\n";
   js["hour_log_corrected_cli_s"] = hour_corrected.seconds;
+  const ChildResult hour_graph = runChild(
+      {exe, "map", "--rawlog", hour_log, "--model", "mlp", "--correct-poses", "--pose-graph", "--out", o.work + "/hour_map_graph"},
+      o.work + "/hour_map_graph/summary.json");
+  md << "With the pose graph (`map --correct-poses --pose-graph`): " << fmt(hour_graph.seconds, 2) << " s ("
+     << fmt(1000.0 * hour_graph.seconds / hour_rings, 3) << " ms a ring), peak memory " << fmt(hour_graph.peak_mib, 1) << " MiB.\n";
+  js["hour_log_graph_cli_s"] = hour_graph.seconds;
+  js["hour_log_graph_cli_peak_mib"] = hour_graph.peak_mib;
 
   // 3. Time and peak memory as the plant grows and as the log grows (the real CLI, one process each).
   md << "\n## Scale: the plant grows\n\n`sonar_nn map --model mlp` on 2,000 rings driven round a square room with pillars; "
@@ -373,7 +407,7 @@ void addBenchCommand(CLI::App& app, Action& action) {
                   "Also time this learned model (a network file) on the same rings, as 'mlp:<file stem>'; repeatable");
   cmd->add_option("--models", o->models,
                   "Comma-separated subset of the timed models (default: all of mlp, mrpt, mrpt-tuned, rsl, cone, oracle,\n"
-                  "mlp+correction, mlp+particles); mrpt, the ratios' reference, is always timed");
+                  "mlp+correction, mlp+particles, mlp+graph); mrpt, the ratios' reference, is always timed");
   cmd->add_flag("--insertion-only", o->insertion_only, "Only the per-ring insertion times (no logs, no processes)");
   cmd->callback([&action, o] { action = [o] { runBench(*o); }; });
 }
