@@ -128,6 +128,9 @@ have "$WORK/local_map.md" || "$ROOT/scripts/ablate_local_map.sh" "$WORK/local_ma
 echo "results: rings taken while turning (validation plants)" >&2
 have "$WORK/ring_rotation.md" || "$ROOT/scripts/ablate_ring_rotation.sh" "$WORK/ring_rotation" "$WORK/ring_rotation.md" > /dev/null
 
+echo "results: the pose graph's sub-maps (validation plants)" >&2
+have "$WORK/pose_graph.md" || "$ROOT/scripts/ablate_pose_graph.sh" "$WORK/pose_graph" "$WORK/pose_graph.md" > /dev/null
+
 echo "results: pose correction (held-out plants)" >&2
 have "$WORK/pose_correction/pose_correction.md" || "$ROOT/scripts/evaluate_pose_correction.sh" "$WORK/pose_correction" > /dev/null
 
@@ -369,15 +372,26 @@ print("wall precision, and costs up to 0.003 of balanced accuracy: the turn is o
 print("The default stays at 20 degrees, which keeps every ring of these runs.\n")
 print(open(os.path.join(work, "ring_rotation.md")).read())
 
+print("## Pose graph: sub-map size (validation plants)\n")
+print("`map --correct-poses --pose-graph` groups the rings into sub-maps, matches each against the two before it and up to six")
+print("older ones whose centres lie within 3.5 m (a correlative search, +-0.4 m and +-6 degrees), optimises the sub-maps'")
+print("poses with MRPT's sparse pose adjustment under a Cauchy kernel, and maps again at the corrected poses. Its settings")
+print("were chosen on these validation plants only (random seeds 500-505, noise seed 1), by `scripts/ablate_pose_graph.sh`:")
+print("the sub-map size below, and the floor on a match's covariance (2 degrees, 10 cm), which is about the RMS error of")
+print("matches between sub-maps built from exact poses there: the learned maps of one place seen from two viewpoints")
+print("differ, so two sub-maps never align better than that. The matcher and the particle filter are beside it.\n")
+print(open(os.path.join(work, "pose_graph.md")).read())
+
 print("## Pose correction (held-out plants)\n")
-print("Three corrections against raw odometry, by `scripts/evaluate_pose_correction.sh`: *matched*, `map --correct-poses` with")
+print("Four corrections against raw odometry, by `scripts/evaluate_pose_correction.sh`: *matched*, `map --correct-poses` with")
 print("its defaults (each ring's local map matched against the one map before it is fused); *lagged*, `map --correct-poses")
 print("--correction-lag 20` (matched against a copy of the map taken 20 to 40 rings before, so that the rings just fused do")
 print("not pull the match; the lag was chosen on validation plants 500-511, README \"Pose correction\", where it gained")
 print("0.011 of balanced accuracy at a = 0.01 with the model shipped then; on the held-out plants below it does about what the matcher does); and *filtered*, `map")
 print("--correct-poses --particles 50` (a Rao-Blackwellised particle filter: each particle a trajectory with a map of its")
 print("own, moved by odometry with noise drawn from the motion model, weighed by the ring's local map against its map;")
-print("the answer is the particle whose lineage fits best). The B21 with odometry noise a on all four parameters, noise")
+print("the answer is the particle whose lineage fits best); and *graph*, `map --correct-poses --pose-graph` (sub-maps and a")
+print("pose graph, offline; the section above). The B21 with odometry noise a on all four parameters, noise")
 print("seeds 1-3 (means), balanced accuracy (BA) and the poses' RMS error against the truth; the first column is the same")
 print("plant without noise. Then corridor2's 8 m leg driven out and back (a = 0.03): how far apart the two passes put the")
 print("same wall points (1-6 m along the leg, both walls).\n")
