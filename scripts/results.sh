@@ -377,9 +377,10 @@ print("`map --correct-poses --pose-graph` groups the rings into sub-maps, matche
 print("older ones whose centres lie within 3.5 m (a correlative search, +-0.4 m and +-6 degrees), optimises the sub-maps'")
 print("poses with MRPT's sparse pose adjustment under a Cauchy kernel, and maps again at the corrected poses. Its settings")
 print("were chosen on these validation plants only (random seeds 500-505, noise seed 1), by `scripts/ablate_pose_graph.sh`:")
-print("the sub-map size below, and the floor on a match's covariance (2 degrees, 10 cm), which is about the RMS error of")
-print("matches between sub-maps built from exact poses there: the learned maps of one place seen from two viewpoints")
-print("differ, so two sub-maps never align better than that. The matcher and the particle filter are beside it.\n")
+print("the sub-map size below, and the floor on a match's covariance (2 degrees, 10 cm), a little above the RMS error of")
+print("matches between consecutive 45-ring sub-maps built from exact poses there (1.4 degrees, 6 cm, from a guess 0.14 m")
+print("and 2 degrees off): the learned maps of one place seen from two viewpoints differ, so two sub-maps align no better")
+print("than that. The matcher and the particle filter are beside it.\n")
 print(open(os.path.join(work, "pose_graph.md")).read())
 
 print("## Pose correction (held-out plants)\n")

@@ -369,8 +369,8 @@ std::pair<double, double> poseErrors(const std::vector<SonarRing>& rings, const 
 }
 
 // Sub-map matching: a sub-map matched against itself from an offset guess comes back to the
-// identity, to the fine search's step; against the overlapping sub-map that follows it (exact poses), an offset
-// guess is pulled back towards the true relative pose.
+// identity, to the fine search's step; against the sub-map that follows it (exact poses), an
+// offset guess is pulled back towards the true relative pose.
 TEST(PoseGraph, SubmapMatchPullsAnOffsetGuessBack) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   const Plant plant = makePreset("plant2");
@@ -378,7 +378,7 @@ TEST(PoseGraph, SubmapMatchPullsAnOffsetGuessBack) {
   const std::vector<SonarRing> rings = odometryRings(robot, run);  // exact odometry: the true poses
   const auto inserter = makeInserter("mlp", robot, "", LocalMapGeometry{});
   const PoseGraphOptions o;
-  const Pose2 offset{0.15, -0.10, 3.0 * M_PI / 180.0};
+  const Pose2 offset{0.15, -0.10, 5.0 * M_PI / 180.0};
   const Submap first = buildSubmap(rings, 40, 40 + o.submap_rings, *inserter, robot, o);
   const SubmapMatch self = matchSubmaps(first, first, offset, o);
   EXPECT_TRUE(self.accepted);
@@ -390,8 +390,8 @@ TEST(PoseGraph, SubmapMatchPullsAnOffsetGuessBack) {
 
   double before_xy = 0, after_xy = 0, before_phi = 0, after_phi = 0;
   int n = 0;
-  const int step = o.submap_rings / 2;
-  for (int a = 0; a + o.submap_rings + step <= static_cast<int>(rings.size()); a += step) {
+  const int step = o.submap_rings;  // sub-maps that follow each other, as the graph builds them
+  for (int a = 0; a + o.submap_rings + step <= static_cast<int>(rings.size()); a += step / 2) {
     const Submap target = buildSubmap(rings, a, a + o.submap_rings, *inserter, robot, o);
     const Submap source = buildSubmap(rings, a + step, a + step + o.submap_rings, *inserter, robot, o);
     const Pose2 truth = between(target.anchor_odometry, source.anchor_odometry);
@@ -404,12 +404,12 @@ TEST(PoseGraph, SubmapMatchPullsAnOffsetGuessBack) {
     before_phi += std::abs(wrapPi(guess.phi - truth.phi)) * 180.0 / M_PI;
     after_phi += std::abs(wrapPi(m.pose.phi - truth.phi)) * 180.0 / M_PI;
   }
-  ASSERT_GT(n, 5);
-  std::printf("[ figures  ] plant2, %d overlapping sub-map pairs of %d rings, guess offset (%.2f m, %.2f m, %.1f deg): mean error "
+  ASSERT_GE(n, 4);
+  std::printf("[ figures  ] plant2, %d pairs of consecutive sub-maps of %d rings, guess offset (%.2f m, %.2f m, %.1f deg): mean error "
               "%.4f m, %.2f deg before the match, %.4f m, %.2f deg after\n",
               n, o.submap_rings, offset.x, offset.y, offset.phi * 180 / M_PI, before_xy / n, before_phi / n, after_xy / n, after_phi / n);
   EXPECT_LT(after_xy, 0.5 * before_xy);
-  EXPECT_LT(after_phi, 0.7 * before_phi);
+  EXPECT_LT(after_phi, 0.6 * before_phi);
 }
 
 // The whole correction on plant2, its tour driven there and back (so that places are seen

@@ -53,10 +53,10 @@ struct PoseGraphOptions {
   /// links neighbours in time).
   int sequential_matches = 2;
   int max_loop_candidates = 6;
-  /// Added to a match's covariance: about the RMS error of matches between sub-maps built from
-  /// exact poses on validation plants (2 degrees, 10 cm). The learned maps of one place seen
-  /// from two viewpoints differ, so two sub-maps never align better than that, however sure
-  /// the search's posterior is.
+  /// Added to a match's covariance: a little above the RMS error of matches between consecutive
+  /// sub-maps built from exact poses on validation plants (1.4 degrees, 6 cm). The learned maps
+  /// of one place seen from two viewpoints differ, so two sub-maps align no better than that,
+  /// however sure the search's posterior is.
   double min_sigma_xy_m = 0.10;
   double min_sigma_phi_rad = 2.0 * M_PI / 180.0;
   /// After optimisation, match constraints whose squared Mahalanobis residual exceeds this are
