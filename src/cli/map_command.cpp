@@ -331,6 +331,7 @@ void runMap(const MapOptions& o) {
     if (!o.correction_noise.empty()) {
       const auto a = parseNumbers(o.correction_noise, 4, "--correction-noise");
       for (int k = 0; k < 4; ++k) g.odometry_noise[k] = a[k];
+      g.estimate_odometry_noise = false;  // given: not estimated from the run
     }
     if (o.submap_rings > 0) g.submap_rings = o.submap_rings;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
@@ -338,8 +339,12 @@ void runMap(const MapOptions& o) {
     const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
     const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot, g);
     std::cout << "map: " << result.submaps << " sub-maps, " << result.sequential_matches << " sequential and " << result.loop_matches
-              << " loop-closing matches (" << result.rejected_matches << " rejected); mapping again at the corrected poses" << std::endl;
+              << " loop-closing matches (" << result.rejected_matches << " rejected), odometry noise "
+              << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6) << (g.estimate_odometry_noise ? " (estimated)" : "")
+              << "; mapping again at the corrected poses" << std::endl;
     graph_summary = {{"submaps", result.submaps},
+                     {"odometry_noise", result.odometry_noise},
+                     {"odometry_noise_estimated", g.estimate_odometry_noise},
                      {"sequential_matches", result.sequential_matches},
                      {"loop_matches", result.loop_matches},
                      {"rejected_matches", result.rejected_matches}};

@@ -1,9 +1,7 @@
 #include "sonar_nn_mapping/mapping/pose_graph.h"
 
-#include <mrpt/graphs/CNetworkOfPoses.h>
-#include <mrpt/graphslam/levmarq.h>
-
 #include <Eigen/Dense>
+#include <Eigen/Sparse>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -124,6 +122,111 @@ std::vector<double> searchGrid(const Submap& target, const std::vector<float>& p
 
 }  // namespace
 
+Eigen::Vector3d edgeResidual(const GraphEdge& e, const Pose2& from, const Pose2& to) {
+  const Pose2 r = between(e.mean, between(from, to));
+  return Eigen::Vector3d(r.x, r.y, r.phi);
+}
+
+// Gauss-Newton on the poses (the first held fixed): each edge's residual linearised about the
+// current poses, the normal equations weighed by each edge's information, solved sparse.
+// (MRPT's sparse pose adjustment weighs its steps' Jacobians by the information but accepts a
+// step by the unweighted error, which lets a few weak constraints outvote stiff ones.)
+void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& poses, int max_iterations) {
+  const int n = static_cast<int>(poses.size());
+  if (n < 2) return;
+  for (int iteration = 0; iteration < max_iterations; ++iteration) {
+    std::vector<Eigen::Triplet<double>> triplets;
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(3 * n);
+    for (const GraphEdge& e : edges) {
+      if (e.from < 0 || e.to < 0 || e.from >= n || e.to >= n || e.from == e.to) continue;
+      const Pose2& xi = poses[e.from];
+      const Pose2& xj = poses[e.to];
+      const Eigen::Vector3d r = edgeResidual(e, xi, xj);
+      // r = [Rz^T (Ri^T (tj - ti) - tz); phij - phii - phiz]
+      const double ci = std::cos(xi.phi), si = std::sin(xi.phi), cz = std::cos(e.mean.phi), sz = std::sin(e.mean.phi);
+      Eigen::Matrix2d rz_t, ri_t, dri_t;
+      rz_t << cz, sz, -sz, cz;
+      ri_t << ci, si, -si, ci;
+      dri_t << -si, ci, -ci, -si;
+      const Eigen::Vector2d dt(xj.x - xi.x, xj.y - xi.y);
+      Eigen::Matrix3d a = Eigen::Matrix3d::Zero(), bj = Eigen::Matrix3d::Zero();
+      a.topLeftCorner<2, 2>() = -rz_t * ri_t;
+      a.block<2, 1>(0, 2) = rz_t * dri_t * dt;
+      a(2, 2) = -1.0;
+      bj.topLeftCorner<2, 2>() = rz_t * ri_t;
+      bj(2, 2) = 1.0;
+      const Eigen::Matrix3d& w = e.information;
+      const int blocks[2] = {e.from, e.to};
+      const Eigen::Matrix3d* jac[2] = {&a, &bj};
+      for (int p = 0; p < 2; ++p) {
+        b.segment<3>(3 * blocks[p]) += jac[p]->transpose() * w * r;
+        for (int q = 0; q < 2; ++q) {
+          const Eigen::Matrix3d h = jac[p]->transpose() * w * *jac[q];
+          for (int u = 0; u < 3; ++u)
+            for (int v = 0; v < 3; ++v) triplets.emplace_back(3 * blocks[p] + u, 3 * blocks[q] + v, h(u, v));
+        }
+      }
+    }
+    for (int u = 0; u < 3; ++u) triplets.emplace_back(u, u, 1e12);  // the first pose stays
+    for (int u = 0; u < 3 * n; ++u) triplets.emplace_back(u, u, 1e-9);  // a pose no edge reaches stays
+    Eigen::SparseMatrix<double> h(3 * n, 3 * n);
+    h.setFromTriplets(triplets.begin(), triplets.end());
+    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(h);
+    if (solver.info() != Eigen::Success) return;
+    const Eigen::VectorXd step = solver.solve(-b);
+    if (solver.info() != Eigen::Success || !step.allFinite()) return;
+    for (int k = 0; k < n; ++k) {
+      poses[k] = Pose2{poses[k].x + step(3 * k), poses[k].y + step(3 * k + 1), wrapPi(poses[k].phi + step(3 * k + 2))};
+    }
+    if (step.lpNorm<Eigen::Infinity>() < 1e-7) break;
+  }
+}
+
+std::array<double, 4> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
+                                            const std::vector<SubmapMatch>& previous, const PoseGraphOptions& o) {
+  // Per accepted match of a sub-map against the one before: the residual against odometry's
+  // relative pose, the match's covariance, and odometry's covariance for a noise of 1 (the
+  // model's covariance is linear in a common noise level, apart from its floors).
+  struct Sample {
+    Eigen::Vector3d r;
+    Eigen::Matrix3d match, unit, floor;
+  };
+  std::vector<Sample> samples;
+  PoseGraphOptions unit = o, none = o;
+  unit.odometry_noise = {1.0, 1.0, 1.0, 1.0};
+  none.odometry_noise = {0.0, 0.0, 0.0, 0.0};
+  for (size_t k = 1; k < submaps.size() && k < previous.size(); ++k) {
+    if (!previous[k].accepted) continue;
+    Pose2 rel;
+    Sample s;
+    odometryBetween(rings, submaps[k - 1].anchor_ring, submaps[k].anchor_ring, none, rel, s.floor);
+    odometryBetween(rings, submaps[k - 1].anchor_ring, submaps[k].anchor_ring, unit, rel, s.unit);
+    s.unit -= s.floor;
+    const Pose2 d = between(rel, previous[k].pose);
+    s.r = Eigen::Vector3d(d.x, d.y, d.phi);
+    // The match's own error: its measured size, not the search posterior's spread.
+    s.match = Eigen::Vector3d(o.min_sigma_xy_m * o.min_sigma_xy_m, o.min_sigma_xy_m * o.min_sigma_xy_m,
+                              o.match_sigma_phi_rad * o.match_sigma_phi_rad).asDiagonal();
+    samples.push_back(s);
+  }
+  if (samples.size() < static_cast<size_t>(o.min_noise_samples)) return o.odometry_noise;
+  // The noise level of most likelihood, on a logarithmic grid.
+  double best_noise = o.odometry_noise[0], best = -1e300;
+  for (double log_a = std::log(o.min_estimated_noise); log_a <= std::log(o.max_estimated_noise) + 1e-9; log_a += 0.1) {
+    const double a = std::exp(log_a);
+    double ll = 0.0;
+    for (const Sample& s : samples) {  // heading only: what odometry loses most, and what a match fixes best
+      const double c = s.match(2, 2) + s.floor(2, 2) + a * s.unit(2, 2);
+      ll -= 0.5 * (s.r.z() * s.r.z() / c + std::log(c));
+    }
+    if (ll > best) {
+      best = ll;
+      best_noise = a;
+    }
+  }
+  return {best_noise, best_noise, best_noise, best_noise};
+}
+
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
                    const RobotConfig& robot, const PoseGraphOptions& o) {
   if (first < 0 || end > static_cast<int>(rings.size()) || first >= end) throw std::invalid_argument("buildSubmap: bad ring range");
@@ -243,54 +346,33 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   result.poses.reserve(rings.size());
   if (n_rings == 0) return result;
 
-  using Graph = mrpt::graphs::CNetworkOfPoses2DInf;
-  Graph graph;
-  graph.root = 0;
   std::vector<Submap> submaps;
   std::vector<Pose2> estimate;  // per sub-map, its anchor's pose in the map frame
+  std::vector<GraphEdge> edges;  // odometry's and the matches'
   struct MatchEdge {
-    int from, to;
-    Pose2 mean;
+    size_t edge;                  // in `edges`
     Eigen::Matrix3d information;  // the match's own
-    Graph::edges_map_t::iterator edge;
     bool loop;
-    double weight = 1.0;  // the robust kernel's, from the last optimisation
     bool dropped = false;
   };
   std::vector<MatchEdge> match_edges;
-  auto toMrpt = [](const Pose2& p) { return mrpt::poses::CPose2D(p.x, p.y, p.phi); };
-  auto setInformation = [](Graph::edges_map_t::iterator edge, const Eigen::Matrix3d& information) {
-    for (int r = 0; r < 3; ++r)
-      for (int c = 0; c < 3; ++c) edge->second.cov_inv(r, c) = information(r, c);
-  };
   auto addEdge = [&](int from, int to, const Pose2& mean, const Eigen::Matrix3d& cov) {
-    auto edge = graph.edges.insert({{static_cast<mrpt::graphs::TNodeID>(from), static_cast<mrpt::graphs::TNodeID>(to)},
-                                    mrpt::poses::CPosePDFGaussianInf(toMrpt(mean))});
-    setInformation(edge, cov.inverse());
-    return edge;
+    edges.push_back(GraphEdge{from, to, mean, cov.inverse()});
+    return edges.size() - 1;
   };
-  auto residualChi2 = [&](const MatchEdge& e) {
-    const Pose2 r = between(compose(estimate[e.from], e.mean), estimate[e.to]);
-    const Eigen::Vector3d v(r.x, r.y, r.phi);
-    return v.dot(e.information * v);
+  auto residualChi2 = [&](const MatchEdge& m) {
+    const GraphEdge& e = edges[m.edge];
+    const Eigen::Vector3d v = edgeResidual(e, estimate[e.from], estimate[e.to]);
+    return v.dot(m.information * v);
   };
-  // Sparse pose adjustment with a Cauchy kernel on the matches, by iterated reweighting: a match
-  // the others contradict (a biased or false one) is weighed down instead of bending the path.
+  // Gauss-Newton with a Cauchy kernel on the matches, by iterated reweighting: a match the
+  // others contradict (a biased or false one) is weighed down instead of bending the path.
   auto optimise = [&](int rounds) {
     for (int round = 0; round < rounds; ++round) {
-      for (size_t k = 0; k < estimate.size(); ++k) graph.nodes[k] = toMrpt(estimate[k]);
-      mrpt::graphslam::TResultInfoSpaLevMarq info;
-      mrpt::containers::yaml params = mrpt::containers::yaml::Map();
-      params["max_iterations"] = 30;
-      mrpt::graphslam::optimize_graph_spa_levmarq(graph, info, nullptr, params);
-      for (size_t k = 0; k < estimate.size(); ++k) {
-        const mrpt::poses::CPose2D& p = graph.nodes[k];
-        estimate[k] = Pose2{p.x(), p.y(), p.phi()};
-      }
-      for (MatchEdge& e : match_edges) {
-        if (e.dropped) continue;
-        e.weight = 1.0 / (1.0 + residualChi2(e) / (o.robust_scale * o.robust_scale));
-        setInformation(e.edge, e.weight * e.information);
+      optimisePoseGraph(edges, estimate);
+      for (MatchEdge& m : match_edges) {
+        if (m.dropped) continue;
+        edges[m.edge].information = m.information / (1.0 + residualChi2(m) / (o.robust_scale * o.robust_scale));
       }
     }
   };
@@ -299,17 +381,28 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     int end = std::min(n_rings, first + o.submap_rings);
     if (n_rings - end < o.submap_rings / 2) end = n_rings;  // no short last sub-map
     submaps.push_back(buildSubmap(rings, first, end, inserter, robot, o));
-    const int k = static_cast<int>(submaps.size()) - 1;
-    const Submap& cur = submaps.back();
-    if (k == 0) {
-      estimate.push_back(cur.anchor_odometry);
-      graph.nodes[0] = toMrpt(cur.anchor_odometry);
-      if (end == n_rings) break;
-      continue;
-    }
+    if (end == n_rings) break;
+  }
+  const int n_submaps = static_cast<int>(submaps.size());
+  // Each sub-map against the one before it, from odometry's relative pose.
+  std::vector<SubmapMatch> previous(submaps.size());
+  for (int k = 1; k < n_submaps; ++k) {
     Pose2 rel;
     Eigen::Matrix3d cov;
-    odometryBetween(rings, submaps[k - 1].anchor_ring, cur.anchor_ring, o, rel, cov);
+    odometryBetween(rings, submaps[k - 1].anchor_ring, submaps[k].anchor_ring, o, rel, cov);
+    previous[k] = matchSubmaps(submaps[k - 1], submaps[k], rel, o);
+  }
+  result.odometry_noise = o.odometry_noise;
+  if (o.estimate_odometry_noise) result.odometry_noise = estimateOdometryNoise(rings, submaps, previous, o);
+  PoseGraphOptions with_noise = o;
+  with_noise.odometry_noise = result.odometry_noise;
+
+  estimate.push_back(submaps[0].anchor_odometry);
+  for (int k = 1; k < n_submaps; ++k) {
+    const Submap& cur = submaps[k];
+    Pose2 rel;
+    Eigen::Matrix3d cov;
+    odometryBetween(rings, submaps[k - 1].anchor_ring, cur.anchor_ring, with_noise, rel, cov);
     estimate.push_back(compose(estimate[k - 1], rel));
     addEdge(k - 1, k, rel, cov);
     bool loop_added = false;
@@ -324,35 +417,35 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     std::sort(near.begin(), near.end());
     for (size_t q = 0; q < near.size() && static_cast<int>(q) < o.max_loop_candidates; ++q) candidates.push_back(near[q].second);
     for (int i : candidates) {
-      const Pose2 guess = between(estimate[i], estimate[k]);
-      const SubmapMatch m = matchSubmaps(submaps[i], cur, guess, o);
+      // The one before was matched from odometry's relative pose, which is the guess here too.
+      const SubmapMatch m = i == k - 1 ? previous[k] : matchSubmaps(submaps[i], cur, between(estimate[i], estimate[k]), o);
       if (!m.accepted) {
         ++result.rejected_matches;
         continue;
       }
       const bool loop = k - i > std::max(2, o.sequential_matches);
-      match_edges.push_back(MatchEdge{i, k, m.pose, m.covariance.inverse(), addEdge(i, k, m.pose, m.covariance), loop});
+      match_edges.push_back(MatchEdge{addEdge(i, k, m.pose, m.covariance), m.covariance.inverse(), loop});
       if (i == k - 1) estimate[k] = compose(estimate[i], m.pose);
       loop_added |= loop;
     }
     if (loop_added || k % 10 == 0) optimise(1);
-    if (end == n_rings) break;
   }
   result.submaps = static_cast<int>(submaps.size());
   if (submaps.size() > 1) {
     optimise(o.robust_rounds);
     // Outliers: matches the optimum still disagrees with far beyond their covariance.
     int dropped = 0;
-    for (MatchEdge& e : match_edges) {
-      if (residualChi2(e) <= o.max_residual_chi2) continue;
-      setInformation(e.edge, 1e-9 * e.information);
-      e.weight = 0.0;
-      e.dropped = true;
+    for (MatchEdge& m : match_edges) {
+      if (residualChi2(m) <= o.max_residual_chi2) continue;
+      edges[m.edge].information.setZero();
+      m.dropped = true;
       ++dropped;
     }
     if (dropped > 0) optimise(1);
     result.rejected_matches += dropped;
-    for (const MatchEdge& e : match_edges) (e.loop ? result.loop_matches : result.sequential_matches)++;
+    for (const MatchEdge& m : match_edges) {
+      if (!m.dropped) (m.loop ? result.loop_matches : result.sequential_matches)++;
+    }
   }
 
   // Per ring: its odometry pose moved by the corrections of the anchors around it, blended.

@@ -24,6 +24,18 @@ struct PoseGraphOptions {
   /// The odometry error assumed between two rings (Probabilistic Robotics' a1..a4, variances per
   /// squared motion, as PoseCorrectionOptions::odometry_noise): the odometry edges' covariance.
   std::array<double, 4> odometry_noise{0.003, 0.003, 0.003, 0.003};
+  /// Estimate the odometry noise from the run instead (one level for a1..a4): the level under
+  /// which the matches of each sub-map against the one before it, as residuals against
+  /// odometry's relative pose, are most likely. Good odometry then keeps its weight against
+  /// the matches' error, and drifting odometry gives way to them. With fewer than
+  /// min_noise_samples accepted matches, odometry_noise stands.
+  bool estimate_odometry_noise = true;
+  int min_noise_samples = 5;
+  /// The heading error of one such match, as measured on validation plants (1.6 degrees RMS:
+  /// consecutive 45-ring sub-maps built from exact poses, matched from a guess 0.14 m and 2
+  /// degrees off).
+  double match_sigma_phi_rad = 1.6 * M_PI / 180.0;
+  double min_estimated_noise = 1e-5, max_estimated_noise = 0.3;
   int submap_rings = 45;          ///< rings per sub-map (fewer when the log ends)
   double resolution_m = 0.05;     ///< the sub-maps' cell size
   /// The match's search around the current estimate of a sub-map's pose relative to another:
@@ -34,8 +46,11 @@ struct PoseGraphOptions {
   double coarse_step_xy_m = 0.05;
   double coarse_step_phi_rad = 1.0 * M_PI / 180.0;
   /// The match as a log-likelihood: score_weight x the sum over the source sub-map's cells of
-  /// their log-odds times (2 P - 1) of the target sub-map where they land.
-  double score_weight = 0.01;
+  /// their log-odds times (2 P - 1) of the target sub-map where they land. At 0.03 the search
+  /// posterior's spread (2.1 degrees, 6 cm on validation plants) is about the match's measured
+  /// error (1.6 degrees, 8 cm); at 0.01 it is twice that, and the posterior mean stays near
+  /// the guess.
+  double score_weight = 0.03;
   double min_abs_log_odds = 0.5;  ///< source cells nearer 0.5 than this are left out
   double max_abs_log_odds = 4.0;  ///< a source cell's weight is clamped here
   /// Free source cells count this much of their log-odds (occupied cells fully): walls fix a
@@ -54,7 +69,7 @@ struct PoseGraphOptions {
   int sequential_matches = 2;
   int max_loop_candidates = 6;
   /// Added to a match's covariance: a little above the RMS error of matches between consecutive
-  /// sub-maps built from exact poses on validation plants (1.4 degrees, 6 cm). The learned maps
+  /// sub-maps built from exact poses on validation plants (1.6 degrees, 8 cm). The learned maps
   /// of one place seen from two viewpoints differ, so two sub-maps align no better than that,
   /// however sure the search's posterior is.
   double min_sigma_xy_m = 0.10;
@@ -74,6 +89,7 @@ struct PoseGraphResult {
   int sequential_matches = 0;  ///< match constraints between sub-maps adjacent in time (1 or 2 apart)
   int loop_matches = 0;        ///< match constraints between sub-maps further apart in time
   int rejected_matches = 0;    ///< matches tried and not used (too little overlap or agreement, or dropped as outliers)
+  std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used (estimated or given)
 };
 
 /// One correlative match: the pose of the source (points in its own frame) in the target's
@@ -107,8 +123,26 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
 /// anchor's frame).
 SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2& guess, const PoseGraphOptions& options);
 
-/// The whole correction: sub-maps, matches, optimisation (MRPT's sparse pose adjustment), and
-/// per ring the corrected pose.
+/// A constraint between two poses: `mean` is the pose of `to` in the frame of `from`.
+struct GraphEdge {
+  int from = 0, to = 0;
+  Pose2 mean;
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+};
+/// between(mean, between(from, to)) as (x, y, phi): zero where the poses agree with the edge.
+Eigen::Vector3d edgeResidual(const GraphEdge& edge, const Pose2& from, const Pose2& to);
+/// Moves `poses` (the first held fixed) to the least-squares fit of the edges, weighed by their
+/// information (Gauss-Newton, sparse).
+void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& poses, int max_iterations = 20);
+
+/// PoseGraphOptions::estimate_odometry_noise: the noise level (a1 = .. = a4) of most likelihood
+/// for the residuals of `previous[k]` (sub-map k matched against k - 1 from odometry's relative
+/// pose; entry 0 unused), or options.odometry_noise with too few accepted matches.
+std::array<double, 4> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
+                                            const std::vector<SubmapMatch>& previous, const PoseGraphOptions& options);
+
+/// The whole correction: sub-maps, matches, optimisation (optimisePoseGraph()), and per ring
+/// the corrected pose.
 PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
                                    const PoseGraphOptions& options = {});
 
