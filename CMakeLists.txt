@@ -22,7 +22,6 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(CLI11 REQUIRED)
 find_package(mrpt-obs REQUIRED)
 find_package(mrpt-maps REQUIRED)
-find_package(mrpt-graphslam REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
@@ -109,7 +108,7 @@ sonar_nn_area(sonar_nn_mrpt_plugin
           src/mapping/sensor_model_registry.cpp src/mapping/map_raster.cpp src/mapping/replay.cpp
           src/mapping/pose_correction.cpp
           src/mapping/particle_filter.cpp src/mapping/pose_graph.cpp
-  DEPS sonar_nn_nn mrpt::obs mrpt::maps mrpt::graphslam)
+  DEPS sonar_nn_nn mrpt::obs mrpt::maps)
 if(SONAR_NN_SIMD_KERNELS)
   target_link_libraries(sonar_nn_mrpt_plugin PRIVATE ${SONAR_NN_SIMD_KERNEL_LIBRARIES})
   target_compile_definitions(sonar_nn_mrpt_plugin PRIVATE SONAR_NN_HAVE_SIMD_KERNELS=1)

@@ -187,6 +187,14 @@ void expectRefusedWithConfig(const SimulatedPlant& r, const std::string& option,
   EXPECT_FALSE(std::filesystem::exists(r.dir + "/both/map.yaml")) << option;
 }
 
+// The first line of a text file (a trajectory's header).
+std::string firstLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  return line;
+}
+
 nlohmann::json evalJson(const std::vector<std::string>& args) {
   testing::internal::CaptureStdout();
   const int code = cli::run(args);
@@ -366,9 +374,7 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     EXPECT_EQ(poses.size(), summary["rings"].get<size_t>());
     EXPECT_EQ(summary["particles"].get<int>(), 20);
     EXPECT_TRUE(summary["pose_correction"].get<bool>());
-    std::ifstream header(run + "/filtered/trajectory.txt");
-    std::string first_line;
-    std::getline(header, first_line);
+    const std::string first_line = firstLine(run + "/filtered/trajectory.txt");
     EXPECT_NE(first_line.find("corrected"), std::string::npos) << first_line;
     const auto j = evalJson({"eval", "--map", run + "/filtered/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
                              run + "/truth_path.txt", "--estimated-trajectory", run + "/filtered/trajectory.txt"});
@@ -398,9 +404,7 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     EXPECT_TRUE(summary["pose_correction"].get<bool>());
     ASSERT_TRUE(summary.contains("pose_graph"));
     EXPECT_GT(summary["pose_graph"]["submaps"].get<int>(), 1);
-    std::ifstream header(run + "/graph/trajectory.txt");
-    std::string first_line;
-    std::getline(header, first_line);
+    const std::string first_line = firstLine(run + "/graph/trajectory.txt");
     EXPECT_NE(first_line.find("corrected"), std::string::npos) << first_line;
     const auto j = evalJson({"eval", "--map", run + "/graph/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
                              run + "/truth_path.txt", "--estimated-trajectory", run + "/graph/trajectory.txt"});

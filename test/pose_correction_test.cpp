@@ -193,11 +193,9 @@ TEST(PoseCorrection, ALaggedMatchIgnoresWhatWasFusedSince) {
   EXPECT_LT(error_after, 0.75 * off);
 }
 
-// A straight corridor, 12 m of parallel walls and nothing else: across the axis and in heading
-// the walls say where the robot is, along it nothing does, so with exact odometry the corrected
-// along-axis position must stay with odometry's.
-TEST(PoseCorrection, FeaturelessCorridorLeavesTheAxisToOdometry) {
-  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+// The B21 down a straight corridor 14 m long and 1.8 m wide, rough walls and nothing else, from
+// x = 1 to 13 m with exact odometry (simulator seed 4).
+SimulatedRun straightCorridorRun(const RobotConfig& robot) {
   Plant plant;
   plant.name = "straight-corridor";
   const std::vector<Vec2> v{Vec2(0, 0), Vec2(14, 0), Vec2(14, 1.8), Vec2(0, 1.8)};
@@ -207,7 +205,15 @@ TEST(PoseCorrection, FeaturelessCorridorLeavesTheAxisToOdometry) {
   t.points = {Vec2(1.0, 0.9), Vec2(13.0, 0.9)};
   SimulationOptions sim;
   sim.seed = 4;
-  const SimulatedRun run = simulateRun(plant, robot, t, sim);
+  return simulateRun(plant, robot, t, sim);
+}
+
+// A straight corridor, 12 m of parallel walls and nothing else: across the axis and in heading
+// the walls say where the robot is, along it nothing does, so with exact odometry the corrected
+// along-axis position must stay with odometry's.
+TEST(PoseCorrection, FeaturelessCorridorLeavesTheAxisToOdometry) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const SimulatedRun run = straightCorridorRun(robot);
   PoseCorrectionOptions strong;  // five times the default weight, a looser prior: shown, not held to the bound
   strong.score_weight = 0.05;
   strong.odometry_noise = {0.01, 0.01, 0.01, 0.01};
@@ -466,8 +472,6 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   exact_odometry.odometry_noise = {0, 0, 0, 0};
   const SimulatedRun clean = simulateRun(plant, robot, there_and_back, exact_odometry);
   const std::vector<SonarRing> exact = odometryRings(robot, clean);
-  std::vector<Pose2> exact_poses;
-  for (const SonarRing& r : exact) exact_poses.push_back(r.pose);
   const PoseGraphResult exact_result = optimiseTrajectory(exact, *inserter, robot);
   const auto kept = poseErrors(exact, exact_result.poses, clean);
   std::printf("[ figures  ] plant2, exact odometry: odometry noise estimated %.2g (drifting run: %.2g); corrected poses rms "
@@ -496,16 +500,7 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
 // the graph leaves the along-axis position to odometry.
 TEST(PoseGraph, FeaturelessCorridorLeavesTheAxisToOdometry) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
-  Plant plant;
-  plant.name = "straight-corridor";
-  const std::vector<Vec2> v{Vec2(0, 0), Vec2(14, 0), Vec2(14, 1.8), Vec2(0, 1.8)};
-  for (size_t i = 0; i < v.size(); ++i) plant.walls.push_back(Wall{v[i], v[(i + 1) % v.size()], Surface{Surface::kRough}});
-  plant.start = Pose2{1.0, 0.9, 0.0};
-  Trajectory t;
-  t.points = {Vec2(1.0, 0.9), Vec2(13.0, 0.9)};
-  SimulationOptions sim;
-  sim.seed = 4;
-  const SimulatedRun run = simulateRun(plant, robot, t, sim);
+  const SimulatedRun run = straightCorridorRun(robot);
   const std::vector<SonarRing> rings = mapRun(robot, run, false, nullptr, 16.0).rings;
   const PoseGraphResult result = optimiseTrajectory(rings, *makeInserter("mlp", robot, "", LocalMapGeometry{}), robot);
   double along = 0.0, across = 0.0, heading = 0.0;
