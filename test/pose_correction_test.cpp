@@ -465,6 +465,7 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
               rings.size(), result.submaps, result.sequential_matches, result.loop_matches, result.rejected_matches, raw.first,
               corrected.first, raw.second, corrected.second, ba_raw, ba_corrected);
   EXPECT_GT(result.loop_matches, 0);
+  EXPECT_TRUE(result.noise_estimated);
   EXPECT_LT(corrected.first, 0.8 * raw.first);
   EXPECT_LT(corrected.second, 0.8 * raw.second);
 

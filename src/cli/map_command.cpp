@@ -340,11 +340,12 @@ void runMap(const MapOptions& o) {
     const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot, g);
     std::cout << "map: " << result.submaps << " sub-maps, " << result.sequential_matches << " sequential and " << result.loop_matches
               << " loop-closing matches (" << result.rejected_matches << " rejected), odometry noise "
-              << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6) << (g.estimate_odometry_noise ? " (estimated)" : "")
+              << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6)
+              << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few matches to estimate it)" : "")
               << "; mapping again at the corrected poses" << std::endl;
     graph_summary = {{"submaps", result.submaps},
                      {"odometry_noise", result.odometry_noise},
-                     {"odometry_noise_estimated", g.estimate_odometry_noise},
+                     {"odometry_noise_estimated", result.noise_estimated},
                      {"sequential_matches", result.sequential_matches},
                      {"loop_matches", result.loop_matches},
                      {"rejected_matches", result.rejected_matches}};

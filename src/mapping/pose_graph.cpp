@@ -4,6 +4,7 @@
 #include <Eigen/Sparse>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 
 #include "sonar_nn_mapping/mapping/kernels.h"
@@ -182,8 +183,8 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
   }
 }
 
-std::array<double, 4> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
-                                            const std::vector<SubmapMatch>& previous, const PoseGraphOptions& o) {
+std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
+                                                           const std::vector<SubmapMatch>& previous, const PoseGraphOptions& o) {
   // Per accepted match of a sub-map against the one before: the residual against odometry's
   // relative pose, the match's covariance, and odometry's covariance for a noise of 1 (the
   // model's covariance is linear in a common noise level, apart from its floors).
@@ -209,7 +210,7 @@ std::array<double, 4> estimateOdometryNoise(const std::vector<SonarRing>& rings,
                               o.match_sigma_phi_rad * o.match_sigma_phi_rad).asDiagonal();
     samples.push_back(s);
   }
-  if (samples.size() < static_cast<size_t>(o.min_noise_samples)) return o.odometry_noise;
+  if (samples.size() < static_cast<size_t>(o.min_noise_samples)) return std::nullopt;
   // The noise level of most likelihood, on a logarithmic grid.
   double best_noise = o.odometry_noise[0], best = -1e300;
   for (double log_a = std::log(o.min_estimated_noise); log_a <= std::log(o.max_estimated_noise) + 1e-9; log_a += 0.1) {
@@ -224,7 +225,7 @@ std::array<double, 4> estimateOdometryNoise(const std::vector<SonarRing>& rings,
       best_noise = a;
     }
   }
-  return {best_noise, best_noise, best_noise, best_noise};
+  return std::array<double, 4>{best_noise, best_noise, best_noise, best_noise};
 }
 
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
@@ -393,7 +394,12 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     previous[k] = matchSubmaps(submaps[k - 1], submaps[k], rel, o);
   }
   result.odometry_noise = o.odometry_noise;
-  if (o.estimate_odometry_noise) result.odometry_noise = estimateOdometryNoise(rings, submaps, previous, o);
+  if (o.estimate_odometry_noise) {
+    if (const auto estimated = estimateOdometryNoise(rings, submaps, previous, o)) {
+      result.odometry_noise = *estimated;
+      result.noise_estimated = true;
+    }
+  }
   PoseGraphOptions with_noise = o;
   with_noise.odometry_noise = result.odometry_noise;
 

@@ -9,6 +9,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <vector>
 
 #include "sonar_nn_mapping/sensor/robot_config.h"
@@ -89,7 +90,8 @@ struct PoseGraphResult {
   int sequential_matches = 0;  ///< match constraints between sub-maps adjacent in time (1 or 2 apart)
   int loop_matches = 0;        ///< match constraints between sub-maps further apart in time
   int rejected_matches = 0;    ///< matches tried and not used (too little overlap or agreement, or dropped as outliers)
-  std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used (estimated or given)
+  std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used
+  bool noise_estimated = false;  ///< it was estimated from the run (else: PoseGraphOptions::odometry_noise)
 };
 
 /// One correlative match: the pose of the source (points in its own frame) in the target's
@@ -137,9 +139,9 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
 
 /// PoseGraphOptions::estimate_odometry_noise: the noise level (a1 = .. = a4) of most likelihood
 /// for the residuals of `previous[k]` (sub-map k matched against k - 1 from odometry's relative
-/// pose; entry 0 unused), or options.odometry_noise with too few accepted matches.
-std::array<double, 4> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
-                                            const std::vector<SubmapMatch>& previous, const PoseGraphOptions& options);
+/// pose; entry 0 unused); none with fewer than options.min_noise_samples accepted matches.
+std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
+                                                           const std::vector<SubmapMatch>& previous, const PoseGraphOptions& options);
 
 /// The whole correction: sub-maps, matches, optimisation (optimisePoseGraph()), and per ring
 /// the corrected pose.
