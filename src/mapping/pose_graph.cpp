@@ -42,7 +42,8 @@ void odometryBetween(const std::vector<SonarRing>& rings, int from, int to, cons
   }
 }
 
-// Fuses points into cells `factor` times the sub-map's: the sum of their weights at their mean.
+// Fuses a sub-map's informative cells into square cells of side `cell`: the sum of their weights,
+// at their mean position.
 void coarsen(const Submap& s, double cell, std::vector<float>& cx, std::vector<float>& cy, std::vector<float>& cw) {
   struct Acc {
     double x = 0, y = 0, w = 0;
@@ -331,7 +332,7 @@ SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2
   const double edge_xy = o.search_xy_m - o.coarse_step_xy_m, edge_phi = o.search_phi_rad - o.coarse_step_phi_rad;
   const bool on_edge = std::abs(mean.x()) > edge_xy || std::abs(mean.y()) > edge_xy || std::abs(mean.z()) > edge_phi;
   m.accepted = !on_edge && m.overlap >= o.min_overlap && m.agreement >= o.min_agreement;
-  // Floors: the search's own resolution, and correlated cells make the posterior too sure.
+  // Floors: a match's measured error, however sure the search's posterior is.
   m.covariance(0, 0) += o.min_sigma_xy_m * o.min_sigma_xy_m;
   m.covariance(1, 1) += o.min_sigma_xy_m * o.min_sigma_xy_m;
   m.covariance(2, 2) += o.min_sigma_phi_rad * o.min_sigma_phi_rad;

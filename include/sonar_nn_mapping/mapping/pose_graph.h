@@ -41,7 +41,7 @@ struct PoseGraphOptions {
   double resolution_m = 0.05;     ///< the sub-maps' cell size
   /// The match's search around the current estimate of a sub-map's pose relative to another:
   /// +- this far per axis, coarse steps of coarse_step_xy_m / coarse_step_phi_rad, then a
-  /// search four times finer around the coarse optimum.
+  /// search four times finer around the coarse search's posterior mean.
   double search_xy_m = 0.4;
   double search_phi_rad = 6.0 * M_PI / 180.0;
   double coarse_step_xy_m = 0.05;
@@ -63,7 +63,8 @@ struct PoseGraphOptions {
   double min_overlap = 0.3;
   double min_agreement = 0.4;
   /// Loop closures: a sub-map is also matched against up to max_loop_candidates older sub-maps
-  /// (not the last two) whose estimated centres lie within loop_radius_m of its own.
+  /// (older than those sequential_matches covers, and than the last two) whose estimated
+  /// centres lie within loop_radius_m of its own, the nearest first.
   double loop_radius_m = 3.5;
   /// Each sub-map is matched against this many sub-maps just before it (0: none; odometry alone
   /// links neighbours in time).
