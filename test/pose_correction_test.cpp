@@ -451,12 +451,7 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   auto mapAt = [&](const std::vector<Pose2>& poses) {
     SonarGridMap map(-3, 14, -3, 10, 0.05f);
     map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
-    for (size_t k = 0; k < rings.size(); ++k) {
-      SonarRing r = rings[k];
-      r.pose = poses[k];
-      map.insertRing(r);
-    }
-    map.finishInsertions();
+    insertRingsAt(rings, poses, map);
     return balancedAccuracy(map, plant, drifting);
   };
   const double ba_raw = mapAt(odometry), ba_corrected = mapAt(result.poses);

@@ -253,11 +253,7 @@ void runBench(const BenchOptions& o) {
       const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot);
       SonarGridMap map(-3, 10, -3, 8, 0.05f);
       map.configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
-      for (size_t k = 0; k < rings.size(); ++k) {
-        SonarRing ring = rings[k];
-        ring.pose = result.poses[k];
-        map.insertRing(ring);
-      }
+      insertRingsAt(rings, result.poses, map);
       graph_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / rings.size());
     }
   }

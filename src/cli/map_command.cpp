@@ -357,12 +357,7 @@ void runMap(const MapOptions& o) {
     map = makeMap(e);
     map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
     map->setPipelined(true);
-    for (size_t k = 0; k < rings.size(); ++k) {
-      SonarRing ring = rings[k];
-      ring.pose = result.poses[k];
-      map->insertRing(ring);
-    }
-    map->finishInsertions();
+    insertRingsAt(rings, result.poses, *map);
   }
   if (const ParticleFilter* filter = map->particleFilter()) {
     SonarRing ring;
@@ -419,8 +414,8 @@ void addMapCommand(CLI::App& app, Action& action) {
                 "the odometry prediction before it is fused (trajectory.txt then holds the corrected poses)");
   cmd->add_option("--correction-noise", o->correction_noise,
                   "With --correct-poses: the odometry error assumed between rings, a1,a2,a3,a4 as in simulate's\n"
-                  "--odometry-noise (default 0.003 each; with --particles, the noise each particle draws, default 0.001 each);\n"
-                  "larger trusts the sonar more")
+                  "--odometry-noise (default 0.003 each; with --particles, the noise each particle draws, default 0.001 each;\n"
+                  "with --pose-graph, estimated from the run when not given); larger trusts the sonar more")
       ->needs("--correct-poses");
   cmd->add_option("--correction-weight", o->correction_weight,
                   "With --correct-poses: the match score's weight as a log-likelihood (default 0.01)")
@@ -455,9 +450,10 @@ void addMapCommand(CLI::App& app, Action& action) {
   CLI::Option* pose_graph = cmd->add_flag(
       "--pose-graph", o->pose_graph,
       "With --correct-poses: offline, group the rings into sub-maps, match each against the sub-maps near it (the\n"
-      "last ones and, closing loops, older ones), optimise the sub-maps' poses as a graph (MRPT's sparse pose\n"
-      "adjustment) and map again at the corrected poses (the rings are kept in memory meanwhile). Better than\n"
-      "the matcher under drifting odometry, worse when odometry is good: docs/RESULTS.md, \"Pose correction\"")
+      "last ones and, closing loops, older ones), optimise the sub-maps' poses as a graph (the odometry noise\n"
+      "estimated from the run unless --correction-noise is given) and map again at the corrected poses (the rings\n"
+      "are kept in memory meanwhile). Better than the matcher under drifting odometry, worse when odometry is\n"
+      "good: docs/RESULTS.md, \"Pose correction\"")
       ->needs("--correct-poses")
       ->excludes(particles)
       ->excludes("--correction-weight")

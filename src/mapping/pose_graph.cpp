@@ -473,4 +473,14 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   return result;
 }
 
+void insertRingsAt(const std::vector<SonarRing>& rings, const std::vector<Pose2>& poses, SonarGridMap& map) {
+  if (poses.size() != rings.size()) throw std::invalid_argument("insertRingsAt: one pose per ring");
+  for (size_t k = 0; k < rings.size(); ++k) {
+    SonarRing ring = rings[k];
+    ring.pose = poses[k];
+    map.insertRing(ring);
+  }
+  map.finishInsertions();
+}
+
 }  // namespace sonar_nn

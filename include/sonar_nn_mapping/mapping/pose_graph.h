@@ -18,6 +18,7 @@
 namespace sonar_nn {
 
 class RingInserter;
+class SonarGridMap;
 
 /// Settings of the sub-map pose graph. The defaults were chosen on validation plants (random
 /// seeds 500-505); docs/RESULTS.md has the measurements.
@@ -148,5 +149,9 @@ std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<Son
 /// the corrected pose.
 PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
                                    const PoseGraphOptions& options = {});
+
+/// Inserts each ring into `map` at its pose in `poses` (one per ring, as optimiseTrajectory()
+/// gives them) and finishes the insertions: the second pass.
+void insertRingsAt(const std::vector<SonarRing>& rings, const std::vector<Pose2>& poses, SonarGridMap& map);
 
 }  // namespace sonar_nn
