@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <array>
 #include <iomanip>
 #include <iostream>
 #include <memory>
@@ -289,15 +290,18 @@ void runMap(const MapOptions& o) {
   };
   std::shared_ptr<SonarGridMap> map = makeMap(first.extent);
   const bool graph = o.correct_poses && o.pose_graph;
+  std::optional<std::array<double, 4>> given_noise;  // --correction-noise, for whichever correction runs
+  if (!o.correction_noise.empty()) {
+    const auto a = parseNumbers(o.correction_noise, 4, "--correction-noise");
+    given_noise.emplace();
+    for (int k = 0; k < 4; ++k) {
+      if (!(a[k] >= 0.0)) throw InputError("--correction-noise: each of a1..a4 must be >= 0");
+      (*given_noise)[k] = a[k];
+    }
+  }
   if (o.correct_poses) {
     PoseCorrectionOptions c;
-    if (!o.correction_noise.empty()) {
-      const auto a = parseNumbers(o.correction_noise, 4, "--correction-noise");
-      for (int k = 0; k < 4; ++k) {
-        if (!(a[k] >= 0.0)) throw InputError("--correction-noise: each of a1..a4 must be >= 0");
-        c.odometry_noise[k] = a[k];
-      }
-    }
+    if (given_noise) c.odometry_noise = *given_noise;
     if (o.correction_weight >= 0.0) c.score_weight = o.correction_weight;
     if (o.correction_steps > 0) c.search_steps = o.correction_steps;
     if (o.correction_window > 0) c.window_rings = o.correction_window;
@@ -305,7 +309,7 @@ void runMap(const MapOptions& o) {
     if (o.particles > 0) {
       ParticleFilterOptions f;
       f.particles = o.particles;
-      if (!o.correction_noise.empty()) f.odometry_noise = c.odometry_noise;
+      if (given_noise) f.odometry_noise = *given_noise;
       if (o.particle_weight >= 0.0) f.likelihood_weight = o.particle_weight;
       map->setParticleFilter(std::make_unique<ParticleFilter>(*map, f));
     } else if (!graph) {  // the graph works offline, after the replay below
@@ -328,9 +332,8 @@ void runMap(const MapOptions& o) {
   nlohmann::json graph_summary;
   if (graph) {
     PoseGraphOptions g;
-    if (!o.correction_noise.empty()) {
-      const auto a = parseNumbers(o.correction_noise, 4, "--correction-noise");
-      for (int k = 0; k < 4; ++k) g.odometry_noise[k] = a[k];
+    if (given_noise) {
+      g.odometry_noise = *given_noise;
       g.estimate_odometry_noise = false;  // given: not estimated from the run
     }
     if (o.submap_rings > 0) g.submap_rings = o.submap_rings;

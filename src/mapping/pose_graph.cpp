@@ -91,6 +91,15 @@ bool fieldAt(const Submap& t, double x, double y, float& out) {
   return true;
 }
 
+// A candidate of searchGrid()'s grid: heading step a, translation steps b (x) and e (y).
+struct GridCell {
+  int a, b, e;
+};
+GridCell gridCell(size_t k, int ka, int kt) {
+  const int nt = 2 * kt + 1;
+  return GridCell{static_cast<int>(k / (nt * nt)) - ka, static_cast<int>((k / nt) % nt) - kt, static_cast<int>(k % nt) - kt};
+}
+
 // A correlative search: headings guess.phi + a * step_phi (|a| <= ka) and translations
 // guess + (b, e) * step_xy (|b|, |e| <= kt); returns the log-likelihood of each candidate,
 // index (a, b, e) row-major.
@@ -233,8 +242,6 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
                    const RobotConfig& robot, const PoseGraphOptions& o) {
   if (first < 0 || end > static_cast<int>(rings.size()) || first >= end) throw std::invalid_argument("buildSubmap: bad ring range");
   Submap s;
-  s.first_ring = first;
-  s.end_ring = end;
   s.anchor_ring = (first + end - 1) / 2;
   s.anchor_odometry = rings[s.anchor_ring].pose;
   const auto* local_inserter = dynamic_cast<const LocalMapInserter*>(&inserter);
@@ -287,16 +294,14 @@ SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2
   const int kt = std::max(1, static_cast<int>(std::lround(o.search_xy_m / o.coarse_step_xy_m)));
   const std::vector<double> coarse = searchGrid(target, source.cx, source.cy, source.cw, guess, ka, o.coarse_step_phi_rad, kt,
                                                 o.coarse_step_xy_m, o.score_weight);
-  const int nt = 2 * kt + 1;
   const size_t best = static_cast<size_t>(std::max_element(coarse.begin(), coarse.end()) - coarse.begin());
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
   double total = 0.0;
   for (size_t k = 0; k < coarse.size(); ++k) {
     const double w = std::exp(coarse[k] - coarse[best]);
-    const Eigen::Vector3d d(((static_cast<int>(k / nt) % nt) - kt) * o.coarse_step_xy_m,
-                            (static_cast<int>(k % nt) - kt) * o.coarse_step_xy_m,
-                            (static_cast<int>(k / (nt * nt)) - ka) * o.coarse_step_phi_rad);
+    const GridCell g = gridCell(k, ka, kt);
+    const Eigen::Vector3d d(g.b * o.coarse_step_xy_m, g.e * o.coarse_step_xy_m, g.a * o.coarse_step_phi_rad);
     mean += w * d;
     second += w * d * d.transpose();
     total += w;
@@ -309,10 +314,11 @@ SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2
   // informative cell.
   const Pose2 centre{guess.x + mean.x(), guess.y + mean.y(), wrapPi(guess.phi + mean.z())};
   const double fine_xy = o.coarse_step_xy_m / 4.0, fine_phi = o.coarse_step_phi_rad / 4.0;
-  const std::vector<double> fine = searchGrid(target, source.px, source.py, source.pw, centre, 4, fine_phi, 4, fine_xy, 1.0);
-  const size_t fb = static_cast<size_t>(std::max_element(fine.begin(), fine.end()) - fine.begin());
-  const int fa = static_cast<int>(fb / 81) - 4, fx = static_cast<int>((fb / 9) % 9) - 4, fy = static_cast<int>(fb % 9) - 4;
-  m.pose = Pose2{centre.x + fx * fine_xy, centre.y + fy * fine_xy, wrapPi(centre.phi + fa * fine_phi)};
+  constexpr int kFine = 4;  // steps each side: one coarse step
+  const std::vector<double> fine =
+      searchGrid(target, source.px, source.py, source.pw, centre, kFine, fine_phi, kFine, fine_xy, 1.0);
+  const GridCell f = gridCell(static_cast<size_t>(std::max_element(fine.begin(), fine.end()) - fine.begin()), kFine, kFine);
+  m.pose = Pose2{centre.x + f.b * fine_xy, centre.y + f.e * fine_xy, wrapPi(centre.phi + f.a * fine_phi)};
 
   // Quality at the optimum.
   const double c = std::cos(m.pose.phi), s = std::sin(m.pose.phi);
@@ -389,9 +395,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   // Each sub-map against the one before it, from odometry's relative pose.
   std::vector<SubmapMatch> previous(submaps.size());
   for (int k = 1; k < n_submaps; ++k) {
-    Pose2 rel;
-    Eigen::Matrix3d cov;
-    odometryBetween(rings, submaps[k - 1].anchor_ring, submaps[k].anchor_ring, o, rel, cov);
+    const Pose2 rel = between(submaps[k - 1].anchor_odometry, submaps[k].anchor_odometry);
     previous[k] = matchSubmaps(submaps[k - 1], submaps[k], rel, o);
   }
   result.odometry_noise = o.odometry_noise;

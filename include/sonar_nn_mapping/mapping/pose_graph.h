@@ -110,7 +110,7 @@ struct SubmapMatch {
 /// relative to the anchor (its middle ring), as 2 P - 1 on a grid (the target of a match) and
 /// as informative cells (the source of one).
 struct Submap {
-  int first_ring = 0, end_ring = 0, anchor_ring = 0;
+  int anchor_ring = 0;  ///< the middle ring, whose odometry pose is the sub-map's frame
   Pose2 anchor_odometry;
   int nx = 0, ny = 0;
   double x0 = 0.0, y0 = 0.0, res = 0.05;  ///< centre of cell (0, 0) in the anchor frame
