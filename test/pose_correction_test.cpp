@@ -425,6 +425,30 @@ TEST(PoseGraph, SubmapMatchPullsAnOffsetGuessBack) {
               n, o.submap_rings, offset.x, offset.y, offset.phi * 180 / M_PI, before_xy / n, before_phi / n, after_xy / n, after_phi / n);
   EXPECT_LT(after_xy, 0.5 * before_xy);
   EXPECT_LT(after_phi, 0.7 * before_phi);
+
+  // A heading 9 degrees off lies beyond the narrow window (6 degrees): that match is refused
+  // or stays off. Given odometry's covariance of the guess (4 degrees, 10 cm), the window
+  // widens to 12 degrees and the match pulls the heading back.
+  const Pose2 far_off{0.05, 0.05, 9.0 * M_PI / 180.0};
+  const Eigen::Matrix3d guess_cov = Eigen::Vector3d(0.01, 0.01, std::pow(4.0 * M_PI / 180.0, 2)).asDiagonal();
+  int narrow_good = 0, wide_used = 0;
+  double wide_phi = 0;
+  for (int a = 0; a + o.submap_rings + step <= static_cast<int>(rings.size()); a += step / 2) {
+    const Submap target = buildSubmap(rings, a, a + o.submap_rings, *inserter, robot, o);
+    const Submap source = buildSubmap(rings, a + step, a + step + o.submap_rings, *inserter, robot, o);
+    const Pose2 truth = between(target.anchor_odometry, source.anchor_odometry);
+    const SubmapMatch narrow = matchSubmaps(target, source, compose(truth, far_off), o);
+    if (narrow.accepted && std::abs(wrapPi(narrow.pose.phi - truth.phi)) < 3.0 * M_PI / 180.0) ++narrow_good;
+    const SubmapMatch wide = matchSubmaps(target, source, compose(truth, far_off), o, &guess_cov);
+    if (!wide.accepted) continue;
+    ++wide_used;
+    wide_phi += std::abs(wrapPi(wide.pose.phi - truth.phi)) * 180.0 / M_PI;
+  }
+  ASSERT_GE(wide_used, 4);
+  std::printf("[ figures  ] guess 9 deg off: %d pairs within 3 deg with the narrow window; %d matched with the wide one, mean heading "
+              "error %.2f deg\n", narrow_good, wide_used, wide_phi / wide_used);
+  EXPECT_EQ(narrow_good, 0);
+  EXPECT_LT(wide_phi / wide_used, 3.0);
 }
 
 // The whole correction on plant2, its tour driven there and back (so that places are seen

@@ -285,13 +285,29 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
   return s;
 }
 
-SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2& guess, const PoseGraphOptions& o) {
+namespace {
+// Whether window_sigmas standard deviations of `cov` reach beyond the narrow search window.
+bool exceedsWindow(const Eigen::Matrix3d& cov, const PoseGraphOptions& o) {
+  const double k2 = o.window_sigmas * o.window_sigmas;
+  return k2 * std::max(cov(0, 0), cov(1, 1)) > o.search_xy_m * o.search_xy_m || k2 * cov(2, 2) > o.search_phi_rad * o.search_phi_rad;
+}
+}  // namespace
+
+SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2& guess, const PoseGraphOptions& o,
+                         const Eigen::Matrix3d* guess_covariance) {
   SubmapMatch m;
   m.pose = guess;
   if (source.px.empty() || target.field.empty()) return m;
+  double window_xy = o.search_xy_m, window_phi = o.search_phi_rad;
+  if (guess_covariance) {
+    const Eigen::Matrix3d& c = *guess_covariance;
+    const double sigma_xy = std::sqrt(std::max({c(0, 0), c(1, 1), 0.0})), sigma_phi = std::sqrt(std::max(c(2, 2), 0.0));
+    window_xy = std::clamp(o.window_sigmas * sigma_xy, o.search_xy_m, std::max(o.search_xy_m, o.max_search_xy_m));
+    window_phi = std::clamp(o.window_sigmas * sigma_phi, o.search_phi_rad, std::max(o.search_phi_rad, o.max_search_phi_rad));
+  }
   // Coarse: the whole window with the source's coarse cells; its posterior gives the covariance.
-  const int ka = std::max(1, static_cast<int>(std::lround(o.search_phi_rad / o.coarse_step_phi_rad)));
-  const int kt = std::max(1, static_cast<int>(std::lround(o.search_xy_m / o.coarse_step_xy_m)));
+  const int ka = std::max(1, static_cast<int>(std::lround(window_phi / o.coarse_step_phi_rad)));
+  const int kt = std::max(1, static_cast<int>(std::lround(window_xy / o.coarse_step_xy_m)));
   const std::vector<double> coarse = searchGrid(target, source.cx, source.cy, source.cw, guess, ka, o.coarse_step_phi_rad, kt,
                                                 o.coarse_step_xy_m, o.score_weight);
   const size_t best = static_cast<size_t>(std::max_element(coarse.begin(), coarse.end()) - coarse.begin());
@@ -335,7 +351,7 @@ SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2
   m.overlap = all > 0.0 ? known / all : 0.0;
   m.agreement = abs_score > 0.0 ? score / abs_score : 0.0;
   // A posterior mean within a coarse step of the window's edge: the true pose may lie beyond it.
-  const double edge_xy = o.search_xy_m - o.coarse_step_xy_m, edge_phi = o.search_phi_rad - o.coarse_step_phi_rad;
+  const double edge_xy = kt * o.coarse_step_xy_m - o.coarse_step_xy_m, edge_phi = ka * o.coarse_step_phi_rad - o.coarse_step_phi_rad;
   const bool on_edge = std::abs(mean.x()) > edge_xy || std::abs(mean.y()) > edge_xy || std::abs(mean.z()) > edge_phi;
   m.accepted = !on_edge && m.overlap >= o.min_overlap && m.agreement >= o.min_agreement;
   // Floors: a match's measured error, however sure the search's posterior is.
@@ -428,8 +444,20 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     std::sort(near.begin(), near.end());
     for (size_t q = 0; q < near.size() && static_cast<int>(q) < o.max_loop_candidates; ++q) candidates.push_back(near[q].second);
     for (int i : candidates) {
-      // The one before was matched from odometry's relative pose, which is the guess here too.
-      const SubmapMatch m = i == k - 1 ? previous[k] : matchSubmaps(submaps[i], cur, between(estimate[i], estimate[k]), o);
+      // Between sub-maps adjacent in time, odometry's covariance over the few rings between them
+      // bounds how far off the guess may be, and the window widens to it. Over a loop it would
+      // not: the matches in between have corrected the guess, and a window as wide as odometry's
+      // drift over the whole loop lets a self-similar place match falsely.
+      Pose2 span;
+      Eigen::Matrix3d span_cov = cov;
+      const bool adjacent = k - i <= std::max(2, o.sequential_matches);
+      if (adjacent && i != k - 1) odometryBetween(rings, submaps[i].anchor_ring, cur.anchor_ring, with_noise, span, span_cov);
+      const bool wide = adjacent && exceedsWindow(span_cov, o);
+      // The one before was matched from odometry's relative pose (the guess here too) in the
+      // narrow window.
+      const SubmapMatch m = i == k - 1 && !wide
+                                ? previous[k]
+                                : matchSubmaps(submaps[i], cur, between(estimate[i], estimate[k]), o, wide ? &span_cov : nullptr);
       if (!m.accepted) {
         ++result.rejected_matches;
         continue;

@@ -45,6 +45,15 @@ struct PoseGraphOptions {
   /// search four times finer around the coarse search's posterior mean.
   double search_xy_m = 0.4;
   double search_phi_rad = 6.0 * M_PI / 180.0;
+  /// Between sub-maps adjacent in time (those sequential_matches covers), wider where odometry
+  /// may be further off: the window's half-width is window_sigmas times the standard deviation
+  /// of odometry's relative pose between the two anchors (under the odometry noise in use),
+  /// when that is larger than the above, up to these limits. (Loop closures keep the narrow
+  /// window: odometry's drift over a loop overstates the error of a guess the matches in
+  /// between have corrected, and on validation plants the wide window let false loops in.)
+  double window_sigmas = 3.0;
+  double max_search_xy_m = 1.0;
+  double max_search_phi_rad = 15.0 * M_PI / 180.0;
   double coarse_step_xy_m = 0.05;
   double coarse_step_phi_rad = 1.0 * M_PI / 180.0;
   /// The match as a log-likelihood: score_weight x the sum over the source sub-map's cells of
@@ -124,8 +133,10 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
                    const RobotConfig& robot, const PoseGraphOptions& options);
 
 /// Matches `source` against `target` around `guess` (the source anchor's pose in the target
-/// anchor's frame).
-SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2& guess, const PoseGraphOptions& options);
+/// anchor's frame). `guess_covariance`, when given, widens the search window (see
+/// PoseGraphOptions::window_sigmas).
+SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2& guess, const PoseGraphOptions& options,
+                         const Eigen::Matrix3d* guess_covariance = nullptr);
 
 /// A constraint between two poses: `mean` is the pose of `to` in the frame of `from`.
 struct GraphEdge {
