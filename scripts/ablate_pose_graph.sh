@@ -2,7 +2,8 @@
 # The pose graph's sub-map size, on validation plants (random seeds 500-505; never an
 # evaluation seed), beside the other corrections: drifting B21 runs mapped with raw odometry,
 # the matcher, the particle filter and the pose graph with sub-maps of 30, 45 (the default)
-# and 60 rings.
+# and 60 rings. Then two validation corridors (written here, not presets) driven out and back:
+# the widened search window and the odometry noise that stands when it cannot be estimated.
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() {
@@ -14,7 +15,14 @@ and maps each run with the learned model: raw odometry, --correct-poses (the mat
 --correct-poses --particles 50 (the particle filter) and --correct-poses --pose-graph with
 --submap-rings 30, 45 (the default) and 60. Writes the mean balanced accuracy and RMS position
 and heading errors per noise level as a markdown table to OUT_MD (default:
-WORK_DIR/pose_graph.md) and stdout. About 8 minutes on 2 cores.
+WORK_DIR/pose_graph.md) and stdout.
+Then drives two validation corridors (9 m x 1.8 m rough with door recesses; 8 m x 2.1 m
+smooth with a rough stretch and a column) out and back with a = 0, 0.01 and 0.03 and noise
+seeds 1-3, and maps each run with raw odometry and the pose graph: by default, with the fixed
+search window (--submap-window 0), and with the odometry noise fixed at 0.001 and 0.01 (these
+short runs have too few matches to estimate it, so the default 0.003 stands otherwise). The
+second table gives the mean gap between the two passes' walls, RMS position error and
+balanced accuracy. About 10 minutes on 2 cores.
   WORK_DIR  where the runs go (default: out/pose_graph); runs already there are reused
 EOF2
 }
@@ -70,5 +78,129 @@ for arm in arms:
         bas.append(ba)
         cells.append("%.4f, %.3f, %.2f" % (ba, statistics.mean(r["rms_position_error_m"] for r in runs),
                                            statistics.mean(r["rms_heading_error_deg"] for r in runs)))
+    print("| %s | %s | %.4f |" % (names[arm], " | ".join(cells), statistics.mean(bas)))
+PY
+
+# Validation corridors, out and back.
+C="$WORK/corridors"
+mkdir -p "$C"
+cat > "$C/c1.yaml" <<'EOF2'
+name: validation-corridor-1
+description: 9 m x 1.8 m corridor, rough walls, a door recess on each side
+walls:
+  - {from: [0, 0], to: [3, 0], surface: rough}
+  - {from: [3, 0], to: [3, -0.4], surface: rough}
+  - {from: [3, -0.4], to: [3.9, -0.4], surface: rough}
+  - {from: [3.9, -0.4], to: [3.9, 0], surface: rough}
+  - {from: [3.9, 0], to: [9, 0], surface: rough}
+  - {from: [9, 0], to: [9, 1.8], surface: rough}
+  - {from: [9, 1.8], to: [6.5, 1.8], surface: rough}
+  - {from: [6.5, 1.8], to: [6.5, 2.2], surface: rough}
+  - {from: [6.5, 2.2], to: [5.6, 2.2], surface: rough}
+  - {from: [5.6, 2.2], to: [5.6, 1.8], surface: rough}
+  - {from: [5.6, 1.8], to: [0, 1.8], surface: rough}
+  - {from: [0, 1.8], to: [0, 0], surface: rough}
+start: [0.7, 0.9, 0]
+EOF2
+cat > "$C/c2.yaml" <<'EOF2'
+name: validation-corridor-2
+description: 8 m x 2.1 m corridor, smooth walls with a rough stretch, a column
+walls:
+  - {from: [0, 0], to: [5, 0], surface: smooth}
+  - {from: [5, 0], to: [8, 0], surface: rough}
+  - {from: [8, 0], to: [8, 2.1], surface: smooth}
+  - {from: [8, 2.1], to: [3.3, 2.1], surface: smooth}
+  - {from: [3.3, 2.1], to: [3.3, 1.75], surface: rough}
+  - {from: [3.3, 1.75], to: [3.0, 1.75], surface: rough}
+  - {from: [3.0, 1.75], to: [3.0, 2.1], surface: rough}
+  - {from: [3.0, 2.1], to: [0, 2.1], surface: smooth}
+  - {from: [0, 2.1], to: [0, 0], surface: smooth}
+start: [0.7, 1.0, 0]
+EOF2
+printf '0.7 0.9 0\n8.3 0.9\n0.7 0.9\n' > "$C/c1-waypoints.txt"
+printf '0.7 1.0 0\n7.3 1.0\n0.7 1.0\n' > "$C/c2-waypoints.txt"
+CORRIDOR_ARMS="raw graph fixed noise0.001 noise0.01"
+corridor_options() {
+  case "$1" in
+    raw) ;;
+    graph) echo "--correct-poses --pose-graph" ;;
+    fixed) echo "--correct-poses --pose-graph --submap-window 0" ;;
+    noise*) n=${1#noise}; echo "--correct-poses --pose-graph --correction-noise $n,$n,$n,$n" ;;
+  esac
+}
+for c in c1 c2; do
+  [ -f "$C/$c/plant/plant.yaml" ] || "$SONAR_NN" plant --check "$C/$c.yaml" --out "$C/$c/plant" > /dev/null
+  for a in $NOISE; do
+    for s in 1 2 3; do
+      run="$C/$c/a$a-s$s/run"
+      [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$C/$c/plant/plant.yaml" --trajectory "$C/$c-waypoints.txt" \
+        --seed "$s" --odometry-noise "$a,$a,$a,$a" --out "$run" > /dev/null
+      for arm in $CORRIDOR_ARMS; do
+        m="$C/$c/a$a-s$s/$arm"
+        [ -f "$m/score.json" ] && continue
+        # shellcheck disable=SC2046
+        "$SONAR_NN" map --rawlog "$run/run.rawlog" $(corridor_options "$arm") --out "$m" > /dev/null
+        "$SONAR_NN" eval --map "$m/map.yaml" --truth "$C/$c/plant/truth.yaml" --trajectory "$run/truth_path.txt" \
+          --estimated-trajectory "$m/trajectory.txt" > "$m/score.json.tmp" 2> /dev/null
+        mv "$m/score.json.tmp" "$m/score.json"
+      done
+    done
+  done
+  echo "ablate_pose_graph: corridor $c" >&2
+done
+/usr/bin/python3 - "$C" "$NOISE" "$CORRIDOR_ARMS" <<'PY' | tee -a "$OUT"
+import json, math, statistics, sys
+work, noise, arms = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
+# Per corridor: its width and the stretch of it compared (m along the axis).
+corridors = {"c1": (1.8, 1.0, 7.5), "c2": (2.1, 1.0, 6.5)}
+names = {"raw": "raw odometry", "graph": "pose graph (default)", "fixed": "pose graph, fixed window (`--submap-window 0`)",
+         "noise0.001": "pose graph, noise 0.001", "noise0.01": "pose graph, noise 0.01"}
+def load(path):
+    return [[float(v) for v in line.split()[:4]] for line in open(path) if line.strip() and not line.startswith("#")]
+def gap(run, est, width, x0, x1):
+    # Where each pass (before and after the far end) puts the same wall points beside the
+    # robot, by the pose error at the nearest pose of that pass: the mean distance between them.
+    truth = load(run + "/truth_path.txt")
+    def true_at(t):
+        lo, hi = 0, len(truth) - 1
+        while hi - lo > 1:
+            mid = (lo + hi) // 2
+            if truth[mid][0] <= t: lo = mid
+            else: hi = mid
+        a, b = truth[lo], truth[hi]
+        f = 0.0 if b[0] == a[0] else min(1.0, max(0.0, (t - a[0]) / (b[0] - a[0])))
+        return [a[k] + f * (b[k] - a[k]) for k in range(1, 4)]
+    def placed(e, tr, w):
+        dx, dy = w[0] - tr[0], w[1] - tr[1]
+        c, s = math.cos(tr[2]), math.sin(tr[2])
+        qx, qy = c * dx + s * dy, -s * dx + c * dy
+        c, s = math.cos(e[2]), math.sin(e[2])
+        return (e[0] + c * qx - s * qy, e[1] + s * qx + c * qy)
+    pairs = [(true_at(p[0]), p[1:4]) for p in load(est)]
+    turn = max(range(len(pairs)), key=lambda k: pairs[k][0][0])
+    passes = (pairs[:turn], pairs[turn:])
+    total, n, x = 0.0, 0, x0
+    while x <= x1 + 1e-9:
+        near = [min(ps, key=lambda q: abs(q[0][0] - x)) for ps in passes]
+        for wy in (0.0, width):
+            a, b = placed(near[0][1], near[0][0], (x, wy)), placed(near[1][1], near[1][0], (x, wy))
+            total, n = total + math.hypot(a[0] - b[0], a[1] - b[1]), n + 1
+        x += 0.25
+    return total / n
+print()
+print("| validation corridors out and back | " + " | ".join("a = %s: wall gap (m), RMS position (m), BA" % a for a in noise) + " | mean BA |")
+print("|---|" + "---|" * len(noise) + "---|")
+for arm in arms:
+    cells, bas = [], []
+    for a in noise:
+        rows = []
+        for c, (width, x0, x1) in corridors.items():
+            for s in (1, 2, 3):
+                d = "%s/%s/a%s-s%d" % (work, c, a, s)
+                j = json.load(open("%s/%s/score.json" % (d, arm)))
+                rows.append((gap(d + "/run", "%s/%s/trajectory.txt" % (d, arm), width, x0, x1), j["rms_position_error_m"],
+                             j["balanced_accuracy"]))
+        bas.append(statistics.mean(r[2] for r in rows))
+        cells.append("%.3f, %.3f, %.4f" % tuple(statistics.mean(r[k] for r in rows) for k in range(3)))
     print("| %s | %s | %.4f |" % (names[arm], " | ".join(cells), statistics.mean(bas)))
 PY

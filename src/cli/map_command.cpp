@@ -12,6 +12,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <sstream>
 
 #include "bag_input.h"
 #include "cli.h"
@@ -64,6 +65,7 @@ struct MapOptions {
   int correction_lag = -1;  // -1: the default
   bool pose_graph = false;        ///< with correct_poses: sub-maps and a pose graph, offline
   int submap_rings = 0;           ///< 0: PoseGraphOptions' default
+  double submap_window = -1.0;    ///< < 0: PoseGraphOptions' default window_sigmas
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
   std::string out;
@@ -337,6 +339,7 @@ void runMap(const MapOptions& o) {
       g.estimate_odometry_noise = false;  // given: not estimated from the run
     }
     if (o.submap_rings > 0) g.submap_rings = o.submap_rings;
+    if (o.submap_window >= 0.0) g.window_sigmas = o.submap_window;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
     // The sub-maps are the learned model's with its defaults, whichever model fills the map.
     const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
@@ -351,7 +354,9 @@ void runMap(const MapOptions& o) {
                      {"odometry_noise_estimated", result.noise_estimated},
                      {"sequential_matches", result.sequential_matches},
                      {"loop_matches", result.loop_matches},
-                     {"rejected_matches", result.rejected_matches}};
+                     {"rejected_matches", result.rejected_matches},
+                     {"window_sigmas", g.window_sigmas},
+                     {"widened_matches", result.widened_matches}};
     PoseExtent e = first.extent;  // the corrected poses may reach beyond odometry's extent
     for (const Pose2& p : result.poses) {
       e.lo = e.lo.cwiseMin(Vec2(p.x - o.margin_m, p.y - o.margin_m));
@@ -467,6 +472,16 @@ void addMapCommand(CLI::App& app, Action& action) {
                   "With --pose-graph: rings per sub-map (default " + std::to_string(PoseGraphOptions{}.submap_rings) + ")")
       ->check(CLI::Range(2, 10000))
       ->needs(pose_graph);
+  {
+    std::ostringstream d;
+    d << "With --pose-graph: a match between sub-maps adjacent in time searches this many standard deviations of "
+         "odometry's relative pose between them, when that is wider than the fixed window (+-"
+      << PoseGraphOptions{}.search_xy_m << " m, +-" << std::lround(PoseGraphOptions{}.search_phi_rad * 180.0 / M_PI)
+      << " deg), up to +-" << PoseGraphOptions{}.max_search_xy_m << " m and +-"
+      << std::lround(PoseGraphOptions{}.max_search_phi_rad * 180.0 / M_PI) << " deg; 0: the fixed window (default "
+      << PoseGraphOptions{}.window_sigmas << ")";
+    cmd->add_option("--submap-window", o->submap_window, d.str())->check(CLI::Range(0.0, 10.0))->needs(pose_graph);
+  }
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
   cmd->add_option("--out", o->out,

@@ -453,6 +453,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
       const bool adjacent = k - i <= std::max(2, o.sequential_matches);
       if (adjacent && i != k - 1) odometryBetween(rings, submaps[i].anchor_ring, cur.anchor_ring, with_noise, span, span_cov);
       const bool wide = adjacent && exceedsWindow(span_cov, o);
+      result.widened_matches += wide ? 1 : 0;
       // The one before was matched from odometry's relative pose (the guess here too) in the
       // narrow window.
       const SubmapMatch m = i == k - 1 && !wide

@@ -101,6 +101,7 @@ struct PoseGraphResult {
   int sequential_matches = 0;  ///< match constraints between sub-maps adjacent in time (1 or 2 apart)
   int loop_matches = 0;        ///< match constraints between sub-maps further apart in time
   int rejected_matches = 0;    ///< matches tried and not used (too little overlap or agreement, or dropped as outliers)
+  int widened_matches = 0;     ///< matches tried in a window widened to odometry's covariance (PoseGraphOptions::window_sigmas)
   std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used
   bool noise_estimated = false;  ///< it was estimated from the run (else: PoseGraphOptions::odometry_noise)
 };
