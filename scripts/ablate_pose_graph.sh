@@ -13,7 +13,8 @@ Simulates the B21 on validation plants (random seeds 500-505: smooth, rough, mix
 rough, mixed) with odometry noise a = 0, 0.01 and 0.03 on all four parameters (noise seed 1)
 and maps each run with the learned model: raw odometry, --correct-poses (the matcher),
 --correct-poses --particles 50 (the particle filter) and --correct-poses --pose-graph with
---submap-rings 30, 45 (the default) and 60. Writes the mean balanced accuracy and RMS position
+--submap-rings 30, 45 (the default) and 60, and with 45 and the fixed search window
+(--submap-window 0). Writes the mean balanced accuracy and RMS position
 and heading errors per noise level as a markdown table to OUT_MD (default:
 WORK_DIR/pose_graph.md) and stdout.
 Then drives two validation corridors (9 m x 1.8 m rough with door recesses; 8 m x 2.1 m
@@ -34,13 +35,14 @@ SONAR_NN="$ROOT/scripts/sonar_nn"
 mkdir -p "$WORK"
 PLANTS="500:smooth 501:rough 502:mixed 503:smooth 504:rough 505:mixed"
 NOISE="0 0.01 0.03"
-ARMS="raw matched filtered graph30 graph45 graph60"
+ARMS="raw matched filtered graph30 graph45 graph60 fixed45"
 arm_options() {
   case "$1" in
     raw) ;;
     matched) echo "--correct-poses" ;;
     filtered) echo "--correct-poses --particles 50" ;;
     graph*) echo "--correct-poses --pose-graph --submap-rings ${1#graph}" ;;
+    fixed*) echo "--correct-poses --pose-graph --submap-rings ${1#fixed} --submap-window 0" ;;
   esac
 }
 for p in $PLANTS; do
@@ -67,7 +69,7 @@ import json, statistics, sys
 work, plants, noise, arms = sys.argv[1], [p.split(":")[0] for p in sys.argv[2].split()], sys.argv[3].split(), sys.argv[4].split()
 names = {"raw": "raw odometry", "matched": "matched (`--correct-poses`)", "filtered": "filtered (`--particles 50`)",
          "graph30": "pose graph, 30-ring sub-maps", "graph45": "pose graph, 45-ring sub-maps (default)",
-         "graph60": "pose graph, 60-ring sub-maps"}
+         "graph60": "pose graph, 60-ring sub-maps", "fixed45": "pose graph, 45-ring sub-maps, fixed window (`--submap-window 0`)"}
 print("| correction | " + " | ".join("a = %s: BA, RMS position (m), RMS heading (deg)" % a for a in noise) + " | mean BA |")
 print("|---|" + "---|" * len(noise) + "---|")
 for arm in arms:

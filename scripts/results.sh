@@ -384,7 +384,11 @@ print("weight, at which the search posterior's spread is about a match's measure
 print("covariance (2 degrees, 10 cm), a little above the RMS error of matches between consecutive 45-ring sub-maps built")
 print("from exact poses there (1.6 degrees, 8 cm, from a guess 0.14 m and 2 degrees off): the learned maps of one place")
 print("seen from two viewpoints differ, so two sub-maps align no better than that. The matcher and the particle filter")
-print("are beside it.\n")
+print("are beside it. The second table drives two validation corridors (written in the script, not presets) out and back,")
+print("noise seeds 1-3: the search window between sub-maps adjacent in time, widened to three standard deviations of")
+print("odometry's relative pose between them (`--submap-window`, default 3; 0: the fixed window), and the odometry noise")
+print("that stands when too few consecutive sub-maps match to estimate it (these runs are short enough that it always")
+print("stands: 0.003 by default, against 0.001 and 0.01).\n")
 print(open(os.path.join(work, "pose_graph.md")).read())
 
 print("## Pose correction (held-out plants)\n")

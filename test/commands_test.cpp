@@ -417,7 +417,16 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--particles", "20"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--correction-lag", "5"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--submap-rings", "30"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--submap-window", "3"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--submap-window", "-1"}), 0);
     EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
+    // --submap-window 0: every match in the fixed window.
+    EXPECT_EQ(summary["pose_graph"]["window_sigmas"].get<double>(), 3.0);
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/fixed", "--correct-poses", "--pose-graph", "--submap-window", "0"}), 0);
+    std::ifstream fixed_in(run + "/fixed/summary.json");
+    const nlohmann::json fixed = nlohmann::json::parse(fixed_in);
+    EXPECT_EQ(fixed["pose_graph"]["widened_matches"].get<int>(), 0);
+    EXPECT_EQ(fixed["pose_graph"]["window_sigmas"].get<double>(), 0.0);
   }
 
   // --correction-lag reaches the matcher: the lagged match places the rings elsewhere than the
