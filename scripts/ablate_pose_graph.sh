@@ -150,45 +150,18 @@ for c in c1 c2; do
   done
   echo "ablate_pose_graph: corridor $c" >&2
 done
-/usr/bin/python3 - "$C" "$NOISE" "$CORRIDOR_ARMS" <<'PY' | tee -a "$OUT"
-import json, math, statistics, sys
+/usr/bin/python3 - "$C" "$NOISE" "$CORRIDOR_ARMS" "$ROOT/scripts" <<'PY' | tee -a "$OUT"
+import json, statistics, sys
 work, noise, arms = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
+sys.path.insert(0, sys.argv[4])
+import out_and_back
 # Per corridor: its width and the stretch of it compared (m along the axis).
 corridors = {"c1": (1.8, 1.0, 7.5), "c2": (2.1, 1.0, 6.5)}
 names = {"raw": "raw odometry", "graph": "pose graph (default)", "fixed": "pose graph, fixed window (`--submap-window 0`)",
          "noise0.001": "pose graph, noise 0.001", "noise0.01": "pose graph, noise 0.01"}
-def load(path):
-    return [[float(v) for v in line.split()[:4]] for line in open(path) if line.strip() and not line.startswith("#")]
-def gap(run, est, width, x0, x1):
-    # Where each pass (before and after the far end) puts the same wall points beside the
-    # robot, by the pose error at the nearest pose of that pass: the mean distance between them.
-    truth = load(run + "/truth_path.txt")
-    def true_at(t):
-        lo, hi = 0, len(truth) - 1
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if truth[mid][0] <= t: lo = mid
-            else: hi = mid
-        a, b = truth[lo], truth[hi]
-        f = 0.0 if b[0] == a[0] else min(1.0, max(0.0, (t - a[0]) / (b[0] - a[0])))
-        return [a[k] + f * (b[k] - a[k]) for k in range(1, 4)]
-    def placed(e, tr, w):
-        dx, dy = w[0] - tr[0], w[1] - tr[1]
-        c, s = math.cos(tr[2]), math.sin(tr[2])
-        qx, qy = c * dx + s * dy, -s * dx + c * dy
-        c, s = math.cos(e[2]), math.sin(e[2])
-        return (e[0] + c * qx - s * qy, e[1] + s * qx + c * qy)
-    pairs = [(true_at(p[0]), p[1:4]) for p in load(est)]
-    turn = max(range(len(pairs)), key=lambda k: pairs[k][0][0])
-    passes = (pairs[:turn], pairs[turn:])
-    total, n, x = 0.0, 0, x0
-    while x <= x1 + 1e-9:
-        near = [min(ps, key=lambda q: abs(q[0][0] - x)) for ps in passes]
-        for wy in (0.0, width):
-            a, b = placed(near[0][1], near[0][0], (x, wy)), placed(near[1][1], near[1][0], (x, wy))
-            total, n = total + math.hypot(a[0] - b[0], a[1] - b[1]), n + 1
-        x += 0.25
-    return total / n
+def gap(d, arm, width, x0, x1):
+    xs = [x0 + 0.25 * k for k in range(int(round((x1 - x0) / 0.25)) + 1)]
+    return out_and_back.wall_gap(d + "/run/truth_path.txt", "%s/%s/trajectory.txt" % (d, arm), xs, (0.0, width))[0]
 print()
 print("| validation corridors out and back | " + " | ".join("a = %s: wall gap (m), RMS position (m), BA" % a for a in noise) + " | mean BA |")
 print("|---|" + "---|" * len(noise) + "---|")
@@ -200,7 +173,7 @@ for arm in arms:
             for s in (1, 2, 3):
                 d = "%s/%s/a%s-s%d" % (work, c, a, s)
                 j = json.load(open("%s/%s/score.json" % (d, arm)))
-                rows.append((gap(d + "/run", "%s/%s/trajectory.txt" % (d, arm), width, x0, x1), j["rms_position_error_m"],
+                rows.append((gap(d, arm, width, x0, x1), j["rms_position_error_m"],
                              j["balanced_accuracy"]))
         bas.append(statistics.mean(r[2] for r in rows))
         cells.append("%.3f, %.3f, %.4f" % tuple(statistics.mean(r[k] for r in rows) for k in range(3)))

@@ -80,9 +80,11 @@ map_and_score "$C/run" "$C/lagged" "$OUT/corridor2/plant" --correct-poses --corr
 map_and_score "$C/run" "$C/filtered" "$OUT/corridor2/plant" --correct-poses --particles 50
 map_and_score "$C/run" "$C/graph" "$OUT/corridor2/plant" --correct-poses --pose-graph
 
-/usr/bin/python3 - "$OUT" "$PLANTS" <<'PY' | tee "$OUT/pose_correction.md"
-import json, math, statistics, sys
+/usr/bin/python3 - "$OUT" "$PLANTS" "$ROOT/scripts" <<'PY' | tee "$OUT/pose_correction.md"
+import json, statistics, sys
 out, plants = sys.argv[1], sys.argv[2].split()
+sys.path.insert(0, sys.argv[3])
+import out_and_back
 def score(p, a, s, kind):
     return json.load(open("%s/%s/a%s-s%d/%s/score.json" % (out, p, a, s, kind)))
 KINDS = ("raw", "corrected", "lagged", "filtered", "graph")
@@ -105,42 +107,10 @@ for a, rows in totals.items():
 
 # Out and back: each pass (before / after the turn at the far end) places the corridor's wall
 # points y = 0 and y = 1.6 beside the robot; how far apart the two passes put the same point.
-def load(path):
-    rows = []
-    for line in open(path):
-        if line.strip() and not line.startswith("#"):
-            rows.append([float(v) for v in line.split()[:4]])
-    return rows
-truth = load(out + "/corridor-out-and-back/run/truth_path.txt")
-def true_at(t):
-    lo, hi = 0, len(truth) - 1
-    while hi - lo > 1:
-        mid = (lo + hi) // 2
-        if truth[mid][0] <= t: lo = mid
-        else: hi = mid
-    a, b = truth[lo], truth[hi]
-    f = 0.0 if b[0] == a[0] else min(1.0, max(0.0, (t - a[0]) / (b[0] - a[0])))
-    return [a[k] + f * (b[k] - a[k]) for k in range(1, 4)]
-def placed(est, tru, w):  # where a pose error E T^-1 puts the true world point w
-    dx, dy = w[0] - tru[0], w[1] - tru[1]
-    c, s = math.cos(tru[2]), math.sin(tru[2])
-    qx, qy = c * dx + s * dy, -s * dx + c * dy
-    c, s = math.cos(est[2]), math.sin(est[2])
-    return (est[0] + c * qx - s * qy, est[1] + s * qx + c * qy)
 def offsets(kind):
-    poses = load("%s/corridor-out-and-back/%s/trajectory.txt" % (out, kind))
-    t0 = truth[0][0]
-    pairs = [(true_at(p[0]), p[1:4]) for p in poses]
-    turn = max(range(len(pairs)), key=lambda k: pairs[k][0][0])
-    passes = (pairs[:turn], pairs[turn:])
-    worst, total, n = 0.0, 0.0, 0
-    for x in [1.0 + 0.25 * k for k in range(21)]:  # 1 m to 6 m along the leg
-        near = [min(ps, key=lambda q: abs(q[0][0] - x)) for ps in passes]
-        for wy in (0.0, 1.6):
-            a, b = placed(near[0][1], near[0][0], (x, wy)), placed(near[1][1], near[1][0], (x, wy))
-            d = math.hypot(a[0] - b[0], a[1] - b[1])
-            worst, total, n = max(worst, d), total + d, n + 1
-    return total / n, worst
+    c = out + "/corridor-out-and-back"
+    return out_and_back.wall_gap(c + "/run/truth_path.txt", "%s/%s/trajectory.txt" % (c, kind),
+                                 [1.0 + 0.25 * k for k in range(21)], (0.0, 1.6))  # 1 m to 6 m along the leg
 print()
 print("| corridor2 out and back, a = 0.03 | mean gap between the passes' walls (m) | largest (m) | RMS position error (m) |")
 print("|---|---|---|---|")
