@@ -412,7 +412,12 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
                 "(odometry %.4f m)\n",
                 summary["pose_graph"]["submaps"].get<int>(), summary["pose_graph"]["loop_matches"].get<int>(),
                 j["rms_position_error_m"].get<double>(), rms[1]);
-    EXPECT_NE(j["rms_position_error_m"].get<double>(), rms[1]);  // the graph's poses, not odometry's
+    // Odometry's poses where the check kept them, else the graph's.
+    if (summary["pose_graph"]["kept_odometry"].get<bool>()) {
+      EXPECT_DOUBLE_EQ(j["rms_position_error_m"].get<double>(), rms[1]);
+    } else {
+      EXPECT_NE(j["rms_position_error_m"].get<double>(), rms[1]);
+    }
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--pose-graph"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--particles", "20"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--correction-lag", "5"}), 0);
@@ -427,6 +432,21 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     const nlohmann::json fixed = nlohmann::json::parse(fixed_in);
     EXPECT_EQ(fixed["pose_graph"]["widened_matches"].get<int>(), 0);
     EXPECT_EQ(fixed["pose_graph"]["window_sigmas"].get<double>(), 0.0);
+    // The consistency check: reported, and its verdict follows its figures; off on request.
+    const nlohmann::json& pg = summary["pose_graph"];
+    EXPECT_TRUE(pg["consistency_checked"].get<bool>());
+    EXPECT_EQ(pg["kept_odometry"].get<bool>(), !(pg["consistency_corrected"].get<double>() > pg["consistency_odometry"].get<double>()));
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/unchecked", "--correct-poses", "--pose-graph",
+                        "--no-consistency-check"}), 0);
+    std::ifstream unchecked_in(run + "/unchecked/summary.json");
+    const nlohmann::json unchecked = nlohmann::json::parse(unchecked_in);
+    EXPECT_FALSE(unchecked["pose_graph"]["consistency_checked"].get<bool>());
+    EXPECT_FALSE(unchecked["pose_graph"]["kept_odometry"].get<bool>());
+    const auto unchecked_j = evalJson({"eval", "--map", run + "/unchecked/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
+                                       run + "/truth_path.txt", "--estimated-trajectory", run + "/unchecked/trajectory.txt"});
+    EXPECT_NE(unchecked_j["rms_position_error_m"].get<double>(), rms[1]);  // the graph's poses, not odometry's
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--no-consistency-check"}), 0);
+    EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
   }
 
   // --correction-lag reaches the matcher: the lagged match places the rings elsewhere than the

@@ -487,12 +487,19 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   EXPECT_TRUE(result.noise_estimated);
   EXPECT_LT(corrected.first, 0.8 * raw.first);
   EXPECT_LT(corrected.second, 0.8 * raw.second);
+  // The run's halves agree better at the corrected poses: the check keeps them.
+  std::printf("[ figures  ] drifting run: the halves agree %.1f at the corrected poses, %.1f at odometry's\n",
+              result.consistency_corrected, result.consistency_odometry);
+  EXPECT_FALSE(result.kept_odometry);
+  EXPECT_GT(result.consistency_corrected, result.consistency_odometry);
 
   SimulationOptions exact_odometry = noisy;
   exact_odometry.odometry_noise = {0, 0, 0, 0};
   const SimulatedRun clean = simulateRun(plant, robot, there_and_back, exact_odometry);
   const std::vector<SonarRing> exact = odometryRings(robot, clean);
-  const PoseGraphResult exact_result = optimiseTrajectory(exact, *inserter, robot);
+  PoseGraphOptions unchecked;  // the graph's own poses
+  unchecked.check_consistency = false;
+  const PoseGraphResult exact_result = optimiseTrajectory(exact, *inserter, robot, unchecked);
   const auto kept = poseErrors(exact, exact_result.poses, clean);
   std::printf("[ figures  ] plant2, exact odometry: odometry noise estimated %.2g (drifting run: %.2g); corrected poses rms "
               "%.4f m, %.2f deg from the truth\n",
@@ -500,7 +507,15 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   EXPECT_LT(exact_result.odometry_noise[0], result.odometry_noise[0]);
   EXPECT_LT(kept.first, 0.05);
   EXPECT_LT(kept.second, 1.0);
-  PoseGraphOptions none;
+  // With the check, odometry's poses stand unless the halves agree better at the graph's.
+  const PoseGraphResult checked = optimiseTrajectory(exact, *inserter, robot);
+  std::printf("[ figures  ] exact run: the halves agree %.1f at the graph's poses, %.1f at odometry's: %s\n",
+              checked.consistency_corrected, checked.consistency_odometry, checked.kept_odometry ? "odometry's stand" : "the graph's kept");
+  EXPECT_EQ(checked.kept_odometry, !(checked.consistency_corrected > checked.consistency_odometry));
+  if (checked.kept_odometry) {
+    for (size_t k = 0; k < exact.size(); ++k) EXPECT_EQ(checked.poses[k].phi, exact[k].pose.phi);
+  }
+  PoseGraphOptions none = unchecked;
   none.min_overlap = 2.0;  // no match can be used
   const PoseGraphResult unmatched = optimiseTrajectory(rings, *inserter, robot, none);
   EXPECT_EQ(unmatched.loop_matches + unmatched.sequential_matches, 0);
@@ -516,13 +531,47 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   EXPECT_TRUE(optimiseTrajectory({}, *inserter, robot).poses.empty());
 }
 
+// The halves' agreement: highest at the true poses; lower with the second half turned 5 degrees
+// about its first ring (a bent trajectory, the walls it saw again doubled); 0 where the halves
+// do not meet.
+TEST(PoseGraph, HalvesAgreeBestAtTheTruePoses) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  SimulationOptions sim;
+  sim.seed = 4;
+  const SimulatedRun run = simulateRun(plant, robot, thereAndBack(plant, robot), sim);
+  const std::vector<SonarRing> rings = odometryRings(robot, run);  // exact: the true poses
+  const auto inserter = makeInserter("mlp", robot, "", LocalMapGeometry{});
+  const PoseGraphOptions o;
+  std::vector<Pose2> truth, bent, apart;
+  for (const SonarRing& r : rings) truth.push_back(r.pose);
+  const size_t half = rings.size() / 2;
+  const Pose2 pivot = truth[half], turn{0.0, 0.0, 5.0 * M_PI / 180.0};
+  bent = apart = truth;
+  for (size_t k = half; k < rings.size(); ++k) {
+    bent[k] = compose(compose(pivot, turn), between(pivot, truth[k]));
+    apart[k].x += 100.0;
+  }
+  const double at_truth = halvesConsistency(rings, truth, *inserter, robot, o);
+  const double at_bent = halvesConsistency(rings, bent, *inserter, robot, o);
+  const double at_apart = halvesConsistency(rings, apart, *inserter, robot, o);
+  std::printf("[ figures  ] plant2 there and back: the halves agree %.1f at the true poses, %.1f with the second half turned 5 deg, "
+              "%.1f 100 m apart\n", at_truth, at_bent, at_apart);
+  EXPECT_GT(at_truth, 0.0);
+  EXPECT_LT(at_bent, 0.8 * at_truth);
+  EXPECT_EQ(at_apart, 0.0);
+  EXPECT_THROW(halvesConsistency(rings, std::vector<Pose2>(3), *inserter, robot, o), std::invalid_argument);
+}
+
 // In the featureless corridor with exact odometry, the sub-maps say nothing along the axis:
 // the graph leaves the along-axis position to odometry.
 TEST(PoseGraph, FeaturelessCorridorLeavesTheAxisToOdometry) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   const SimulatedRun run = straightCorridorRun(robot);
   const std::vector<SonarRing> rings = mapRun(robot, run, false, nullptr, 16.0).rings;
-  const PoseGraphResult result = optimiseTrajectory(rings, *makeInserter("mlp", robot, "", LocalMapGeometry{}), robot);
+  PoseGraphOptions o;
+  o.check_consistency = false;  // the graph's own poses
+  const PoseGraphResult result = optimiseTrajectory(rings, *makeInserter("mlp", robot, "", LocalMapGeometry{}), robot, o);
   double along = 0.0, across = 0.0, heading = 0.0;
   int n = 0;
   for (size_t k = 0; k < rings.size(); ++k) {

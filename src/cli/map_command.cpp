@@ -66,6 +66,7 @@ struct MapOptions {
   bool pose_graph = false;        ///< with correct_poses: sub-maps and a pose graph, offline
   int submap_rings = 0;           ///< 0: PoseGraphOptions' default
   double submap_window = -1.0;    ///< < 0: PoseGraphOptions' default window_sigmas
+  bool no_consistency_check = false;
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
   std::string out;
@@ -340,6 +341,7 @@ void runMap(const MapOptions& o) {
     }
     if (o.submap_rings > 0) g.submap_rings = o.submap_rings;
     if (o.submap_window >= 0.0) g.window_sigmas = o.submap_window;
+    g.check_consistency = !o.no_consistency_check;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
     // The sub-maps are the learned model's with its defaults, whichever model fills the map.
     const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
@@ -348,7 +350,14 @@ void runMap(const MapOptions& o) {
               << " loop-closing matches (" << result.rejected_matches << " rejected), odometry noise "
               << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6)
               << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few matches to estimate it)" : "")
-              << "; mapping again at the corrected poses" << std::endl;
+              << std::endl;
+    if (g.check_consistency) {
+      std::cout << "map: the run's halves agree " << std::setprecision(4) << result.consistency_corrected << " at the corrected poses, "
+                << result.consistency_odometry << " at odometry's" << std::setprecision(6)
+                << (result.kept_odometry ? ": odometry's poses stand" : ": mapping again at the corrected poses") << std::endl;
+    } else {
+      std::cout << "map: mapping again at the corrected poses" << std::endl;
+    }
     graph_summary = {{"submaps", result.submaps},
                      {"odometry_noise", result.odometry_noise},
                      {"odometry_noise_estimated", result.noise_estimated},
@@ -356,7 +365,11 @@ void runMap(const MapOptions& o) {
                      {"loop_matches", result.loop_matches},
                      {"rejected_matches", result.rejected_matches},
                      {"window_sigmas", g.window_sigmas},
-                     {"widened_matches", result.widened_matches}};
+                     {"widened_matches", result.widened_matches},
+                     {"consistency_checked", g.check_consistency},
+                     {"consistency_odometry", result.consistency_odometry},
+                     {"consistency_corrected", result.consistency_corrected},
+                     {"kept_odometry", result.kept_odometry}};
     PoseExtent e = first.extent;  // the corrected poses may reach beyond odometry's extent
     for (const Pose2& p : result.poses) {
       e.lo = e.lo.cwiseMin(Vec2(p.x - o.margin_m, p.y - o.margin_m));
@@ -482,6 +495,10 @@ void addMapCommand(CLI::App& app, Action& action) {
       << PoseGraphOptions{}.window_sigmas << ")";
     cmd->add_option("--submap-window", o->submap_window, d.str())->check(CLI::Range(0.0, 10.0))->needs(pose_graph);
   }
+  cmd->add_flag("--no-consistency-check", o->no_consistency_check,
+                "With --pose-graph: keep the optimised poses even when the maps of the run's two halves agree no better "
+                "at them than at odometry's (by default odometry's poses then stand)")
+      ->needs(pose_graph);
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
   cmd->add_option("--out", o->out,

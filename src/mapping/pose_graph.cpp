@@ -286,6 +286,27 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
 }
 
 namespace {
+// How the source's informative cells, placed at `pose` in the target's frame, fit the target:
+// the sum of weight x (2 P - 1), of its absolute value, and the weight in all and on cells the
+// target knows (|2 P - 1| > 0.2).
+struct Fit {
+  double score = 0.0, abs_score = 0.0, known = 0.0, all = 0.0;
+};
+Fit fitAt(const Submap& target, const Submap& source, const Pose2& pose) {
+  const double c = std::cos(pose.phi), s = std::sin(pose.phi);
+  Fit fit;
+  for (size_t k = 0; k < source.px.size(); ++k) {
+    const double w = source.pw[k];
+    fit.all += std::abs(w);
+    float f = 0.0f;
+    if (!fieldAt(target, c * source.px[k] - s * source.py[k] + pose.x, s * source.px[k] + c * source.py[k] + pose.y, f)) continue;
+    fit.score += w * f;
+    fit.abs_score += std::abs(w * f);
+    if (std::abs(f) > 0.2f) fit.known += std::abs(w);
+  }
+  return fit;
+}
+
 // Whether window_sigmas standard deviations of `cov` reach beyond the narrow search window.
 bool exceedsWindow(const Eigen::Matrix3d& cov, const PoseGraphOptions& o) {
   const double k2 = o.window_sigmas * o.window_sigmas;
@@ -337,19 +358,9 @@ SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2
   m.pose = Pose2{centre.x + f.b * fine_xy, centre.y + f.e * fine_xy, wrapPi(centre.phi + f.a * fine_phi)};
 
   // Quality at the optimum.
-  const double c = std::cos(m.pose.phi), s = std::sin(m.pose.phi);
-  double score = 0.0, abs_score = 0.0, known = 0.0, all = 0.0;
-  for (size_t k = 0; k < source.px.size(); ++k) {
-    const double w = source.pw[k];
-    all += std::abs(w);
-    float f = 0.0f;
-    if (!fieldAt(target, c * source.px[k] - s * source.py[k] + m.pose.x, s * source.px[k] + c * source.py[k] + m.pose.y, f)) continue;
-    score += w * f;
-    abs_score += std::abs(w * f);
-    if (std::abs(f) > 0.2f) known += std::abs(w);
-  }
-  m.overlap = all > 0.0 ? known / all : 0.0;
-  m.agreement = abs_score > 0.0 ? score / abs_score : 0.0;
+  const Fit fit = fitAt(target, source, m.pose);
+  m.overlap = fit.all > 0.0 ? fit.known / fit.all : 0.0;
+  m.agreement = fit.abs_score > 0.0 ? fit.score / fit.abs_score : 0.0;
   // A posterior mean within a coarse step of the window's edge: the true pose may lie beyond it.
   const double edge_xy = kt * o.coarse_step_xy_m - o.coarse_step_xy_m, edge_phi = ka * o.coarse_step_phi_rad - o.coarse_step_phi_rad;
   const bool on_edge = std::abs(mean.x()) > edge_xy || std::abs(mean.y()) > edge_xy || std::abs(mean.z()) > edge_phi;
@@ -359,6 +370,17 @@ SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2
   m.covariance(1, 1) += o.min_sigma_xy_m * o.min_sigma_xy_m;
   m.covariance(2, 2) += o.min_sigma_phi_rad * o.min_sigma_phi_rad;
   return m;
+}
+
+double halvesConsistency(const std::vector<SonarRing>& rings, const std::vector<Pose2>& poses, const RingInserter& inserter,
+                         const RobotConfig& robot, const PoseGraphOptions& o) {
+  if (poses.size() != rings.size()) throw std::invalid_argument("halvesConsistency: one pose per ring");
+  const int n = static_cast<int>(rings.size());
+  if (n < 2) return 0.0;
+  std::vector<SonarRing> at = rings;
+  for (int k = 0; k < n; ++k) at[k].pose = poses[k];
+  const Submap a = buildSubmap(at, 0, n / 2, inserter, robot, o), b = buildSubmap(at, n / 2, n, inserter, robot, o);
+  return fitAt(a, b, between(a.anchor_odometry, b.anchor_odometry)).score + fitAt(b, a, between(b.anchor_odometry, a.anchor_odometry)).score;
 }
 
 PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
@@ -502,6 +524,16 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     const Pose2 b = compose(correction[k + 1], rings[r].pose);
     const double t = static_cast<double>(r - submaps[k].anchor_ring) / (submaps[k + 1].anchor_ring - submaps[k].anchor_ring);
     result.poses.push_back(Pose2{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), wrapPi(a.phi + t * wrapPi(b.phi - a.phi))});
+  }
+  if (o.check_consistency) {
+    std::vector<Pose2> odometry(rings.size());
+    for (size_t r = 0; r < rings.size(); ++r) odometry[r] = rings[r].pose;
+    result.consistency_odometry = halvesConsistency(rings, odometry, inserter, robot, o);
+    result.consistency_corrected = halvesConsistency(rings, result.poses, inserter, robot, o);
+    if (!(result.consistency_corrected > result.consistency_odometry)) {
+      result.poses = std::move(odometry);
+      result.kept_odometry = true;
+    }
   }
   return result;
 }

@@ -92,6 +92,11 @@ struct PoseGraphOptions {
   /// The matches' Cauchy kernel: scale in Mahalanobis units, and reweighting rounds.
   double robust_scale = 2.0;
   int robust_rounds = 4;
+  /// Keep the corrected poses only if the run's two halves agree better at them than at
+  /// odometry's (halvesConsistency()); else odometry's poses stand. Matches biased the same way
+  /// (smooth walls) can bend an exact trajectory, and to the matches that looks like drift; the
+  /// halves' maps, which meet where the robot came back, show it.
+  bool check_consistency = true;
 };
 
 /// What the pose graph did.
@@ -104,6 +109,9 @@ struct PoseGraphResult {
   int widened_matches = 0;     ///< matches tried in a window widened to odometry's covariance (PoseGraphOptions::window_sigmas)
   std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used
   bool noise_estimated = false;  ///< it was estimated from the run (else: PoseGraphOptions::odometry_noise)
+  /// halvesConsistency() at odometry's poses and at the optimised ones (both 0 unchecked).
+  double consistency_odometry = 0.0, consistency_corrected = 0.0;
+  bool kept_odometry = false;  ///< the check found the optimised poses no better: `poses` are odometry's
 };
 
 /// One correlative match: the pose of the source (points in its own frame) in the target's
@@ -157,8 +165,15 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
 std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
                                                            const std::vector<SubmapMatch>& previous, const PoseGraphOptions& options);
 
-/// The whole correction: sub-maps, matches, optimisation (optimisePoseGraph()), and per ring
-/// the corrected pose.
+/// How well the map of the first half of the rings, placed at `poses`, and the map of the second
+/// half agree: the sum over each half's informative cells (log-odds, clamped) of the other
+/// half's 2 P - 1 where they land, both ways (a log-likelihood of each half given the other, up
+/// to a scale). 0 where the halves do not meet.
+double halvesConsistency(const std::vector<SonarRing>& rings, const std::vector<Pose2>& poses, const RingInserter& inserter,
+                         const RobotConfig& robot, const PoseGraphOptions& options);
+
+/// The whole correction: sub-maps, matches, optimisation (optimisePoseGraph()), the consistency
+/// check (PoseGraphOptions::check_consistency), and per ring the corrected pose.
 PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
                                    const PoseGraphOptions& options = {});
 
