@@ -14,7 +14,7 @@ rough, mixed) with odometry noise a = 0, 0.01 and 0.03 on all four parameters (n
 and maps each run with the learned model: raw odometry, --correct-poses (the matcher),
 --correct-poses --particles 50 (the particle filter) and --correct-poses --pose-graph with
 --submap-rings 30, 45 (the default) and 60, and with 45 and the fixed search window
-(--submap-window 0). Writes the mean balanced accuracy and RMS position
+(--submap-window 0) or without the consistency check (--no-consistency-check). Writes the mean balanced accuracy and RMS position
 and heading errors per noise level as a markdown table to OUT_MD (default:
 WORK_DIR/pose_graph.md) and stdout.
 Then drives two validation corridors (9 m x 1.8 m rough with door recesses; 8 m x 2.1 m
@@ -23,7 +23,9 @@ seeds 1-3, and maps each run with raw odometry and the pose graph: by default, w
 search window (--submap-window 0), and with the odometry noise fixed at 0.001 and 0.01 (these
 short runs have too few matches to estimate it, so the default 0.003 stands otherwise). The
 second table gives the mean gap between the two passes' walls, RMS position error and
-balanced accuracy. About 10 minutes on 2 cores.
+balanced accuracy. Last, twelve more validation plants (seeds 506-517) with exact odometry:
+raw, the pose graph and the pose graph without the consistency check (what the graph costs
+where there is nothing to correct). About 15 minutes on 2 cores.
   WORK_DIR  where the runs go (default: out/pose_graph); runs already there are reused
 EOF2
 }
@@ -35,7 +37,7 @@ SONAR_NN="$ROOT/scripts/sonar_nn"
 mkdir -p "$WORK"
 PLANTS="500:smooth 501:rough 502:mixed 503:smooth 504:rough 505:mixed"
 NOISE="0 0.01 0.03"
-ARMS="raw matched filtered graph30 graph45 graph60 fixed45"
+ARMS="raw matched filtered graph30 graph45 graph60 fixed45 unchecked45"
 arm_options() {
   case "$1" in
     raw) ;;
@@ -43,6 +45,7 @@ arm_options() {
     filtered) echo "--correct-poses --particles 50" ;;
     graph*) echo "--correct-poses --pose-graph --submap-rings ${1#graph}" ;;
     fixed*) echo "--correct-poses --pose-graph --submap-rings ${1#fixed} --submap-window 0" ;;
+    unchecked*) echo "--correct-poses --pose-graph --submap-rings ${1#unchecked} --no-consistency-check" ;;
   esac
 }
 for p in $PLANTS; do
@@ -69,7 +72,8 @@ import json, statistics, sys
 work, plants, noise, arms = sys.argv[1], [p.split(":")[0] for p in sys.argv[2].split()], sys.argv[3].split(), sys.argv[4].split()
 names = {"raw": "raw odometry", "matched": "matched (`--correct-poses`)", "filtered": "filtered (`--particles 50`)",
          "graph30": "pose graph, 30-ring sub-maps", "graph45": "pose graph, 45-ring sub-maps (default)",
-         "graph60": "pose graph, 60-ring sub-maps", "fixed45": "pose graph, 45-ring sub-maps, fixed window (`--submap-window 0`)"}
+         "graph60": "pose graph, 60-ring sub-maps", "fixed45": "pose graph, 45-ring sub-maps, fixed window (`--submap-window 0`)",
+         "unchecked45": "pose graph, 45-ring sub-maps, no consistency check (`--no-consistency-check`)"}
 print("| correction | " + " | ".join("a = %s: BA, RMS position (m), RMS heading (deg)" % a for a in noise) + " | mean BA |")
 print("|---|" + "---|" * len(noise) + "---|")
 for arm in arms:
@@ -121,11 +125,12 @@ start: [0.7, 1.0, 0]
 EOF2
 printf '0.7 0.9 0\n8.3 0.9\n0.7 0.9\n' > "$C/c1-waypoints.txt"
 printf '0.7 1.0 0\n7.3 1.0\n0.7 1.0\n' > "$C/c2-waypoints.txt"
-CORRIDOR_ARMS="raw graph fixed noise0.001 noise0.01"
+CORRIDOR_ARMS="raw graph unchecked fixed noise0.001 noise0.01"
 corridor_options() {
   case "$1" in
     raw) ;;
     graph) echo "--correct-poses --pose-graph" ;;
+    unchecked) echo "--correct-poses --pose-graph --no-consistency-check" ;;
     fixed) echo "--correct-poses --pose-graph --submap-window 0" ;;
     noise*) n=${1#noise}; echo "--correct-poses --pose-graph --correction-noise $n,$n,$n,$n" ;;
   esac
@@ -157,7 +162,8 @@ sys.path.insert(0, sys.argv[4])
 import out_and_back
 # Per corridor: its width and the stretch of it compared (m along the axis).
 corridors = {"c1": (1.8, 1.0, 7.5), "c2": (2.1, 1.0, 6.5)}
-names = {"raw": "raw odometry", "graph": "pose graph (default)", "fixed": "pose graph, fixed window (`--submap-window 0`)",
+names = {"raw": "raw odometry", "graph": "pose graph (default)", "unchecked": "pose graph, no consistency check",
+         "fixed": "pose graph, fixed window (`--submap-window 0`)",
          "noise0.001": "pose graph, noise 0.001", "noise0.01": "pose graph, noise 0.01"}
 def gap(d, arm, width, x0, x1):
     xs = [x0 + 0.25 * k for k in range(int(round((x1 - x0) / 0.25)) + 1)]
@@ -178,4 +184,40 @@ for arm in arms:
         bas.append(statistics.mean(r[2] for r in rows))
         cells.append("%.3f, %.3f, %.4f" % tuple(statistics.mean(r[k] for r in rows) for k in range(3)))
     print("| %s | %s | %.4f |" % (names[arm], " | ".join(cells), statistics.mean(bas)))
+PY
+
+# Exact odometry on more validation plants: what the graph costs where there is nothing to correct.
+E="$WORK/exact"
+EXACT_ARMS="raw graph unchecked"
+EXACT_SEEDS="506 507 508 509 510 511 512 513 514 515 516 517"
+SURFACES=(smooth rough mixed)
+for seed in $EXACT_SEEDS; do
+  p="$E/plant-$seed"
+  [ -f "$p/plant.yaml" ] || "$SONAR_NN" plant --random "$seed" --surface "${SURFACES[$((seed % 3))]}" --out "$p" > /dev/null
+  run="$E/$seed/run"
+  [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$p/plant.yaml" --seed 1 --out "$run" > /dev/null
+  for arm in $EXACT_ARMS; do
+    m="$E/$seed/$arm"
+    [ -f "$m/score.json" ] && continue
+    # shellcheck disable=SC2046
+    "$SONAR_NN" map --rawlog "$run/run.rawlog" $(corridor_options "$arm") --out "$m" > /dev/null
+    "$SONAR_NN" eval --map "$m/map.yaml" --truth "$p/truth.yaml" --trajectory "$run/truth_path.txt" \
+      --estimated-trajectory "$m/trajectory.txt" > "$m/score.json.tmp" 2> /dev/null
+    mv "$m/score.json.tmp" "$m/score.json"
+  done
+done
+echo "ablate_pose_graph: exact odometry on seeds 506-517" >&2
+/usr/bin/python3 - "$E" "$EXACT_SEEDS" "$EXACT_ARMS" <<'PY' | tee -a "$OUT"
+import json, statistics, sys
+work, seeds, arms = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
+names = {"raw": "raw odometry", "graph": "pose graph (default)", "unchecked": "pose graph, no consistency check"}
+print()
+print("| exact odometry, validation seeds 506-517 | mean BA | worst BA change against raw | plants losing more than 0.005 | mean RMS position (m) |")
+print("|---|---|---|---|---|")
+raw = {s: json.load(open("%s/%s/raw/score.json" % (work, s)))["balanced_accuracy"] for s in seeds}
+for arm in arms:
+    runs = {s: json.load(open("%s/%s/%s/score.json" % (work, s, arm))) for s in seeds}
+    change = [runs[s]["balanced_accuracy"] - raw[s] for s in seeds]
+    print("| %s | %.4f | %+.4f | %d | %.3f |" % (names[arm], statistics.mean(r["balanced_accuracy"] for r in runs.values()), min(change),
+                                              sum(c < -0.005 for c in change), statistics.mean(r["rms_position_error_m"] for r in runs.values())))
 PY

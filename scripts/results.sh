@@ -388,7 +388,10 @@ print("are beside it. The second table drives two validation corridors (written 
 print("noise seeds 1-3: the search window between sub-maps adjacent in time, widened to three standard deviations of")
 print("odometry's relative pose between them (`--submap-window`, default 3; 0: the fixed window), and the odometry noise")
 print("that stands when too few consecutive sub-maps match to estimate it (these runs are short enough that it always")
-print("stands: 0.003 by default, against 0.001 and 0.01).\n")
+print("stands: 0.003 by default, against 0.001 and 0.01). The consistency check (the corrected poses kept only if the maps")
+print("of the run's two halves agree better at them than at odometry's; `--no-consistency-check` keeps them regardless)")
+print("was added after a third test: twelve more validation plants (seeds 506-517) with exact odometry, the last table, on")
+print("which the unchecked graph bent two smooth plants' exact trajectories by biased matches.\n")
 print(open(os.path.join(work, "pose_graph.md")).read())
 
 print("## Pose correction (held-out plants)\n")
