@@ -381,16 +381,20 @@ Trajectory thereAndBack(const Plant& plant, const RobotConfig& robot) {
   return t;
 }
 
+// The rings of plant2's tour driven there and back with exact odometry (their poses the true ones).
+std::vector<SonarRing> exactThereAndBackRings(const RobotConfig& robot, unsigned seed) {
+  const Plant plant = makePreset("plant2");
+  SimulationOptions sim;
+  sim.seed = seed;
+  return odometryRings(robot, simulateRun(plant, robot, thereAndBack(plant, robot), sim));
+}
+
 // Sub-map matching: a sub-map matched against itself from an offset guess comes back to the
 // identity, to the fine search's step; against the sub-map that follows it (exact poses), an
 // offset guess is pulled back towards the true relative pose.
 TEST(PoseGraph, SubmapMatchPullsAnOffsetGuessBack) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
-  const Plant plant = makePreset("plant2");
-  SimulationOptions sim;
-  sim.seed = 3;
-  const SimulatedRun run = simulateRun(plant, robot, thereAndBack(plant, robot), sim);
-  const std::vector<SonarRing> rings = odometryRings(robot, run);  // exact odometry: the true poses
+  const std::vector<SonarRing> rings = exactThereAndBackRings(robot, 3);
   const auto inserter = makeInserter("mlp", robot, "", LocalMapGeometry{});
   const PoseGraphOptions o;
   const Pose2 offset{0.15, -0.10, 4.0 * M_PI / 180.0};
@@ -536,11 +540,7 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
 // do not meet.
 TEST(PoseGraph, HalvesAgreeBestAtTheTruePoses) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
-  const Plant plant = makePreset("plant2");
-  SimulationOptions sim;
-  sim.seed = 4;
-  const SimulatedRun run = simulateRun(plant, robot, thereAndBack(plant, robot), sim);
-  const std::vector<SonarRing> rings = odometryRings(robot, run);  // exact: the true poses
+  const std::vector<SonarRing> rings = exactThereAndBackRings(robot, 4);
   const auto inserter = makeInserter("mlp", robot, "", LocalMapGeometry{});
   const PoseGraphOptions o;
   std::vector<Pose2> truth, bent, apart;
