@@ -24,7 +24,7 @@ search window (--submap-window 0), and with the odometry noise fixed at 0.001 an
 short runs have too few matches to estimate it, so the default 0.003 stands otherwise). The
 second table gives the mean gap between the two passes' walls, RMS position error and
 balanced accuracy. Last, twelve more validation plants (seeds 506-517) with exact odometry:
-raw, the pose graph and the pose graph without the consistency check (what the graph costs
+raw, the pose graph (45- and 30-ring sub-maps) and without the consistency check (what it costs
 where there is nothing to correct). About 15 minutes on 2 cores.
   WORK_DIR  where the runs go (default: out/pose_graph); runs already there are reused
 EOF2
@@ -131,6 +131,7 @@ corridor_options() {
     raw) ;;
     graph) echo "--correct-poses --pose-graph" ;;
     unchecked) echo "--correct-poses --pose-graph --no-consistency-check" ;;
+    graph30) echo "--correct-poses --pose-graph --submap-rings 30" ;;
     fixed) echo "--correct-poses --pose-graph --submap-window 0" ;;
     noise*) n=${1#noise}; echo "--correct-poses --pose-graph --correction-noise $n,$n,$n,$n" ;;
   esac
@@ -188,7 +189,7 @@ PY
 
 # Exact odometry on more validation plants: what the graph costs where there is nothing to correct.
 E="$WORK/exact"
-EXACT_ARMS="raw graph unchecked"
+EXACT_ARMS="raw graph graph30 unchecked"
 EXACT_SEEDS="506 507 508 509 510 511 512 513 514 515 516 517"
 SURFACES=(smooth rough mixed)
 for seed in $EXACT_SEEDS; do
@@ -210,7 +211,8 @@ echo "ablate_pose_graph: exact odometry on seeds 506-517" >&2
 /usr/bin/python3 - "$E" "$EXACT_SEEDS" "$EXACT_ARMS" <<'PY' | tee -a "$OUT"
 import json, statistics, sys
 work, seeds, arms = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
-names = {"raw": "raw odometry", "graph": "pose graph (default)", "unchecked": "pose graph, no consistency check"}
+names = {"raw": "raw odometry", "graph": "pose graph (default)", "graph30": "pose graph, 30-ring sub-maps",
+         "unchecked": "pose graph, no consistency check"}
 print()
 print("| exact odometry, validation seeds 506-517 | mean BA | worst BA change against raw | plants losing more than 0.005 | mean RMS position (m) |")
 print("|---|---|---|---|---|")

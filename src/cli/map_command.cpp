@@ -473,8 +473,8 @@ void addMapCommand(CLI::App& app, Action& action) {
       "With --correct-poses: offline, group the rings into sub-maps, match each against the sub-maps near it (the\n"
       "last ones and, closing loops, older ones), optimise the sub-maps' poses as a graph (the odometry noise\n"
       "estimated from the run unless --correction-noise is given) and map again at the corrected poses (the rings\n"
-      "are kept in memory meanwhile). Better than the matcher under drifting odometry, worse when odometry is\n"
-      "good: docs/RESULTS.md, \"Pose correction\"")
+      "are kept in memory meanwhile). Better than the matcher under drifting odometry; with good odometry the\n"
+      "consistency check mostly keeps odometry's poses: docs/RESULTS.md, \"Pose correction\"")
       ->needs("--correct-poses")
       ->excludes(particles)
       ->excludes("--correction-weight")
