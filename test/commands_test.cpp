@@ -380,7 +380,23 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
                              run + "/truth_path.txt", "--estimated-trajectory", run + "/filtered/trajectory.txt"});
     std::printf("[ figures  ] odometry noise 0.03, --particles 20: rms position error %.4f m (odometry %.4f m)\n",
                 j["rms_position_error_m"].get<double>(), rms[1]);
-    EXPECT_NE(j["rms_position_error_m"].get<double>(), rms[1]);  // the poses are the filter's, not odometry's
+    // The filter's poses, or odometry's where the consistency check kept them.
+    const nlohmann::json& check = summary["particle_filter"];
+    EXPECT_TRUE(check["consistency_checked"].get<bool>());
+    EXPECT_EQ(check["kept_odometry"].get<bool>(), !(check["consistency_corrected"].get<double>() > check["consistency_odometry"].get<double>()));
+    if (check["kept_odometry"].get<bool>()) {
+      EXPECT_DOUBLE_EQ(j["rms_position_error_m"].get<double>(), rms[1]);
+    } else {
+      EXPECT_NE(j["rms_position_error_m"].get<double>(), rms[1]);
+    }
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/filtered_unchecked", "--correct-poses", "--particles",
+                        "20", "--no-consistency-check"}), 0);
+    const auto unchecked = evalJson({"eval", "--map", run + "/filtered_unchecked/map.yaml", "--truth", dir + "/plant/truth.yaml",
+                                     "--trajectory", run + "/truth_path.txt", "--estimated-trajectory",
+                                     run + "/filtered_unchecked/trajectory.txt"});
+    EXPECT_NE(unchecked["rms_position_error_m"].get<double>(), rms[1]);  // the filter's poses, not odometry's
+    // The check is only for the filter and the graph.
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--no-consistency-check"}), 0);
     // Its options need --correct-poses, and the weight needs --particles.
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--particles", "20"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--particle-weight", "0.1"}), 0);
@@ -445,7 +461,6 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     const auto unchecked_j = evalJson({"eval", "--map", run + "/unchecked/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
                                        run + "/truth_path.txt", "--estimated-trajectory", run + "/unchecked/trajectory.txt"});
     EXPECT_NE(unchecked_j["rms_position_error_m"].get<double>(), rms[1]);  // the graph's poses, not odometry's
-    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--no-consistency-check"}), 0);
     EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
   }
 

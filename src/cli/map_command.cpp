@@ -302,6 +302,9 @@ void runMap(const MapOptions& o) {
       (*given_noise)[k] = a[k];
     }
   }
+  if (o.no_consistency_check && !graph && o.particles <= 0) {
+    throw InputError("--no-consistency-check: only the pose graph (--pose-graph) and the particle filter (--particles) are checked");
+  }
   if (o.correct_poses) {
     PoseCorrectionOptions c;
     if (given_noise) c.odometry_noise = *given_noise;
@@ -320,8 +323,11 @@ void runMap(const MapOptions& o) {
     }
   }
   TrajectoryWriter trajectory(first.start_s.value_or(0.0), o.correct_poses);
-  std::vector<SonarRing> rings;  // with the pose graph: every ring, for the second pass
-  if (graph) {
+  // With the pose graph or the particle filter: every ring at odometry's pose, for the second
+  // pass or the consistency check.
+  std::vector<SonarRing> rings;
+  const bool filtered = o.correct_poses && o.particles > 0;
+  if (graph || filtered) {
     map->setRingObserver([&rings](const SonarRing& ring) { rings.push_back(ring); });
   } else {
     map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
@@ -380,17 +386,57 @@ void runMap(const MapOptions& o) {
     map->setPipelined(true);
     insertRingsAt(rings, result.poses, *map);
   }
+  nlohmann::json filter_summary;
   if (const ParticleFilter* filter = map->particleFilter()) {
-    SonarRing ring;
-    for (const ParticleFilter::Stamped& s : filter->trajectory(filter->best())) {
-      ring.time_s = s.time_s;
-      ring.pose = s.pose;
-      trajectory.add(ring);
+    const std::vector<ParticleFilter::Stamped> best = filter->trajectory(filter->best());
+    if (best.size() != rings.size()) throw std::logic_error("map: the particle filter's trajectory does not cover every ring");
+    filter_summary = {{"particles", filter->particles()}, {"resamplings", filter->resamplings()},
+                      {"consistency_checked", !o.no_consistency_check}};
+    bool kept_odometry = false;
+    if (!o.no_consistency_check) {
+      // As after the pose graph: the filter's poses stand only if the run's halves agree better at
+      // them than at odometry's.
+      std::vector<Pose2> odometry, corrected;
+      for (size_t k = 0; k < rings.size(); ++k) {
+        odometry.push_back(rings[k].pose);
+        corrected.push_back(best[k].pose);
+      }
+      const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
+      const PoseGraphOptions g;
+      const double at_odometry = halvesConsistency(rings, odometry, *learned, robot, g);
+      const double at_corrected = halvesConsistency(rings, corrected, *learned, robot, g);
+      kept_odometry = !(at_corrected > at_odometry);
+      filter_summary["consistency_odometry"] = at_odometry;
+      filter_summary["consistency_corrected"] = at_corrected;
+      std::cout << "map: the run's halves agree " << std::setprecision(4) << at_corrected << " at the filter's poses, " << at_odometry
+                << " at odometry's" << std::setprecision(6)
+                << (kept_odometry ? ": odometry's poses stand, mapping again at them" : "") << std::endl;
+    }
+    filter_summary["kept_odometry"] = kept_odometry;
+    if (kept_odometry) {
+      map = makeMap(first.extent);
+      map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
+      map->setPipelined(true);
+      std::vector<Pose2> odometry;
+      for (const SonarRing& r : rings) odometry.push_back(r.pose);
+      insertRingsAt(rings, odometry, *map);
+    } else {
+      SonarRing ring;
+      for (const ParticleFilter::Stamped& s : best) {
+        ring.time_s = s.time_s;
+        ring.pose = s.pose;
+        trajectory.add(ring);
+      }
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   nlohmann::json summary = summaryOf(o, robot, first, stats, *map, seconds);
   if (graph) summary["pose_graph"] = graph_summary;
+  if (!filter_summary.is_null()) {
+    summary["particles"] = filter_summary["particles"];
+    summary["resamplings"] = filter_summary["resamplings"];
+    summary["particle_filter"] = filter_summary;
+  }
 
   makeDirectories(o.out);
   writeMapFiles(o.out, *map);
@@ -496,9 +542,9 @@ void addMapCommand(CLI::App& app, Action& action) {
     cmd->add_option("--submap-window", o->submap_window, d.str())->check(CLI::Range(0.0, 10.0))->needs(pose_graph);
   }
   cmd->add_flag("--no-consistency-check", o->no_consistency_check,
-                "With --pose-graph: keep the optimised poses even when the maps of the run's two halves agree no better "
-                "at them than at odometry's (by default odometry's poses then stand)")
-      ->needs(pose_graph);
+                "With --pose-graph or --particles: keep the corrected poses even when the maps of the run's two halves "
+                "agree no better at them than at odometry's (by default odometry's poses then stand)")
+      ->needs("--correct-poses");
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
   cmd->add_option("--out", o->out,

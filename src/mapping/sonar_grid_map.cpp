@@ -673,6 +673,7 @@ void SonarGridMap::insertRing(const SonarRing& ring) {
   if (filter_) {
     filter_->insertRing(ring);
     ++stats_.rings;
+    if (ring_observer_) ring_observer_(ring);  // at odometry's pose: the filter's are known at the end
     return;
   }
   if (corrector_) {

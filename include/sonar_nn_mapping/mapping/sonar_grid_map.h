@@ -250,8 +250,9 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   /// of the map has none.
   void setParticleFilter(std::unique_ptr<ParticleFilter> filter);
   const ParticleFilter* particleFilter() const { return filter_.get(); }
-  /// Called with every ring as it is inserted (its pose is the one the map used), e.g. to
-  /// write the trajectory; empty: none.
+  /// Called with every ring as it is inserted (its pose is the one the map used; with a particle
+  /// filter, odometry's, the filter's poses being known only at the end), e.g. to write the
+  /// trajectory; empty: none.
   void setRingObserver(std::function<void(const SonarRing&)> observer) { ring_observer_ = std::move(observer); }
 
   /// Bayes-fuses P(occupied) into a cell through the exact log-odds layer.
