@@ -54,7 +54,8 @@ MappedRun mapRun(const RobotConfig& robot, const SimulatedRun& run, bool true_po
   }
   m.map->finishInsertions();
   if (const ParticleFilter* pf = m.map->particleFilter()) {  // the best particle's poses, known at the end
-    EXPECT_TRUE(m.rings.empty());
+    EXPECT_EQ(m.rings.size(), pf->rings());  // observed as inserted, at odometry's poses
+    m.rings.clear();
     for (const ParticleFilter::Stamped& p : pf->trajectory(pf->best())) {
       SonarRing r;
       r.time_s = p.time_s;
