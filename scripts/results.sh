@@ -415,8 +415,10 @@ print("error from 0.257 to 0.209 m at a = 0.01 and from 0.444 to 0.276 m at a = 
 print("odometry (balanced accuracy 0.963 to 0.863; figures with footprint clearing, which came after the choice, and the")
 print("B21 model shipped before it was retrained with obstacles near walls). On the held-out plants below it helps where drift is large or the")
 print("robot comes back over its path (a = 0.03; the corridor driven out and back) and not at a = 0.01; with exact")
-print("odometry the noise it draws is not all taken out again. It is a sampler: its figures vary with its seed (three")
-print("seeds on one plant2 run: 0.12 to 0.33 m). It is therefore not the default.\n")
+print("odometry the noise it draws is not all taken out again, though the consistency check (as after the pose graph:")
+print("the filter's poses stand only if the run's halves agree better at them than at odometry's) now keeps odometry's")
+print("poses on most exact runs. It is a sampler: its figures vary with its seed (three seeds on one plant2 run: 0.12 to")
+print("0.33 m). It is therefore not the default.\n")
 print(open(os.path.join(work, "pose_correction", "pose_correction.md")).read())
 
 print("## Pioneer 3-DX, front array only\n")
