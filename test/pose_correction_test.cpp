@@ -494,9 +494,9 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   EXPECT_LT(corrected.second, 0.8 * raw.second);
   // The run's halves agree better at the corrected poses: the check keeps them.
   std::printf("[ figures  ] drifting run: the halves agree %.1f at the corrected poses, %.1f at odometry's\n",
-              result.consistency_corrected, result.consistency_odometry);
-  EXPECT_FALSE(result.kept_odometry);
-  EXPECT_GT(result.consistency_corrected, result.consistency_odometry);
+              result.consistency.corrected, result.consistency.odometry);
+  EXPECT_FALSE(result.consistency.kept_odometry);
+  EXPECT_GT(result.consistency.corrected, result.consistency.odometry);
 
   SimulationOptions exact_odometry = noisy;
   exact_odometry.odometry_noise = {0, 0, 0, 0};
@@ -515,9 +515,9 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   // With the check, odometry's poses stand unless the halves agree better at the graph's.
   const PoseGraphResult checked = optimiseTrajectory(exact, *inserter, robot);
   std::printf("[ figures  ] exact run: the halves agree %.1f at the graph's poses, %.1f at odometry's: %s\n",
-              checked.consistency_corrected, checked.consistency_odometry, checked.kept_odometry ? "odometry's stand" : "the graph's kept");
-  EXPECT_EQ(checked.kept_odometry, !(checked.consistency_corrected > checked.consistency_odometry));
-  if (checked.kept_odometry) {
+              checked.consistency.corrected, checked.consistency.odometry, checked.consistency.kept_odometry ? "odometry's stand" : "the graph's kept");
+  EXPECT_EQ(checked.consistency.kept_odometry, !(checked.consistency.corrected > checked.consistency.odometry));
+  if (checked.consistency.kept_odometry) {
     for (size_t k = 0; k < exact.size(); ++k) EXPECT_EQ(checked.poses[k].phi, exact[k].pose.phi);
   }
   PoseGraphOptions none = unchecked;

@@ -358,9 +358,9 @@ void runMap(const MapOptions& o) {
               << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few matches to estimate it)" : "")
               << std::endl;
     if (g.check_consistency) {
-      std::cout << "map: the run's halves agree " << std::setprecision(4) << result.consistency_corrected << " at the corrected poses, "
-                << result.consistency_odometry << " at odometry's" << std::setprecision(6)
-                << (result.kept_odometry ? ": odometry's poses stand" : ": mapping again at the corrected poses") << std::endl;
+      std::cout << "map: the run's halves agree " << std::setprecision(4) << result.consistency.corrected << " at the corrected poses, "
+                << result.consistency.odometry << " at odometry's" << std::setprecision(6)
+                << (result.consistency.kept_odometry ? ": odometry's poses stand" : ": mapping again at the corrected poses") << std::endl;
     } else {
       std::cout << "map: mapping again at the corrected poses" << std::endl;
     }
@@ -373,9 +373,9 @@ void runMap(const MapOptions& o) {
                      {"window_sigmas", g.window_sigmas},
                      {"widened_matches", result.widened_matches},
                      {"consistency_checked", g.check_consistency},
-                     {"consistency_odometry", result.consistency_odometry},
-                     {"consistency_corrected", result.consistency_corrected},
-                     {"kept_odometry", result.kept_odometry}};
+                     {"consistency_odometry", result.consistency.odometry},
+                     {"consistency_corrected", result.consistency.corrected},
+                     {"kept_odometry", result.consistency.kept_odometry}};
     PoseExtent e = first.extent;  // the corrected poses may reach beyond odometry's extent
     for (const Pose2& p : result.poses) {
       e.lo = e.lo.cwiseMin(Vec2(p.x - o.margin_m, p.y - o.margin_m));
@@ -396,19 +396,14 @@ void runMap(const MapOptions& o) {
     if (!o.no_consistency_check) {
       // As after the pose graph: the filter's poses stand only if the run's halves agree better at
       // them than at odometry's.
-      std::vector<Pose2> odometry, corrected;
-      for (size_t k = 0; k < rings.size(); ++k) {
-        odometry.push_back(rings[k].pose);
-        corrected.push_back(best[k].pose);
-      }
+      std::vector<Pose2> corrected;
+      for (const ParticleFilter::Stamped& s : best) corrected.push_back(s.pose);
       const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
-      const PoseGraphOptions g;
-      const double at_odometry = halvesConsistency(rings, odometry, *learned, robot, g);
-      const double at_corrected = halvesConsistency(rings, corrected, *learned, robot, g);
-      kept_odometry = !(at_corrected > at_odometry);
-      filter_summary["consistency_odometry"] = at_odometry;
-      filter_summary["consistency_corrected"] = at_corrected;
-      std::cout << "map: the run's halves agree " << std::setprecision(4) << at_corrected << " at the filter's poses, " << at_odometry
+      const ConsistencyVerdict v = checkConsistency(rings, corrected, *learned, robot, PoseGraphOptions{});
+      kept_odometry = v.kept_odometry;
+      filter_summary["consistency_odometry"] = v.odometry;
+      filter_summary["consistency_corrected"] = v.corrected;
+      std::cout << "map: the run's halves agree " << std::setprecision(4) << v.corrected << " at the filter's poses, " << v.odometry
                 << " at odometry's" << std::setprecision(6)
                 << (kept_odometry ? ": odometry's poses stand, mapping again at them" : "") << std::endl;
     }

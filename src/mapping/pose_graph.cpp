@@ -383,6 +383,17 @@ double halvesConsistency(const std::vector<SonarRing>& rings, const std::vector<
   return fitAt(a, b, between(a.anchor_odometry, b.anchor_odometry)).score + fitAt(b, a, between(b.anchor_odometry, a.anchor_odometry)).score;
 }
 
+ConsistencyVerdict checkConsistency(const std::vector<SonarRing>& rings, const std::vector<Pose2>& corrected,
+                                    const RingInserter& inserter, const RobotConfig& robot, const PoseGraphOptions& o) {
+  std::vector<Pose2> odometry(rings.size());
+  for (size_t r = 0; r < rings.size(); ++r) odometry[r] = rings[r].pose;
+  ConsistencyVerdict v;
+  v.odometry = halvesConsistency(rings, odometry, inserter, robot, o);
+  v.corrected = halvesConsistency(rings, corrected, inserter, robot, o);
+  v.kept_odometry = !(v.corrected > v.odometry);
+  return v;
+}
+
 PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
                                    const PoseGraphOptions& options) {
   const PoseGraphOptions& o = options;
@@ -526,13 +537,9 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     result.poses.push_back(Pose2{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), wrapPi(a.phi + t * wrapPi(b.phi - a.phi))});
   }
   if (o.check_consistency) {
-    std::vector<Pose2> odometry(rings.size());
-    for (size_t r = 0; r < rings.size(); ++r) odometry[r] = rings[r].pose;
-    result.consistency_odometry = halvesConsistency(rings, odometry, inserter, robot, o);
-    result.consistency_corrected = halvesConsistency(rings, result.poses, inserter, robot, o);
-    if (!(result.consistency_corrected > result.consistency_odometry)) {
-      result.poses = std::move(odometry);
-      result.kept_odometry = true;
+    result.consistency = checkConsistency(rings, result.poses, inserter, robot, o);
+    if (result.consistency.kept_odometry) {
+      for (size_t r = 0; r < rings.size(); ++r) result.poses[r] = rings[r].pose;
     }
   }
   return result;

@@ -99,6 +99,13 @@ struct PoseGraphOptions {
   bool check_consistency = true;
 };
 
+/// The consistency check's figures (halvesConsistency() at odometry's poses and at the corrected
+/// ones; both 0 unchecked) and its verdict.
+struct ConsistencyVerdict {
+  double odometry = 0.0, corrected = 0.0;
+  bool kept_odometry = false;  ///< the corrected poses agreed no better: odometry's stand
+};
+
 /// What the pose graph did.
 struct PoseGraphResult {
   std::vector<Pose2> poses;  ///< per ring given, the corrected pose (map frame: odometry's at the first ring)
@@ -109,9 +116,7 @@ struct PoseGraphResult {
   int widened_matches = 0;     ///< matches tried in a window widened to odometry's covariance (PoseGraphOptions::window_sigmas)
   std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used
   bool noise_estimated = false;  ///< it was estimated from the run (else: PoseGraphOptions::odometry_noise)
-  /// halvesConsistency() at odometry's poses and at the optimised ones (both 0 unchecked).
-  double consistency_odometry = 0.0, consistency_corrected = 0.0;
-  bool kept_odometry = false;  ///< the check found the optimised poses no better: `poses` are odometry's
+  ConsistencyVerdict consistency;  ///< the check (kept_odometry: `poses` are odometry's)
 };
 
 /// One correlative match: the pose of the source (points in its own frame) in the target's
@@ -171,6 +176,12 @@ std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<Son
 /// to a scale). 0 where the halves do not meet.
 double halvesConsistency(const std::vector<SonarRing>& rings, const std::vector<Pose2>& poses, const RingInserter& inserter,
                          const RobotConfig& robot, const PoseGraphOptions& options);
+
+/// The consistency check (PoseGraphOptions::check_consistency) of corrected poses, one per ring:
+/// halvesConsistency() at odometry's poses (the rings') and at the corrected ones; odometry's
+/// stand unless the corrected ones agree strictly better.
+ConsistencyVerdict checkConsistency(const std::vector<SonarRing>& rings, const std::vector<Pose2>& corrected,
+                                    const RingInserter& inserter, const RobotConfig& robot, const PoseGraphOptions& options);
 
 /// The whole correction: sub-maps, matches, optimisation (optimisePoseGraph()), the consistency
 /// check (PoseGraphOptions::check_consistency), and per ring the corrected pose.
