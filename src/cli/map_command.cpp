@@ -376,15 +376,19 @@ void runMap(const MapOptions& o) {
                      {"consistency_odometry", result.consistency.odometry},
                      {"consistency_corrected", result.consistency.corrected},
                      {"kept_odometry", result.consistency.kept_odometry}};
-    PoseExtent e = first.extent;  // the corrected poses may reach beyond odometry's extent
-    for (const Pose2& p : result.poses) {
-      e.lo = e.lo.cwiseMin(Vec2(p.x - o.margin_m, p.y - o.margin_m));
-      e.hi = e.hi.cwiseMax(Vec2(p.x + o.margin_m, p.y + o.margin_m));
+    if (result.consistency.kept_odometry) {
+      for (const SonarRing& ring : rings) trajectory.add(ring);  // the first pass's map stands as it is
+    } else {
+      PoseExtent e = first.extent;  // the corrected poses may reach beyond odometry's extent
+      for (const Pose2& p : result.poses) {
+        e.lo = e.lo.cwiseMin(Vec2(p.x - o.margin_m, p.y - o.margin_m));
+        e.hi = e.hi.cwiseMax(Vec2(p.x + o.margin_m, p.y + o.margin_m));
+      }
+      map = makeMap(e);
+      map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
+      map->setPipelined(true);
+      insertRingsAt(rings, result.poses, *map);
     }
-    map = makeMap(e);
-    map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
-    map->setPipelined(true);
-    insertRingsAt(rings, result.poses, *map);
   }
   nlohmann::json filter_summary;
   if (const ParticleFilter* filter = map->particleFilter()) {
