@@ -448,6 +448,19 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     const nlohmann::json fixed = nlohmann::json::parse(fixed_in);
     EXPECT_EQ(fixed["pose_graph"]["widened_matches"].get<int>(), 0);
     EXPECT_EQ(fixed["pose_graph"]["window_sigmas"].get<double>(), 0.0);
+    // Headings from the walls' directions by default; --direction-sigma 0: none.
+    EXPECT_DOUBLE_EQ(summary["pose_graph"]["direction_sigma_deg"].get<double>(), 3.0);
+    EXPECT_GT(summary["pose_graph"]["direction_matches"].get<int>(), 0);
+    EXPECT_EQ(fixed["pose_graph"]["direction_matches"], summary["pose_graph"]["direction_matches"]);
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/no_directions", "--correct-poses", "--pose-graph",
+                        "--direction-sigma", "0"}), 0);
+    std::ifstream no_directions_in(run + "/no_directions/summary.json");
+    const nlohmann::json no_directions = nlohmann::json::parse(no_directions_in);
+    EXPECT_EQ(no_directions["pose_graph"]["direction_matches"].get<int>(), 0);
+    EXPECT_EQ(no_directions["pose_graph"]["rejected_directions"].get<int>(), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--direction-sigma", "3"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--direction-sigma", "-1"}), 0);
+    EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
     // The consistency check: reported, and its verdict follows its figures; off on request.
     const nlohmann::json& pg = summary["pose_graph"];
     EXPECT_TRUE(pg["consistency_checked"].get<bool>());

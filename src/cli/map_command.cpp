@@ -66,6 +66,7 @@ struct MapOptions {
   bool pose_graph = false;        ///< with correct_poses: sub-maps and a pose graph, offline
   int submap_rings = 0;           ///< 0: PoseGraphOptions' default
   double submap_window = -1.0;    ///< < 0: PoseGraphOptions' default window_sigmas
+  double direction_sigma_deg = -1.0;  ///< < 0: PoseGraphOptions' default direction_sigma_rad; 0: none
   bool no_consistency_check = false;
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
@@ -347,13 +348,15 @@ void runMap(const MapOptions& o) {
     }
     if (o.submap_rings > 0) g.submap_rings = o.submap_rings;
     if (o.submap_window >= 0.0) g.window_sigmas = o.submap_window;
+    if (o.direction_sigma_deg >= 0.0) g.direction_sigma_rad = o.direction_sigma_deg * M_PI / 180.0;
     g.check_consistency = !o.no_consistency_check;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
     // The sub-maps are the learned model's with its defaults, whichever model fills the map.
     const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
     const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot, g);
     std::cout << "map: " << result.submaps << " sub-maps, " << result.sequential_matches << " sequential and " << result.loop_matches
-              << " loop-closing matches (" << result.rejected_matches << " rejected), odometry noise "
+              << " loop-closing matches (" << result.rejected_matches << " rejected), " << result.direction_matches
+              << " headings from the walls' directions (" << result.rejected_directions << " rejected), odometry noise "
               << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6)
               << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few matches to estimate it)" : "")
               << std::endl;
@@ -372,6 +375,9 @@ void runMap(const MapOptions& o) {
                      {"rejected_matches", result.rejected_matches},
                      {"window_sigmas", g.window_sigmas},
                      {"widened_matches", result.widened_matches},
+                     {"direction_sigma_deg", g.direction_sigma_rad * 180.0 / M_PI},
+                     {"direction_matches", result.direction_matches},
+                     {"rejected_directions", result.rejected_directions},
                      {"consistency_checked", g.check_consistency},
                      {"consistency_odometry", result.consistency.odometry},
                      {"consistency_corrected", result.consistency.corrected},
@@ -539,6 +545,17 @@ void addMapCommand(CLI::App& app, Action& action) {
       << std::lround(PoseGraphOptions{}.max_search_phi_rad * 180.0 / M_PI) << " deg; 0: the fixed window (default "
       << PoseGraphOptions{}.window_sigmas << ")";
     cmd->add_option("--submap-window", o->submap_window, d.str())->check(CLI::Range(0.0, 10.0))->needs(pose_graph);
+  }
+  {
+    std::ostringstream d;
+    d << "With --pose-graph: the standard deviation, in degrees, of a heading taken from the walls' directions: each "
+         "sub-map's histogram of wall directions is correlated with those of the sub-maps 1, 2, 4, 8, ... before it "
+         "(they need not overlap: the walls of one building keep their directions), and where the correlation peaks "
+         "within +-"
+      << std::lround(PoseGraphOptions{}.direction_window_rad * 180.0 / M_PI)
+      << " deg of the graph's estimate, the relative heading becomes a constraint; 0: none (default "
+      << PoseGraphOptions{}.direction_sigma_rad * 180.0 / M_PI << ")";
+    cmd->add_option("--direction-sigma", o->direction_sigma_deg, d.str())->check(CLI::Range(0.0, 90.0))->needs(pose_graph);
   }
   cmd->add_flag("--no-consistency-check", o->no_consistency_check,
                 "With --pose-graph or --particles: keep the corrected poses even when the maps of the run's two halves "

@@ -238,6 +238,95 @@ std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<Son
   return std::array<double, 4>{best_noise, best_noise, best_noise, best_noise};
 }
 
+namespace {
+constexpr int kDirectionBins = 360;  // half a degree each, over [0, 180) degrees
+
+// The directions of a sub-map's walls: a histogram, over the direction of the field's gradient
+// modulo 180 degrees, of the gradient's magnitude on cells the map holds occupied (a wall's
+// normal; the edge between free and unknown space, the sonar's cone and not a wall, is left
+// out), smoothed circularly.
+std::vector<float> wallDirections(const Submap& s, double smoothing_rad) {
+  std::vector<double> h(kDirectionBins, 0.0);
+  // The field smoothed twice by a 3 x 3 binomial kernel first: the learned map's walls are
+  // blobs of its 12 cm cells, and their gradient's direction is noisy at the sub-map's 5 cm.
+  std::vector<float> fld = s.field;
+  for (int pass = 0; pass < 2; ++pass) {
+    std::vector<float> t = fld;
+    for (int j = 1; j + 1 < s.ny; ++j)
+      for (int i = 1; i + 1 < s.nx; ++i) {
+        double v = 0;
+        for (int dj = -1; dj <= 1; ++dj)
+          for (int di = -1; di <= 1; ++di) v += (2 - std::abs(di)) * (2 - std::abs(dj)) * fld[static_cast<size_t>(j + dj) * s.nx + i + di];
+        t[static_cast<size_t>(j) * s.nx + i] = static_cast<float>(v / 16.0);
+      }
+    fld = t;
+  }
+  auto f = [&](int i, int j) { return static_cast<double>(fld[static_cast<size_t>(j) * s.nx + i]); };
+  auto occupied = [&](int i, int j) { return s.field[static_cast<size_t>(j) * s.nx + i] > 0.2f; };
+  for (int j = 1; j + 1 < s.ny; ++j) {
+    for (int i = 1; i + 1 < s.nx; ++i) {
+      if (!occupied(i, j)) continue;
+      const double gx = (f(i + 1, j - 1) + 2 * f(i + 1, j) + f(i + 1, j + 1)) - (f(i - 1, j - 1) + 2 * f(i - 1, j) + f(i - 1, j + 1));
+      const double gy = (f(i - 1, j + 1) + 2 * f(i, j + 1) + f(i + 1, j + 1)) - (f(i - 1, j - 1) + 2 * f(i, j - 1) + f(i + 1, j - 1));
+      const double m = std::hypot(gx, gy);
+      if (m < 1e-3) continue;
+      double a = std::atan2(gy, gx);
+      if (a < 0) a += M_PI;
+      const double u = a / M_PI * kDirectionBins;
+      const int b0 = static_cast<int>(std::floor(u)) % kDirectionBins;
+      const double t = u - std::floor(u);
+      h[b0] += (1 - t) * m;
+      h[(b0 + 1) % kDirectionBins] += t * m;
+    }
+  }
+  const double bin = M_PI / kDirectionBins, sigma = std::max(smoothing_rad / bin, 0.5);
+  const int reach = static_cast<int>(std::ceil(3 * sigma));
+  std::vector<double> kernel(2 * reach + 1);
+  for (int d = -reach; d <= reach; ++d) kernel[d + reach] = std::exp(-0.5 * d * d / (sigma * sigma));
+  std::vector<float> out(kDirectionBins, 0.0f);
+  for (int b = 0; b < kDirectionBins; ++b) {
+    double v = 0.0;
+    for (int d = -reach; d <= reach; ++d) v += kernel[d + reach] * h[((b + d) % kDirectionBins + kDirectionBins) % kDirectionBins];
+    out[b] = static_cast<float>(v);
+  }
+  return out;
+}
+}  // namespace
+
+DirectionMatch matchWallDirections(const Submap& target, const Submap& source, double guess_phi, double window_rad) {
+  DirectionMatch m;
+  m.phi = guess_phi;
+  if (target.directions.size() != kDirectionBins || source.directions.size() != kDirectionBins) return m;
+  const double bin = M_PI / kDirectionBins;
+  double nt = 0, ns = 0;
+  for (int b = 0; b < kDirectionBins; ++b) {
+    nt += double(target.directions[b]) * target.directions[b];
+    ns += double(source.directions[b]) * source.directions[b];
+  }
+  if (!(nt > 0 && ns > 0)) return m;
+  // A source direction a lies at a + phi in the target's frame.
+  const int g = static_cast<int>(std::lround(guess_phi / bin)), w = std::max(2, static_cast<int>(std::lround(window_rad / bin)));
+  std::vector<double> c(2 * w + 1);
+  for (int d = -w; d <= w; ++d) {
+    double v = 0.0;
+    const int shift = g + d;
+    for (int b = 0; b < kDirectionBins; ++b)
+      v += double(source.directions[b]) * target.directions[((b + shift) % kDirectionBins + kDirectionBins) % kDirectionBins];
+    c[d + w] = v / std::sqrt(nt * ns);
+  }
+  const int best = static_cast<int>(std::max_element(c.begin(), c.end()) - c.begin());
+  m.similarity = c[best];
+  if (best == 0 || best == 2 * w) return m;  // on the window's edge
+  const double y0 = c[best - 1], y1 = c[best], y2 = c[best + 1], den = y0 - 2 * y1 + y2;
+  const double off = den < 0 ? std::clamp(0.5 * (y0 - y2) / den, -0.5, 0.5) : 0.0;
+  m.phi = wrapPi((g + best - w + off) * bin);
+  // Of the window's range of correlation, how far the peak stands above the lowest.
+  const double lo = *std::min_element(c.begin(), c.end());
+  m.contrast = y1 > 0 ? (y1 - lo) / y1 : 0.0;
+  m.accepted = true;
+  return m;
+}
+
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
                    const RobotConfig& robot, const PoseGraphOptions& o) {
   if (first < 0 || end > static_cast<int>(rings.size()) || first >= end) throw std::invalid_argument("buildSubmap: bad ring range");
@@ -282,6 +371,7 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
     }
   }
   coarsen(s, 4.0 * s.res, s.cx, s.cy, s.cw);
+  s.directions = wallDirections(s, 2.0 * M_PI / 180.0);
   return s;
 }
 
@@ -411,6 +501,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     Eigen::Matrix3d information;  // the match's own
     bool loop;
     bool dropped = false;
+    bool direction = false;  // heading only, from the walls' directions
   };
   std::vector<MatchEdge> match_edges;
   auto addEdge = [&](int from, int to, const Pose2& mean, const Eigen::Matrix3d& cov) {
@@ -504,6 +595,27 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     if (loop_added || k % 10 == 0) optimise(1);
   }
   result.submaps = static_cast<int>(submaps.size());
+  // Heading from the walls' directions: each sub-map against those 1, 2, 4, 8, ... before it,
+  // from the graph's estimate so far (odometry's heading drifts without bound over a long run;
+  // the walls of one building keep their directions, seen together or not).
+  if (o.direction_sigma_rad > 0.0 && submaps.size() > 1) {
+    if (!match_edges.empty()) optimise(1);
+    Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
+    information(2, 2) = 1.0 / (o.direction_sigma_rad * o.direction_sigma_rad);
+    for (int k = 1; k < n_submaps; ++k) {
+      for (int gap = 1; k - gap >= 0; gap *= 2) {
+        const int i = k - gap;
+        const double guess = wrapPi(estimate[k].phi - estimate[i].phi);
+        const DirectionMatch d = matchWallDirections(submaps[i], submaps[k], guess, o.direction_window_rad);
+        if (!d.accepted || d.similarity < o.min_direction_similarity) {
+          ++result.rejected_directions;
+          continue;
+        }
+        edges.push_back(GraphEdge{i, k, Pose2{0.0, 0.0, d.phi}, information});
+        match_edges.push_back(MatchEdge{edges.size() - 1, information, false, false, true});
+      }
+    }
+  }
   if (submaps.size() > 1) {
     optimise(o.robust_rounds);
     // Outliers: matches the optimum still disagrees with far beyond their covariance.
@@ -515,9 +627,11 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
       ++dropped;
     }
     if (dropped > 0) optimise(1);
-    result.rejected_matches += dropped;
     for (const MatchEdge& m : match_edges) {
-      if (!m.dropped) (m.loop ? result.loop_matches : result.sequential_matches)++;
+      if (m.dropped)
+        ++(m.direction ? result.rejected_directions : result.rejected_matches);
+      else
+        ++(m.direction ? result.direction_matches : m.loop ? result.loop_matches : result.sequential_matches);
     }
   }
 

@@ -97,6 +97,15 @@ struct PoseGraphOptions {
   /// (smooth walls) can bend an exact trajectory, and to the matches that looks like drift; the
   /// halves' maps, which meet where the robot came back, show it.
   bool check_consistency = true;
+  /// Heading constraints from the walls' directions (matchWallDirections()): each sub-map
+  /// against those 1, 2, 4, 8, ... before it, searched +-direction_window_rad around the graph's
+  /// estimate, used where the histograms' correlation peaks inside the window at a similarity
+  /// of at least min_direction_similarity; each such constraint's standard deviation
+  /// (0: none). On validation plants with exact poses such a match's error is 2.5 degrees RMS,
+  /// with no bias.
+  double direction_sigma_rad = 3.0 * M_PI / 180.0;
+  double direction_window_rad = 20.0 * M_PI / 180.0;
+  double min_direction_similarity = 0.6;
 };
 
 /// The consistency check's figures (halvesConsistency() at odometry's poses and at the corrected
@@ -113,6 +122,8 @@ struct PoseGraphResult {
   int sequential_matches = 0;  ///< match constraints between sub-maps adjacent in time (1 or 2 apart)
   int loop_matches = 0;        ///< match constraints between sub-maps further apart in time
   int rejected_matches = 0;    ///< matches tried and not used (too little overlap or agreement, or dropped as outliers)
+  int direction_matches = 0;   ///< heading constraints from the walls' directions used
+  int rejected_directions = 0; ///< those tried and not used (no peak inside the window, too dissimilar, or outliers)
   int widened_matches = 0;     ///< matches tried in a window widened to odometry's covariance (PoseGraphOptions::window_sigmas)
   std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used
   bool noise_estimated = false;  ///< it was estimated from the run (else: PoseGraphOptions::odometry_noise)
@@ -140,7 +151,18 @@ struct Submap {
   std::vector<float> field;               ///< 2 P - 1, row-major nx x ny
   std::vector<float> px, py, pw;          ///< informative cells: centre (anchor frame) and clamped log-odds
   std::vector<float> cx, cy, cw;          ///< the same, fused into cells four times larger (the coarse search)
+  std::vector<float> directions;          ///< its walls' directions (wallDirections histogram, modulo 180 degrees)
 };
+
+/// The heading of one sub-map relative to another from their walls' directions alone (they need
+/// not overlap): the rotation within +-window of the guess that best correlates their histograms.
+struct DirectionMatch {
+  double phi = 0.0;         ///< the source's heading in the target's frame
+  double similarity = 0.0;  ///< the histograms' normalised correlation there, in [0, 1]
+  double contrast = 0.0;    ///< (peak - lowest in the window) / peak
+  bool accepted = false;    ///< false: the peak lies on the window's edge (or no walls)
+};
+DirectionMatch matchWallDirections(const Submap& target, const Submap& source, double guess_phi, double window_rad);
 
 /// Builds a sub-map from rings [first, end) of `rings` (poses: odometry's).
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
