@@ -28,6 +28,7 @@
 #include "sonar_nn_mapping/eval/map_score.h"
 #include "sonar_nn_mapping/io/map_server.h"
 #include "sonar_nn_mapping/io/rawlog.h"
+#include "sonar_nn_mapping/mapping/pose_graph.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/world/plant.h"
 #include "sonar_nn_mapping/nn/sensor_net.h"
@@ -449,7 +450,7 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     EXPECT_EQ(fixed["pose_graph"]["widened_matches"].get<int>(), 0);
     EXPECT_EQ(fixed["pose_graph"]["window_sigmas"].get<double>(), 0.0);
     // Headings from the walls' directions by default; --direction-sigma 0: none.
-    EXPECT_DOUBLE_EQ(summary["pose_graph"]["direction_sigma_deg"].get<double>(), 3.0);
+    EXPECT_NEAR(summary["pose_graph"]["direction_sigma_deg"].get<double>(), PoseGraphOptions{}.direction_sigma_rad * 180.0 / M_PI, 1e-9);
     EXPECT_GT(summary["pose_graph"]["direction_matches"].get<int>(), 0);
     EXPECT_EQ(fixed["pose_graph"]["direction_matches"], summary["pose_graph"]["direction_matches"]);
     ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/no_directions", "--correct-poses", "--pose-graph",

@@ -354,7 +354,7 @@ void runMap(const MapOptions& o) {
     // The sub-maps are the learned model's with its defaults, whichever model fills the map.
     const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
     const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot, g);
-    std::cout << "map: " << result.submaps << " sub-maps, " << result.sequential_matches << " sequential and " << result.loop_matches
+    std::cout << "map: " << result.submaps << " sub-maps of " << result.submap_rings << " rings, " << result.sequential_matches << " sequential and " << result.loop_matches
               << " loop-closing matches (" << result.rejected_matches << " rejected), " << result.direction_matches
               << " headings from the walls' directions (" << result.rejected_directions << " rejected), odometry noise "
               << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6)
@@ -368,6 +368,7 @@ void runMap(const MapOptions& o) {
       std::cout << "map: mapping again at the corrected poses" << std::endl;
     }
     graph_summary = {{"submaps", result.submaps},
+                     {"submap_rings", result.submap_rings},
                      {"odometry_noise", result.odometry_noise},
                      {"odometry_noise_estimated", result.noise_estimated},
                      {"sequential_matches", result.sequential_matches},
@@ -548,12 +549,13 @@ void addMapCommand(CLI::App& app, Action& action) {
   }
   {
     std::ostringstream d;
-    d << "With --pose-graph: the standard deviation, in degrees, of a heading taken from the walls' directions: each "
-         "sub-map's histogram of wall directions is correlated with those of the sub-maps 1, 2, 4, 8, ... before it "
-         "(they need not overlap: the walls of one building keep their directions), and where the correlation peaks "
-         "within +-"
+    d << "With --pose-graph: headings from the walls' directions. Each sub-map's histogram of wall directions is "
+         "correlated with those of the sub-maps 1, 2, 4, 8, ... before it (they need not overlap: the walls of one "
+         "building keep their directions), and where the correlation peaks within +-"
       << std::lround(PoseGraphOptions{}.direction_window_rad * 180.0 / M_PI)
-      << " deg of the graph's estimate, the relative heading becomes a constraint; 0: none (default "
+      << " deg of the graph's estimate, the relative heading becomes a constraint of this standard deviation in degrees, "
+         "beyond each sub-map's own error ("
+      << PoseGraphOptions{}.direction_bias_sigma_rad * 180.0 / M_PI << " deg); 0: none (default "
       << PoseGraphOptions{}.direction_sigma_rad * 180.0 / M_PI << ")";
     cmd->add_option("--direction-sigma", o->direction_sigma_deg, d.str())->check(CLI::Range(0.0, 90.0))->needs(pose_graph);
   }

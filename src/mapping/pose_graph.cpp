@@ -194,31 +194,26 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
 }
 
 std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
-                                                           const std::vector<SubmapMatch>& previous, const PoseGraphOptions& o) {
-  // Per accepted match of a sub-map against the one before: the residual against odometry's
-  // relative pose, the match's covariance, and odometry's covariance for a noise of 1 (the
-  // model's covariance is linear in a common noise level, apart from its floors).
+                                                           const std::vector<HeadingObservation>& observations, const PoseGraphOptions& o) {
+  // Per observation: its residual against odometry's relative heading, its own variance, and
+  // odometry's heading variance for a noise of 1 (the model's covariance is linear in a common
+  // noise level, apart from its floors). Heading only: what odometry loses most, and what a
+  // match fixes best.
   struct Sample {
-    Eigen::Vector3d r;
-    Eigen::Matrix3d match, unit, floor;
+    double r, own, unit, floor;
   };
   std::vector<Sample> samples;
   PoseGraphOptions unit = o, none = o;
   unit.odometry_noise = {1.0, 1.0, 1.0, 1.0};
   none.odometry_noise = {0.0, 0.0, 0.0, 0.0};
-  for (size_t k = 1; k < submaps.size() && k < previous.size(); ++k) {
-    if (!previous[k].accepted) continue;
+  const int n = static_cast<int>(submaps.size());
+  for (const HeadingObservation& h : observations) {
+    if (h.from < 0 || h.to >= n || h.from >= h.to) continue;
     Pose2 rel;
-    Sample s;
-    odometryBetween(rings, submaps[k - 1].anchor_ring, submaps[k].anchor_ring, none, rel, s.floor);
-    odometryBetween(rings, submaps[k - 1].anchor_ring, submaps[k].anchor_ring, unit, rel, s.unit);
-    s.unit -= s.floor;
-    const Pose2 d = between(rel, previous[k].pose);
-    s.r = Eigen::Vector3d(d.x, d.y, d.phi);
-    // The match's own error: its measured size, not the search posterior's spread.
-    s.match = Eigen::Vector3d(o.min_sigma_xy_m * o.min_sigma_xy_m, o.min_sigma_xy_m * o.min_sigma_xy_m,
-                              o.match_sigma_phi_rad * o.match_sigma_phi_rad).asDiagonal();
-    samples.push_back(s);
+    Eigen::Matrix3d floor, unit_cov;
+    odometryBetween(rings, submaps[h.from].anchor_ring, submaps[h.to].anchor_ring, none, rel, floor);
+    odometryBetween(rings, submaps[h.from].anchor_ring, submaps[h.to].anchor_ring, unit, rel, unit_cov);
+    samples.push_back(Sample{wrapPi(h.phi - rel.phi), h.sigma_rad * h.sigma_rad, unit_cov(2, 2) - floor(2, 2), floor(2, 2)});
   }
   if (samples.size() < static_cast<size_t>(o.min_noise_samples)) return std::nullopt;
   // The noise level of most likelihood, on a logarithmic grid.
@@ -226,9 +221,9 @@ std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<Son
   for (double log_a = std::log(o.min_estimated_noise); log_a <= std::log(o.max_estimated_noise) + 1e-9; log_a += 0.1) {
     const double a = std::exp(log_a);
     double ll = 0.0;
-    for (const Sample& s : samples) {  // heading only: what odometry loses most, and what a match fixes best
-      const double c = s.match(2, 2) + s.floor(2, 2) + a * s.unit(2, 2);
-      ll -= 0.5 * (s.r.z() * s.r.z() / c + std::log(c));
+    for (const Sample& s : samples) {
+      const double c = s.own + s.floor + a * s.unit;
+      ll -= 0.5 * (s.r * s.r / c + std::log(c));
     }
     if (ll > best) {
       best = ll;
@@ -484,6 +479,21 @@ ConsistencyVerdict checkConsistency(const std::vector<SonarRing>& rings, const s
   return v;
 }
 
+int submapLength(const std::vector<SonarRing>& rings, const std::array<double, 4>& noise, const PoseGraphOptions& o) {
+  if (o.min_submap_rings <= 0 || rings.size() < 2) return o.submap_rings;
+  // Odometry's heading variance per ring under `noise`, on average over the run.
+  double per_ring = 0.0;
+  for (size_t r = 1; r < rings.size(); ++r) {
+    const Pose2 m = between(rings[r - 1].pose, rings[r].pose);
+    per_ring += noise[0] * m.phi * m.phi + noise[1] * (m.x * m.x + m.y * m.y);
+  }
+  per_ring /= static_cast<double>(rings.size() - 1);
+  if (!(per_ring > 0.0)) return o.submap_rings;
+  // Half a sub-map on each side of its anchor: odometry's heading error there within a match's.
+  const double length = 2.0 * o.match_sigma_phi_rad * o.match_sigma_phi_rad / per_ring;
+  return std::clamp(static_cast<int>(std::lround(std::min(length, 1e6))), std::min(o.min_submap_rings, o.submap_rings), o.submap_rings);
+}
+
 PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
                                    const PoseGraphOptions& options) {
   const PoseGraphOptions& o = options;
@@ -525,26 +535,60 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     }
   };
 
-  for (int first = 0; first < n_rings; first += o.submap_rings) {
-    int end = std::min(n_rings, first + o.submap_rings);
-    if (n_rings - end < o.submap_rings / 2) end = n_rings;  // no short last sub-map
-    submaps.push_back(buildSubmap(rings, first, end, inserter, robot, o));
-    if (end == n_rings) break;
-  }
-  const int n_submaps = static_cast<int>(submaps.size());
-  // Each sub-map against the one before it, from odometry's relative pose.
-  std::vector<SubmapMatch> previous(submaps.size());
-  for (int k = 1; k < n_submaps; ++k) {
-    const Pose2 rel = between(submaps[k - 1].anchor_odometry, submaps[k].anchor_odometry);
-    previous[k] = matchSubmaps(submaps[k - 1], submaps[k], rel, o);
-  }
+  // Sub-maps of `length` rings, and each matched against the one before it, from odometry's
+  // relative pose.
+  std::vector<SubmapMatch> previous;
+  auto makeSubmaps = [&](int length) {
+    submaps.clear();
+    for (int first = 0; first < n_rings; first += length) {
+      int end = std::min(n_rings, first + length);
+      if (n_rings - end < length / 2) end = n_rings;  // no short last sub-map
+      submaps.push_back(buildSubmap(rings, first, end, inserter, robot, o));
+      if (end == n_rings) break;
+    }
+    previous.assign(submaps.size(), SubmapMatch{});
+    for (size_t k = 1; k < submaps.size(); ++k) {
+      const Pose2 rel = between(submaps[k - 1].anchor_odometry, submaps[k].anchor_odometry);
+      previous[k] = matchSubmaps(submaps[k - 1], submaps[k], rel, o);
+    }
+  };
+  makeSubmaps(o.submap_rings);
+  result.submap_rings = o.submap_rings;
   result.odometry_noise = o.odometry_noise;
   if (o.estimate_odometry_noise) {
-    if (const auto estimated = estimateOdometryNoise(rings, submaps, previous, o)) {
+    // The headings the noise is estimated from: the walls' directions between sub-maps 1, 2, 4,
+    // ... apart, searched around odometry's relative heading (no bias, and the longer spans show
+    // drift best); with too few of them, the matches of each sub-map against the one before
+    // (biased a little on smooth walls, which reads as drift).
+    std::vector<HeadingObservation> from_matches, from_directions;
+    const double pair_sigma = std::sqrt(2.0 * o.direction_bias_sigma_rad * o.direction_bias_sigma_rad +
+                                        o.direction_sigma_rad * o.direction_sigma_rad);
+    for (int k = 1; k < static_cast<int>(submaps.size()); ++k) {
+      if (previous[k].accepted) from_matches.push_back(HeadingObservation{k - 1, k, previous[k].pose.phi, o.match_sigma_phi_rad});
+      if (!(o.direction_sigma_rad > 0.0)) continue;
+      for (int gap = 1; k - gap >= 0; gap *= 2) {
+        const int i = k - gap;
+        const double guess = wrapPi(submaps[k].anchor_odometry.phi - submaps[i].anchor_odometry.phi);
+        const DirectionMatch d = matchWallDirections(submaps[i], submaps[k], guess, o.direction_window_rad);
+        if (d.accepted && d.similarity >= o.min_direction_similarity)
+          from_directions.push_back(HeadingObservation{i, k, d.phi, pair_sigma});
+      }
+    }
+    const bool enough = from_directions.size() >= static_cast<size_t>(o.min_noise_samples);
+    if (const auto estimated = estimateOdometryNoise(rings, submaps, enough ? from_directions : from_matches, o)) {
       result.odometry_noise = *estimated;
       result.noise_estimated = true;
     }
   }
+  // Where odometry drifts, shorter sub-maps (its error within one is what a match cannot undo).
+  if (o.min_submap_rings > 0 && (result.noise_estimated || !o.estimate_odometry_noise)) {
+    const int length = submapLength(rings, result.odometry_noise, o);
+    if (length < o.submap_rings) {
+      makeSubmaps(length);
+      result.submap_rings = length;
+    }
+  }
+  const int n_submaps = static_cast<int>(submaps.size());
   PoseGraphOptions with_noise = o;
   with_noise.odometry_noise = result.odometry_noise;
 
@@ -597,11 +641,26 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   result.submaps = static_cast<int>(submaps.size());
   // Heading from the walls' directions: each sub-map against those 1, 2, 4, 8, ... before it,
   // from the graph's estimate so far (odometry's heading drifts without bound over a long run;
-  // the walls of one building keep their directions, seen together or not).
+  // the walls of one building keep their directions, seen together or not). A sub-map's
+  // histogram is a little off by itself (the learned walls seen from its few viewpoints), the
+  // same in every pair it is in: so each sub-map has a node of its own for the frame its walls
+  // give, tied to its pose's heading by that error (direction_bias_sigma_rad), and the pairs
+  // constrain those nodes. One sub-map's error then cannot turn all the others; the first
+  // sub-map's least of all, which would turn the whole map.
   if (o.direction_sigma_rad > 0.0 && submaps.size() > 1) {
     if (!match_edges.empty()) optimise(1);
-    Eigen::Matrix3d information = Eigen::Matrix3d::Zero();
-    information(2, 2) = 1.0 / (o.direction_sigma_rad * o.direction_sigma_rad);
+    Eigen::Matrix3d bias = Eigen::Matrix3d::Zero(), pair = Eigen::Matrix3d::Zero();
+    bias(2, 2) = 1.0 / (o.direction_bias_sigma_rad * o.direction_bias_sigma_rad);
+    pair(2, 2) = 1.0 / (o.direction_sigma_rad * o.direction_sigma_rad);
+    std::vector<int> frame(n_submaps, -1);  // per sub-map, its frame's node (-1: none yet)
+    auto frameOf = [&](int k) {
+      if (frame[k] < 0) {
+        frame[k] = static_cast<int>(estimate.size());
+        estimate.push_back(Pose2{0.0, 0.0, estimate[k].phi});
+        edges.push_back(GraphEdge{k, frame[k], Pose2{0.0, 0.0, 0.0}, bias});
+      }
+      return frame[k];
+    };
     for (int k = 1; k < n_submaps; ++k) {
       for (int gap = 1; k - gap >= 0; gap *= 2) {
         const int i = k - gap;
@@ -611,8 +670,8 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
           ++result.rejected_directions;
           continue;
         }
-        edges.push_back(GraphEdge{i, k, Pose2{0.0, 0.0, d.phi}, information});
-        match_edges.push_back(MatchEdge{edges.size() - 1, information, false, false, true});
+        edges.push_back(GraphEdge{frameOf(i), frameOf(k), Pose2{0.0, 0.0, d.phi}, pair});
+        match_edges.push_back(MatchEdge{edges.size() - 1, pair, false, false, true});
       }
     }
   }

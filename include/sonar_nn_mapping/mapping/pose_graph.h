@@ -39,6 +39,11 @@ struct PoseGraphOptions {
   double match_sigma_phi_rad = 1.6 * M_PI / 180.0;
   double min_estimated_noise = 1e-5, max_estimated_noise = 0.3;
   int submap_rings = 45;          ///< rings per sub-map (fewer when the log ends)
+  /// Fewer rings per sub-map where odometry drifts (submapLength()), down to this many (0: always
+  /// submap_rings): with the odometry noise estimated (or given), the sub-maps are made again
+  /// as long as odometry's heading error from a sub-map's middle to either end stays within a
+  /// match's (match_sigma_phi_rad).
+  int min_submap_rings = 20;
   double resolution_m = 0.05;     ///< the sub-maps' cell size
   /// The match's search around the current estimate of a sub-map's pose relative to another:
   /// +- this far per axis, coarse steps of coarse_step_xy_m / coarse_step_phi_rad, then a
@@ -100,10 +105,12 @@ struct PoseGraphOptions {
   /// Heading constraints from the walls' directions (matchWallDirections()): each sub-map
   /// against those 1, 2, 4, 8, ... before it, searched +-direction_window_rad around the graph's
   /// estimate, used where the histograms' correlation peaks inside the window at a similarity
-  /// of at least min_direction_similarity; each such constraint's standard deviation
-  /// (0: none). On validation plants with exact poses such a match's error is 2.5 degrees RMS,
-  /// with no bias.
-  double direction_sigma_rad = 3.0 * M_PI / 180.0;
+  /// of at least min_direction_similarity. Their error, on validation plants with exact poses
+  /// (2.7 degrees RMS, no bias), is in two parts: each sub-map's own, the same in every pair it
+  /// is in (direction_bias_sigma_rad, 1.8 degrees), and each pair's (direction_sigma_rad, 1.2
+  /// degrees; 0: no such constraints).
+  double direction_sigma_rad = 1.2 * M_PI / 180.0;
+  double direction_bias_sigma_rad = 1.8 * M_PI / 180.0;
   double direction_window_rad = 20.0 * M_PI / 180.0;
   double min_direction_similarity = 0.6;
 };
@@ -119,6 +126,7 @@ struct ConsistencyVerdict {
 struct PoseGraphResult {
   std::vector<Pose2> poses;  ///< per ring given, the corrected pose (map frame: odometry's at the first ring)
   int submaps = 0;
+  int submap_rings = 0;        ///< rings per sub-map used (PoseGraphOptions::min_submap_rings)
   int sequential_matches = 0;  ///< match constraints between sub-maps adjacent in time (1 or 2 apart)
   int loop_matches = 0;        ///< match constraints between sub-maps further apart in time
   int rejected_matches = 0;    ///< matches tried and not used (too little overlap or agreement, or dropped as outliers)
@@ -186,11 +194,18 @@ Eigen::Vector3d edgeResidual(const GraphEdge& edge, const Pose2& from, const Pos
 /// information (Gauss-Newton, sparse).
 void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& poses, int max_iterations = 20);
 
+/// A measured relative heading between two sub-maps (`to` after `from`): the heading of `to`'s
+/// anchor in `from`'s frame, with its standard deviation.
+struct HeadingObservation {
+  int from = 0, to = 0;
+  double phi = 0.0, sigma_rad = 0.0;
+};
 /// PoseGraphOptions::estimate_odometry_noise: the noise level (a1 = .. = a4) of most likelihood
-/// for the residuals of `previous[k]` (sub-map k matched against k - 1 from odometry's relative
-/// pose; entry 0 unused); none with fewer than options.min_noise_samples accepted matches.
+/// for the observations' residuals against odometry's relative headings; none with fewer than
+/// options.min_noise_samples observations.
 std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<SonarRing>& rings, const std::vector<Submap>& submaps,
-                                                           const std::vector<SubmapMatch>& previous, const PoseGraphOptions& options);
+                                                           const std::vector<HeadingObservation>& observations,
+                                                           const PoseGraphOptions& options);
 
 /// How well the map of the first half of the rings, placed at `poses`, and the map of the second
 /// half agree: the sum over each half's informative cells (log-odds, clamped) of the other
@@ -204,6 +219,11 @@ double halvesConsistency(const std::vector<SonarRing>& rings, const std::vector<
 /// stand unless the corrected ones agree strictly better.
 ConsistencyVerdict checkConsistency(const std::vector<SonarRing>& rings, const std::vector<Pose2>& corrected,
                                     const RingInserter& inserter, const RobotConfig& robot, const PoseGraphOptions& options);
+
+/// The rings per sub-map for odometry of this noise (PoseGraphOptions::min_submap_rings): twice
+/// match_sigma_phi_rad squared over odometry's heading variance per ring on average, within
+/// [min_submap_rings, submap_rings].
+int submapLength(const std::vector<SonarRing>& rings, const std::array<double, 4>& noise, const PoseGraphOptions& options);
 
 /// The whole correction: sub-maps, matches, optimisation (optimisePoseGraph()), the consistency
 /// check (PoseGraphOptions::check_consistency), and per ring the corrected pose.
