@@ -459,6 +459,16 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     const nlohmann::json no_directions = nlohmann::json::parse(no_directions_in);
     EXPECT_EQ(no_directions["pose_graph"]["direction_matches"].get<int>(), 0);
     EXPECT_EQ(no_directions["pose_graph"]["rejected_directions"].get<int>(), 0);
+    // Given odometry this noisy, the sub-maps are made again as short as --min-submap-rings
+    // allows; --min-submap-rings 0 keeps --submap-rings.
+    for (const auto& [min_rings, expected] : {std::pair<std::string, int>{"20", 20}, {"0", PoseGraphOptions{}.submap_rings}}) {
+      const std::string out = run + "/noisy_" + min_rings;
+      ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", out, "--correct-poses", "--pose-graph", "--correction-noise",
+                          "0.03,0.03,0.03,0.03", "--min-submap-rings", min_rings}), 0);
+      std::ifstream in_summary(out + "/summary.json");
+      EXPECT_EQ(nlohmann::json::parse(in_summary)["pose_graph"]["submap_rings"].get<int>(), expected) << min_rings;
+    }
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--min-submap-rings", "20"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--direction-sigma", "3"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--direction-sigma", "-1"}), 0);
     EXPECT_FALSE(std::filesystem::exists(run + "/bad"));

@@ -65,6 +65,7 @@ struct MapOptions {
   int correction_lag = -1;  // -1: the default
   bool pose_graph = false;        ///< with correct_poses: sub-maps and a pose graph, offline
   int submap_rings = 0;           ///< 0: PoseGraphOptions' default
+  int min_submap_rings = -1;      ///< < 0: PoseGraphOptions' default; 0: always submap_rings
   double submap_window = -1.0;    ///< < 0: PoseGraphOptions' default window_sigmas
   double direction_sigma_deg = -1.0;  ///< < 0: PoseGraphOptions' default direction_sigma_rad; 0: none
   bool no_consistency_check = false;
@@ -347,6 +348,7 @@ void runMap(const MapOptions& o) {
       g.estimate_odometry_noise = false;  // given: not estimated from the run
     }
     if (o.submap_rings > 0) g.submap_rings = o.submap_rings;
+    if (o.min_submap_rings >= 0) g.min_submap_rings = o.min_submap_rings;
     if (o.submap_window >= 0.0) g.window_sigmas = o.submap_window;
     if (o.direction_sigma_deg >= 0.0) g.direction_sigma_rad = o.direction_sigma_deg * M_PI / 180.0;
     g.check_consistency = !o.no_consistency_check;
@@ -536,6 +538,13 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--submap-rings", o->submap_rings,
                   "With --pose-graph: rings per sub-map (default " + std::to_string(PoseGraphOptions{}.submap_rings) + ")")
       ->check(CLI::Range(2, 10000))
+      ->needs(pose_graph);
+  cmd->add_option("--min-submap-rings", o->min_submap_rings,
+                  "With --pose-graph: where the odometry noise (estimated or given) says odometry drifts, sub-maps are\n"
+                  "made again shorter, as long as its heading error from a sub-map's middle to either end stays within a\n"
+                  "match's, down to this many rings; 0: always --submap-rings (default " +
+                      std::to_string(PoseGraphOptions{}.min_submap_rings) + ")")
+      ->check(CLI::Range(0, 10000))
       ->needs(pose_graph);
   {
     std::ostringstream d;
