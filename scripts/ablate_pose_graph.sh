@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
-# The pose graph's sub-map size, on validation plants (random seeds 500-505; never an
-# evaluation seed), beside the other corrections: drifting B21 runs mapped with raw odometry,
-# the matcher, the particle filter and the pose graph with sub-maps of 30, 45 (the default)
-# and 60 rings. Then two validation corridors (written here, not presets) driven out and back:
-# the widened search window and the odometry noise that stands when it cannot be estimated.
+# The pose graph's parts, on validation plants (random seeds 500-517; never an evaluation
+# seed), beside the other corrections: drifting B21 runs mapped with raw odometry, the matcher,
+# the particle filter and the pose graph with sub-maps of up to 30, 45 (the default) and 60
+# rings, without the walls' directions and with sub-maps of fixed length. Then two validation
+# corridors (written here, not presets) driven out and back, exact odometry on twelve more
+# plants, and drifting runs on all eighteen with two noise seeds.
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() {
@@ -14,18 +15,22 @@ rough, mixed) with odometry noise a = 0, 0.01 and 0.03 on all four parameters (n
 and maps each run with the learned model: raw odometry, --correct-poses (the matcher),
 --correct-poses --particles 50 (the particle filter) and --correct-poses --pose-graph with
 --submap-rings 30, 45 (the default) and 60, and with 45 and the fixed search window
-(--submap-window 0) or without the consistency check (--no-consistency-check). Writes the mean balanced accuracy and RMS position
+(--submap-window 0), without the consistency check (--no-consistency-check), without the
+walls' directions (--direction-sigma 0), with sub-maps of fixed length (--min-submap-rings 0)
+or without both. Writes the mean balanced accuracy and RMS position
 and heading errors per noise level as a markdown table to OUT_MD (default:
 WORK_DIR/pose_graph.md) and stdout.
 Then drives two validation corridors (9 m x 1.8 m rough with door recesses; 8 m x 2.1 m
 smooth with a rough stretch and a column) out and back with a = 0, 0.01 and 0.03 and noise
-seeds 1-3, and maps each run with raw odometry and the pose graph: by default, with the fixed
-search window (--submap-window 0), and with the odometry noise fixed at 0.001 and 0.01 (these
-short runs have too few matches to estimate it, so the default 0.003 stands otherwise). The
+seeds 1-3, and maps each run with raw odometry and the pose graph: by default, without the
+check, with the fixed search window (--submap-window 0), without the walls' directions, and
+with the odometry noise fixed at 0.001 and 0.01. The
 second table gives the mean gap between the two passes' walls, RMS position error and
 balanced accuracy. Last, twelve more validation plants (seeds 506-517) with exact odometry:
-raw, the pose graph (45- and 30-ring sub-maps) and without the consistency check (what it costs
-where there is nothing to correct). About 15 minutes on 2 cores.
+raw, the pose graph (45- and 30-ring sub-maps), without the consistency check and without the
+walls' directions (what they cost where there is nothing to correct). Last, drifting runs
+(a = 0.01 and 0.03, noise seeds 1 and 2) on all eighteen plants: raw, the pose graph, without the
+walls' directions, with sub-maps of fixed length, and without both. About 25 minutes on 2 cores.
   WORK_DIR  where the runs go (default: out/pose_graph); runs already there are reused
 EOF2
 }
@@ -37,7 +42,7 @@ SONAR_NN="$ROOT/scripts/sonar_nn"
 mkdir -p "$WORK"
 PLANTS="500:smooth 501:rough 502:mixed 503:smooth 504:rough 505:mixed"
 NOISE="0 0.01 0.03"
-ARMS="raw matched filtered graph30 graph45 graph60 fixed45 unchecked45"
+ARMS="raw matched filtered graph30 graph45 graph60 fixed45 unchecked45 nodirections45 constlen45 neither45"
 arm_options() {
   case "$1" in
     raw) ;;
@@ -46,6 +51,9 @@ arm_options() {
     graph*) echo "--correct-poses --pose-graph --submap-rings ${1#graph}" ;;
     fixed*) echo "--correct-poses --pose-graph --submap-rings ${1#fixed} --submap-window 0" ;;
     unchecked*) echo "--correct-poses --pose-graph --submap-rings ${1#unchecked} --no-consistency-check" ;;
+    nodirections*) echo "--correct-poses --pose-graph --submap-rings ${1#nodirections} --direction-sigma 0" ;;
+    constlen*) echo "--correct-poses --pose-graph --submap-rings ${1#constlen} --min-submap-rings 0" ;;
+    neither*) echo "--correct-poses --pose-graph --submap-rings ${1#neither} --direction-sigma 0 --min-submap-rings 0" ;;
   esac
 }
 for p in $PLANTS; do
@@ -73,7 +81,10 @@ work, plants, noise, arms = sys.argv[1], [p.split(":")[0] for p in sys.argv[2].s
 names = {"raw": "raw odometry", "matched": "matched (`--correct-poses`)", "filtered": "filtered (`--particles 50`)",
          "graph30": "pose graph, 30-ring sub-maps", "graph45": "pose graph, 45-ring sub-maps (default)",
          "graph60": "pose graph, 60-ring sub-maps", "fixed45": "pose graph, 45-ring sub-maps, fixed window (`--submap-window 0`)",
-         "unchecked45": "pose graph, 45-ring sub-maps, no consistency check (`--no-consistency-check`)"}
+         "unchecked45": "pose graph, 45-ring sub-maps, no consistency check (`--no-consistency-check`)",
+         "nodirections45": "pose graph, 45-ring sub-maps, without the walls' directions (`--direction-sigma 0`)",
+         "constlen45": "pose graph, sub-maps of 45 rings always (`--min-submap-rings 0`)",
+         "neither45": "pose graph, 45 rings always, without the walls' directions"}
 print("| correction | " + " | ".join("a = %s: BA, RMS position (m), RMS heading (deg)" % a for a in noise) + " | mean BA |")
 print("|---|" + "---|" * len(noise) + "---|")
 for arm in arms:
@@ -125,7 +136,7 @@ start: [0.7, 1.0, 0]
 EOF2
 printf '0.7 0.9 0\n8.3 0.9\n0.7 0.9\n' > "$C/c1-waypoints.txt"
 printf '0.7 1.0 0\n7.3 1.0\n0.7 1.0\n' > "$C/c2-waypoints.txt"
-CORRIDOR_ARMS="raw graph unchecked fixed noise0.001 noise0.01"
+CORRIDOR_ARMS="raw graph unchecked fixed nodirections noise0.001 noise0.01"
 corridor_options() {
   case "$1" in
     raw) ;;
@@ -133,6 +144,9 @@ corridor_options() {
     unchecked) echo "--correct-poses --pose-graph --no-consistency-check" ;;
     graph30) echo "--correct-poses --pose-graph --submap-rings 30" ;;
     fixed) echo "--correct-poses --pose-graph --submap-window 0" ;;
+    nodirections) echo "--correct-poses --pose-graph --direction-sigma 0" ;;
+    fixedlength) echo "--correct-poses --pose-graph --min-submap-rings 0" ;;
+    neither) echo "--correct-poses --pose-graph --direction-sigma 0 --min-submap-rings 0" ;;
     noise*) n=${1#noise}; echo "--correct-poses --pose-graph --correction-noise $n,$n,$n,$n" ;;
   esac
 }
@@ -165,6 +179,7 @@ import out_and_back
 corridors = {"c1": (1.8, 1.0, 7.5), "c2": (2.1, 1.0, 6.5)}
 names = {"raw": "raw odometry", "graph": "pose graph (default)", "unchecked": "pose graph, no consistency check",
          "fixed": "pose graph, fixed window (`--submap-window 0`)",
+         "nodirections": "pose graph, without the walls' directions (`--direction-sigma 0`)",
          "noise0.001": "pose graph, noise 0.001", "noise0.01": "pose graph, noise 0.01"}
 def gap(d, arm, width, x0, x1):
     xs = [x0 + 0.25 * k for k in range(int(round((x1 - x0) / 0.25)) + 1)]
@@ -189,7 +204,7 @@ PY
 
 # Exact odometry on more validation plants: what the graph costs where there is nothing to correct.
 E="$WORK/exact"
-EXACT_ARMS="raw graph graph30 unchecked"
+EXACT_ARMS="raw graph graph30 unchecked nodirections"
 EXACT_SEEDS="506 507 508 509 510 511 512 513 514 515 516 517"
 SURFACES=(smooth rough mixed)
 for seed in $EXACT_SEEDS; do
@@ -212,7 +227,7 @@ echo "ablate_pose_graph: exact odometry on seeds 506-517" >&2
 import json, statistics, sys
 work, seeds, arms = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
 names = {"raw": "raw odometry", "graph": "pose graph (default)", "graph30": "pose graph, 30-ring sub-maps",
-         "unchecked": "pose graph, no consistency check"}
+         "unchecked": "pose graph, no consistency check", "nodirections": "pose graph, without the walls' directions"}
 print()
 print("| exact odometry, validation seeds 506-517 | mean BA | worst BA change against raw | plants losing more than 0.005 | mean RMS position (m) |")
 print("|---|---|---|---|---|")
@@ -222,4 +237,51 @@ for arm in arms:
     change = [runs[s]["balanced_accuracy"] - raw[s] for s in seeds]
     print("| %s | %.4f | %+.4f | %d | %.3f |" % (names[arm], statistics.mean(r["balanced_accuracy"] for r in runs.values()), min(change),
                                               sum(c < -0.005 for c in change), statistics.mean(r["rms_position_error_m"] for r in runs.values())))
+PY
+
+# Drifting runs on all eighteen validation plants, two noise seeds: the walls' directions and
+# the sub-maps' length.
+D="$WORK/drifting"
+DRIFT_ARMS="raw graph nodirections fixedlength neither"
+DRIFT_NOISE="0.01 0.03"
+DRIFT_PLANTS=""
+for p in $PLANTS; do DRIFT_PLANTS="$DRIFT_PLANTS ${p%%:*}:$WORK/plant-${p%%:*}"; done
+for seed in $EXACT_SEEDS; do DRIFT_PLANTS="$DRIFT_PLANTS $seed:$E/plant-$seed"; done
+for entry in $DRIFT_PLANTS; do
+  seed=${entry%%:*}; p=${entry#*:}
+  for a in $DRIFT_NOISE; do
+    for s in 1 2; do
+      run="$D/$seed/a$a-s$s/run"
+      [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$p/plant.yaml" --seed "$s" --odometry-noise "$a,$a,$a,$a" \
+        --out "$run" > /dev/null
+      for arm in $DRIFT_ARMS; do
+        m="$D/$seed/a$a-s$s/$arm"
+        [ -f "$m/score.json" ] && continue
+        # shellcheck disable=SC2046
+        "$SONAR_NN" map --rawlog "$run/run.rawlog" $(corridor_options "$arm") --out "$m" > /dev/null
+        "$SONAR_NN" eval --map "$m/map.yaml" --truth "$p/truth.yaml" --trajectory "$run/truth_path.txt" \
+          --estimated-trajectory "$m/trajectory.txt" > "$m/score.json.tmp" 2> /dev/null
+        mv "$m/score.json.tmp" "$m/score.json"
+      done
+    done
+  done
+done
+echo "ablate_pose_graph: drifting runs on seeds 500-517" >&2
+/usr/bin/python3 - "$D" "$DRIFT_PLANTS" "$DRIFT_NOISE" "$DRIFT_ARMS" <<'PY' | tee -a "$OUT"
+import json, statistics, sys
+work, plants, noise, arms = sys.argv[1], [p.split(":")[0] for p in sys.argv[2].split()], sys.argv[3].split(), sys.argv[4].split()
+names = {"raw": "raw odometry", "graph": "pose graph (default)", "nodirections": "pose graph, without the walls' directions",
+         "fixedlength": "pose graph, sub-maps of 45 rings always", "neither": "pose graph, 45 rings always, without the walls' directions"}
+print()
+print("| drifting, validation seeds 500-517, noise seeds 1-2 | " +
+      " | ".join("a = %s: BA, worst BA, RMS position (m), RMS heading (deg)" % a for a in noise) + " |")
+print("|---|" + "---|" * len(noise))
+for arm in arms:
+    cells = []
+    for a in noise:
+        runs = [json.load(open("%s/%s/a%s-s%d/%s/score.json" % (work, seed, a, s, arm))) for seed in plants for s in (1, 2)]
+        cells.append("%.4f, %.3f, %.3f, %.2f" % (statistics.mean(r["balanced_accuracy"] for r in runs), min(r["balanced_accuracy"] for r in runs),
+                                                 statistics.mean(r["rms_position_error_m"] for r in runs),
+                                                 statistics.mean(r["rms_heading_error_deg"] for r in runs)))
+    print("| %s | %s |" % (names[arm], " | ".join(cells)))
 PY
