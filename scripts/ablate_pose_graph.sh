@@ -40,6 +40,17 @@ WORK="${1:-$ROOT/out/pose_graph}"
 OUT="${2:-$WORK/pose_graph.md}"
 SONAR_NN="$ROOT/scripts/sonar_nn"
 mkdir -p "$WORK"
+# map_and_score RUN_DIR TRUTH_YAML OUT_DIR [MAP OPTIONS...]: maps RUN_DIR/run.rawlog into OUT_DIR
+# and scores it (OUT_DIR/score.json, written last); an OUT_DIR already scored is kept.
+map_and_score() {
+  local run=$1 truth=$2 m=$3
+  shift 3
+  [ -f "$m/score.json" ] && return 0
+  "$SONAR_NN" map --rawlog "$run/run.rawlog" "$@" --out "$m" > /dev/null
+  "$SONAR_NN" eval --map "$m/map.yaml" --truth "$truth" --trajectory "$run/truth_path.txt" \
+    --estimated-trajectory "$m/trajectory.txt" > "$m/score.json.tmp" 2> /dev/null
+  mv "$m/score.json.tmp" "$m/score.json"
+}
 PLANTS="500:smooth 501:rough 502:mixed 503:smooth 504:rough 505:mixed"
 NOISE="0 0.01 0.03"
 ARMS="raw matched filtered graph30 graph45 graph60 fixed45 unchecked45 nodirections45 constlen45 neither45"
@@ -64,13 +75,8 @@ for p in $PLANTS; do
     [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$WORK/plant-$seed/plant.yaml" --seed 1 \
       --odometry-noise "$a,$a,$a,$a" --out "$run" > /dev/null
     for arm in $ARMS; do
-      m="$WORK/$seed/a$a/$arm"
-      [ -f "$m/score.json" ] && continue
       # shellcheck disable=SC2046
-      "$SONAR_NN" map --rawlog "$run/run.rawlog" $(arm_options "$arm") --out "$m" > /dev/null
-      "$SONAR_NN" eval --map "$m/map.yaml" --truth "$WORK/plant-$seed/truth.yaml" --trajectory "$run/truth_path.txt" \
-        --estimated-trajectory "$m/trajectory.txt" > "$m/score.json.tmp" 2> /dev/null
-      mv "$m/score.json.tmp" "$m/score.json"
+      map_and_score "$run" "$WORK/plant-$seed/truth.yaml" "$WORK/$seed/a$a/$arm" $(arm_options "$arm")
     done
   done
   echo "ablate_pose_graph: plant $seed" >&2
@@ -158,13 +164,8 @@ for c in c1 c2; do
       [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$C/$c/plant/plant.yaml" --trajectory "$C/$c-waypoints.txt" \
         --seed "$s" --odometry-noise "$a,$a,$a,$a" --out "$run" > /dev/null
       for arm in $CORRIDOR_ARMS; do
-        m="$C/$c/a$a-s$s/$arm"
-        [ -f "$m/score.json" ] && continue
         # shellcheck disable=SC2046
-        "$SONAR_NN" map --rawlog "$run/run.rawlog" $(corridor_options "$arm") --out "$m" > /dev/null
-        "$SONAR_NN" eval --map "$m/map.yaml" --truth "$C/$c/plant/truth.yaml" --trajectory "$run/truth_path.txt" \
-          --estimated-trajectory "$m/trajectory.txt" > "$m/score.json.tmp" 2> /dev/null
-        mv "$m/score.json.tmp" "$m/score.json"
+        map_and_score "$run" "$C/$c/plant/truth.yaml" "$C/$c/a$a-s$s/$arm" $(corridor_options "$arm")
       done
     done
   done
@@ -213,13 +214,8 @@ for seed in $EXACT_SEEDS; do
   run="$E/$seed/run"
   [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$p/plant.yaml" --seed 1 --out "$run" > /dev/null
   for arm in $EXACT_ARMS; do
-    m="$E/$seed/$arm"
-    [ -f "$m/score.json" ] && continue
     # shellcheck disable=SC2046
-    "$SONAR_NN" map --rawlog "$run/run.rawlog" $(corridor_options "$arm") --out "$m" > /dev/null
-    "$SONAR_NN" eval --map "$m/map.yaml" --truth "$p/truth.yaml" --trajectory "$run/truth_path.txt" \
-      --estimated-trajectory "$m/trajectory.txt" > "$m/score.json.tmp" 2> /dev/null
-    mv "$m/score.json.tmp" "$m/score.json"
+    map_and_score "$run" "$p/truth.yaml" "$E/$seed/$arm" $(corridor_options "$arm")
   done
 done
 echo "ablate_pose_graph: exact odometry on seeds 506-517" >&2
@@ -255,13 +251,8 @@ for entry in $DRIFT_PLANTS; do
       [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$p/plant.yaml" --seed "$s" --odometry-noise "$a,$a,$a,$a" \
         --out "$run" > /dev/null
       for arm in $DRIFT_ARMS; do
-        m="$D/$seed/a$a-s$s/$arm"
-        [ -f "$m/score.json" ] && continue
         # shellcheck disable=SC2046
-        "$SONAR_NN" map --rawlog "$run/run.rawlog" $(corridor_options "$arm") --out "$m" > /dev/null
-        "$SONAR_NN" eval --map "$m/map.yaml" --truth "$p/truth.yaml" --trajectory "$run/truth_path.txt" \
-          --estimated-trajectory "$m/trajectory.txt" > "$m/score.json.tmp" 2> /dev/null
-        mv "$m/score.json.tmp" "$m/score.json"
+        map_and_score "$run" "$p/truth.yaml" "$D/$seed/a$a-s$s/$arm" $(corridor_options "$arm")
       done
     done
   done
