@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The pose graph's parts, on validation plants (random seeds 500-517; never an evaluation
+# The pose graph's parts, on validation plants (random seeds 500-535; never an evaluation
 # seed), beside the other corrections: drifting B21 runs mapped with raw odometry, the matcher,
 # the particle filter and the pose graph with sub-maps of up to 30, 45 (the default) and 60
 # rings, without the walls' directions and with sub-maps of fixed length. Then two validation
-# corridors (written here, not presets) driven out and back, exact odometry on twelve more
+# corridors (written here, not presets) driven out and back, exact odometry on thirty more
 # plants, and drifting runs on all eighteen with two noise seeds.
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -26,9 +26,10 @@ seeds 1-3, and maps each run with raw odometry and the pose graph: by default, w
 check, with the fixed search window (--submap-window 0), without the walls' directions, and
 with the odometry noise fixed at 0.001 and 0.01. The
 second table gives the mean gap between the two passes' walls, RMS position error and
-balanced accuracy. Last, twelve more validation plants (seeds 506-517) with exact odometry:
-raw, the pose graph (45- and 30-ring sub-maps), without the consistency check and without the
-walls' directions (what they cost where there is nothing to correct). Last, drifting runs
+balanced accuracy. Then thirty more validation plants (seeds 506-535) with exact odometry:
+raw, the pose graph (45- and 30-ring sub-maps), without the consistency check, without the
+walls' directions, and without them with sub-maps of fixed length (what each costs where there
+is nothing to correct; seeds 518-535 were added after the walls' directions were chosen). Last, drifting runs
 (a = 0.01 and 0.03, noise seeds 1 and 2) on all eighteen plants: raw, the pose graph, without the
 walls' directions, with sub-maps of fixed length, and without both. About 25 minutes on 2 cores.
   WORK_DIR  where the runs go (default: out/pose_graph); runs already there are reused
@@ -205,8 +206,8 @@ PY
 
 # Exact odometry on more validation plants: what the graph costs where there is nothing to correct.
 E="$WORK/exact"
-EXACT_ARMS="raw graph graph30 unchecked nodirections"
-EXACT_SEEDS="506 507 508 509 510 511 512 513 514 515 516 517"
+EXACT_ARMS="raw graph graph30 unchecked nodirections neither"
+EXACT_SEEDS="$(seq -s " " 506 535)"
 SURFACES=(smooth rough mixed)
 for seed in $EXACT_SEEDS; do
   p="$E/plant-$seed"
@@ -218,14 +219,15 @@ for seed in $EXACT_SEEDS; do
     map_and_score "$run" "$p/truth.yaml" "$E/$seed/$arm" $(corridor_options "$arm")
   done
 done
-echo "ablate_pose_graph: exact odometry on seeds 506-517" >&2
+echo "ablate_pose_graph: exact odometry on seeds 506-535" >&2
 /usr/bin/python3 - "$E" "$EXACT_SEEDS" "$EXACT_ARMS" <<'PY' | tee -a "$OUT"
 import json, statistics, sys
 work, seeds, arms = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
 names = {"raw": "raw odometry", "graph": "pose graph (default)", "graph30": "pose graph, 30-ring sub-maps",
-         "unchecked": "pose graph, no consistency check", "nodirections": "pose graph, without the walls' directions"}
+         "unchecked": "pose graph, no consistency check", "nodirections": "pose graph, without the walls' directions",
+         "neither": "pose graph, 45 rings always, without the walls' directions"}
 print()
-print("| exact odometry, validation seeds 506-517 | mean BA | worst BA change against raw | plants losing more than 0.005 | mean RMS position (m) |")
+print("| exact odometry, validation seeds 506-535 | mean BA | worst BA change against raw | plants losing more than 0.005 | mean RMS position (m) |")
 print("|---|---|---|---|---|")
 raw = {s: json.load(open("%s/%s/raw/score.json" % (work, s)))["balanced_accuracy"] for s in seeds}
 for arm in arms:
@@ -242,7 +244,7 @@ DRIFT_ARMS="raw graph nodirections fixedlength neither"
 DRIFT_NOISE="0.01 0.03"
 DRIFT_PLANTS=""
 for p in $PLANTS; do DRIFT_PLANTS="$DRIFT_PLANTS ${p%%:*}:$WORK/plant-${p%%:*}"; done
-for seed in $EXACT_SEEDS; do DRIFT_PLANTS="$DRIFT_PLANTS $seed:$E/plant-$seed"; done
+for seed in $(seq 506 517); do DRIFT_PLANTS="$DRIFT_PLANTS $seed:$E/plant-$seed"; done
 for entry in $DRIFT_PLANTS; do
   seed=${entry%%:*}; p=${entry#*:}
   for a in $DRIFT_NOISE; do
