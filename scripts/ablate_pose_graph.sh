@@ -86,10 +86,10 @@ done
 import json, statistics, sys
 work, plants, noise, arms = sys.argv[1], [p.split(":")[0] for p in sys.argv[2].split()], sys.argv[3].split(), sys.argv[4].split()
 names = {"raw": "raw odometry", "matched": "matched (`--correct-poses`)", "filtered": "filtered (`--particles 50`)",
-         "graph30": "pose graph, 30-ring sub-maps", "graph45": "pose graph, 45-ring sub-maps (default)",
-         "graph60": "pose graph, 60-ring sub-maps", "fixed45": "pose graph, 45-ring sub-maps, fixed window (`--submap-window 0`)",
-         "unchecked45": "pose graph, 45-ring sub-maps, no consistency check (`--no-consistency-check`)",
-         "nodirections45": "pose graph, 45-ring sub-maps, without the walls' directions (`--direction-sigma 0`)",
+         "graph30": "pose graph, sub-maps of up to 30 rings", "graph45": "pose graph, up to 45 rings (default)",
+         "graph60": "pose graph, up to 60 rings", "fixed45": "pose graph, up to 45 rings, fixed window (`--submap-window 0`)",
+         "unchecked45": "pose graph, up to 45 rings, no consistency check (`--no-consistency-check`)",
+         "nodirections45": "pose graph, up to 45 rings, without the walls' directions (`--direction-sigma 0`)",
          "constlen45": "pose graph, sub-maps of 45 rings always (`--min-submap-rings 0`)",
          "neither45": "pose graph, 45 rings always, without the walls' directions"}
 print("| correction | " + " | ".join("a = %s: BA, RMS position (m), RMS heading (deg)" % a for a in noise) + " | mean BA |")
