@@ -1,8 +1,9 @@
 // Correcting odometry drift offline with sub-maps and a pose graph: the rings are grouped into
 // short sub-maps (odometry is good over a few tens of rings), each sub-map is matched against
-// the sub-maps near it, before it in time or long before (a loop closed), and the sub-maps'
-// poses are optimised over odometry's and the matches' constraints. Each ring is then placed
-// by its sub-maps' corrections, and the map is made again at those poses.
+// the sub-maps near it, before it in time or long before (a loop closed), its walls' directions
+// are compared with those of sub-maps further back (a heading, whether they overlap or not),
+// and the sub-maps' poses are optimised over odometry's constraints and these. Each ring is then
+// placed by its sub-maps' corrections, and the map is made again at those poses.
 #pragma once
 
 #include <Eigen/Core>
