@@ -315,9 +315,6 @@ DirectionMatch matchWallDirections(const Submap& target, const Submap& source, d
   const double y0 = c[best - 1], y1 = c[best], y2 = c[best + 1], den = y0 - 2 * y1 + y2;
   const double off = den < 0 ? std::clamp(0.5 * (y0 - y2) / den, -0.5, 0.5) : 0.0;
   m.phi = wrapPi((g + best - w + off) * bin);
-  // Of the window's range of correlation, how far the peak stands above the lowest.
-  const double lo = *std::min_element(c.begin(), c.end());
-  m.contrast = y1 > 0 ? (y1 - lo) / y1 : 0.0;
   m.accepted = true;
   return m;
 }

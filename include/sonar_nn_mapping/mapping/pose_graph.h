@@ -168,7 +168,6 @@ struct Submap {
 struct DirectionMatch {
   double phi = 0.0;         ///< the source's heading in the target's frame
   double similarity = 0.0;  ///< the histograms' normalised correlation there, in [0, 1]
-  double contrast = 0.0;    ///< (peak - lowest in the window) / peak
   bool accepted = false;    ///< false: the peak lies on the window's edge (or no walls)
 };
 DirectionMatch matchWallDirections(const Submap& target, const Submap& source, double guess_phi, double window_rad);
