@@ -360,7 +360,7 @@ void runMap(const MapOptions& o) {
               << " loop-closing matches (" << result.rejected_matches << " rejected), " << result.direction_matches
               << " headings from the walls' directions (" << result.rejected_directions << " rejected), odometry noise "
               << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6)
-              << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few matches to estimate it)" : "")
+              << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few directions or matches to estimate it)" : "")
               << std::endl;
     if (g.check_consistency) {
       std::cout << "map: the run's halves agree " << std::setprecision(4) << result.consistency.corrected << " at the corrected poses, "

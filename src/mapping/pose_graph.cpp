@@ -549,6 +549,17 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
       previous[k] = matchSubmaps(submaps[k - 1], submaps[k], rel, o);
     }
   };
+  // The walls' directions of each sub-map against those 1, 2, 4, 8, ... before it, searched
+  // around guess(i, k) (sub-map k's heading in i's frame): use(i, k, match, usable).
+  auto matchDirectionPairs = [&](const auto& guess, const auto& use) {
+    for (int k = 1; k < static_cast<int>(submaps.size()); ++k) {
+      for (int gap = 1; k - gap >= 0; gap *= 2) {
+        const int i = k - gap;
+        const DirectionMatch d = matchWallDirections(submaps[i], submaps[k], guess(i, k), o.direction_window_rad);
+        use(i, k, d, d.accepted && d.similarity >= o.min_direction_similarity);
+      }
+    }
+  };
   makeSubmaps(o.submap_rings);
   result.submap_rings = o.submap_rings;
   result.odometry_noise = o.odometry_noise;
@@ -562,14 +573,13 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
                                         o.direction_sigma_rad * o.direction_sigma_rad);
     for (int k = 1; k < static_cast<int>(submaps.size()); ++k) {
       if (previous[k].accepted) from_matches.push_back(HeadingObservation{k - 1, k, previous[k].pose.phi, o.match_sigma_phi_rad});
-      if (!(o.direction_sigma_rad > 0.0)) continue;
-      for (int gap = 1; k - gap >= 0; gap *= 2) {
-        const int i = k - gap;
-        const double guess = wrapPi(submaps[k].anchor_odometry.phi - submaps[i].anchor_odometry.phi);
-        const DirectionMatch d = matchWallDirections(submaps[i], submaps[k], guess, o.direction_window_rad);
-        if (d.accepted && d.similarity >= o.min_direction_similarity)
-          from_directions.push_back(HeadingObservation{i, k, d.phi, pair_sigma});
-      }
+    }
+    if (o.direction_sigma_rad > 0.0) {
+      matchDirectionPairs(
+          [&](int i, int k) { return wrapPi(submaps[k].anchor_odometry.phi - submaps[i].anchor_odometry.phi); },
+          [&](int i, int k, const DirectionMatch& d, bool usable) {
+            if (usable) from_directions.push_back(HeadingObservation{i, k, d.phi, pair_sigma});
+          });
     }
     const bool enough = from_directions.size() >= static_cast<size_t>(o.min_noise_samples);
     if (const auto estimated = estimateOdometryNoise(rings, submaps, enough ? from_directions : from_matches, o)) {
@@ -658,19 +668,15 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
       }
       return frame[k];
     };
-    for (int k = 1; k < n_submaps; ++k) {
-      for (int gap = 1; k - gap >= 0; gap *= 2) {
-        const int i = k - gap;
-        const double guess = wrapPi(estimate[k].phi - estimate[i].phi);
-        const DirectionMatch d = matchWallDirections(submaps[i], submaps[k], guess, o.direction_window_rad);
-        if (!d.accepted || d.similarity < o.min_direction_similarity) {
-          ++result.rejected_directions;
-          continue;
-        }
-        edges.push_back(GraphEdge{frameOf(i), frameOf(k), Pose2{0.0, 0.0, d.phi}, pair});
-        match_edges.push_back(MatchEdge{edges.size() - 1, pair, false, false, true});
-      }
-    }
+    matchDirectionPairs([&](int i, int k) { return wrapPi(estimate[k].phi - estimate[i].phi); },
+                        [&](int i, int k, const DirectionMatch& d, bool usable) {
+                          if (!usable) {
+                            ++result.rejected_directions;
+                            return;
+                          }
+                          edges.push_back(GraphEdge{frameOf(i), frameOf(k), Pose2{0.0, 0.0, d.phi}, pair});
+                          match_edges.push_back(MatchEdge{edges.size() - 1, pair, false, false, true});
+                        });
   }
   if (submaps.size() > 1) {
     optimise(o.robust_rounds);
