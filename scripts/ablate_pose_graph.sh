@@ -31,7 +31,9 @@ raw, the pose graph (45- and 30-ring sub-maps), without the consistency check, w
 walls' directions, and without them with sub-maps of fixed length (what each costs where there
 is nothing to correct; seeds 518-535 were added after the walls' directions were chosen). Last, drifting runs
 (a = 0.01 and 0.03, noise seeds 1 and 2) on all eighteen plants: raw, the pose graph, without the
-walls' directions, with sub-maps of fixed length, and without both. About 25 minutes on 2 cores.
+walls' directions, with sub-maps of fixed length, and without both; besides the RMS position
+error, what is left of it after the turn and shift that best fit the path onto the true one
+(the path's own shape error) and that turn. About 25 minutes on 2 cores.
   WORK_DIR  where the runs go (default: out/pose_graph); runs already there are reused
 EOF2
 }
@@ -267,14 +269,16 @@ names = {"raw": "raw odometry", "graph": "pose graph (default)", "nodirections":
          "fixedlength": "pose graph, sub-maps of 45 rings always", "neither": "pose graph, 45 rings always, without the walls' directions"}
 print()
 print("| drifting, validation seeds 500-517, noise seeds 1-2 | " +
-      " | ".join("a = %s: BA, worst BA, RMS position (m), RMS heading (deg)" % a for a in noise) + " |")
+      " | ".join("a = %s: BA, worst BA, RMS position (m), after the best turn and shift (m), size of that turn (deg), RMS heading (deg)" % a
+                 for a in noise) + " |")
 print("|---|" + "---|" * len(noise))
 for arm in arms:
     cells = []
     for a in noise:
         runs = [json.load(open("%s/%s/a%s-s%d/%s/score.json" % (work, seed, a, s, arm))) for seed in plants for s in (1, 2)]
-        cells.append("%.4f, %.3f, %.3f, %.2f" % (statistics.mean(r["balanced_accuracy"] for r in runs), min(r["balanced_accuracy"] for r in runs),
-                                                 statistics.mean(r["rms_position_error_m"] for r in runs),
-                                                 statistics.mean(r["rms_heading_error_deg"] for r in runs)))
+        cells.append("%.4f, %.3f, %.3f, %.3f, %.2f, %.2f" % (
+            statistics.mean(r["balanced_accuracy"] for r in runs), min(r["balanced_accuracy"] for r in runs),
+            statistics.mean(r["rms_position_error_m"] for r in runs), statistics.mean(r["rms_position_error_aligned_m"] for r in runs),
+            statistics.mean(abs(r["alignment_turn_deg"]) for r in runs), statistics.mean(r["rms_heading_error_deg"] for r in runs)))
     print("| %s | %s |" % (names[arm], " | ".join(cells)))
 PY

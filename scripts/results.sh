@@ -398,7 +398,10 @@ print("pose between them (`--submap-window`, default 3; 0: the fixed window), an
 print("check (the corrected poses kept only if the maps of the run's two halves agree better at them than at odometry's;")
 print("`--no-consistency-check` keeps them regardless) was added after the third table's plants, on which the unchecked")
 print("graph once bent two smooth plants' exact trajectories by biased matches. The last table maps drifting runs on all")
-print("eighteen plants with two noise seeds: the walls' directions and the sub-maps' length, each without the other.\n")
+print("eighteen plants with two noise seeds: the walls' directions and the sub-maps' length, each without the other.")
+print("Its RMS position error is also given after the turn and shift that best fit each path onto the true one (`eval`'s")
+print("`rms_position_error_aligned_m`, and that turn, `alignment_turn_deg`): about half of the graph's error, as of raw")
+print("odometry's, is a turn of the whole path (about 1.6 degrees); what is left is the path's own shape error.\n")
 print(open(os.path.join(work, "pose_graph.md")).read())
 
 print("## Pose correction (held-out plants)\n")

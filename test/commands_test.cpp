@@ -356,6 +356,15 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
                 noisy ? "0.03" : "0", rms[noisy], j["max_position_error_m"].get<double>(), j["rms_heading_error_deg"].get<double>(),
                 j["trajectory_poses"].get<size_t>());
     EXPECT_EQ(j["trajectory_poses"].get<size_t>(), poses.size());
+    // The best turn and shift can only take error away (no turn and no shift is one of them);
+    // drifting odometry's path is bent, so some is left.
+    const double aligned = j["rms_position_error_aligned_m"].get<double>();
+    std::printf("[ figures  ] after the best turn (%.3f deg) and shift: rms position error %.4f m\n",
+                j["alignment_turn_deg"].get<double>(), aligned);
+    EXPECT_LE(aligned, rms[noisy] + 1e-9);
+    if (noisy) {
+      EXPECT_GT(aligned, 0.01);
+    }
     // plant.yaml beside the truth names plant2's three doorways; the map leaves them open.
     ASSERT_EQ(j["doorways"].size(), 3u);
     if (!noisy) {

@@ -131,5 +131,38 @@ TEST(Doorways, ShareIsNaNWithoutDoorways) {
   EXPECT_DOUBLE_EQ(passableShare({DoorwayScore{"a", 1.0, true}, DoorwayScore{"b", 1.0, false}}), 0.5);
 }
 
+
+// The trajectory error, raw and after the best rigid fit: a path turned and shifted as a whole
+// is off by metres but has no shape error, and the fit finds the turn; noise on top of it stays
+// as shape error.
+TEST(TrajectoryError, AlignedErrorIsTheShapeErrorLeftAfterTheBestTurnAndShift) {
+  std::vector<TimedPose> truth, turned, bent;
+  const double turn = 3.0 * M_PI / 180.0, c = std::cos(turn), s = std::sin(turn);
+  for (int k = 0; k <= 200; ++k) {
+    const double t = 0.1 * k, a = 0.05 * k;
+    const Pose2 p{4.0 * std::cos(a), 2.0 * std::sin(a), a + M_PI / 2.0};
+    truth.push_back({t, p});
+    // The estimate: the truth turned by -3 degrees about (1, 1) and shifted by (0.3, -0.2).
+    const double dx = p.x - 1.0, dy = p.y - 1.0;
+    const Pose2 q{1.0 + c * dx + s * dy + 0.3, 1.0 - s * dx + c * dy - 0.2, p.phi - turn};
+    turned.push_back({t, q});
+    const double wobble = (k % 2 == 0 ? 1.0 : -1.0) * 0.05;  // 5 cm either side, alternately
+    bent.push_back({t, Pose2{q.x + wobble, q.y, q.phi}});
+  }
+  const TrajectoryError e = trajectoryError(turned, truth);
+  EXPECT_EQ(e.poses, truth.size());
+  EXPECT_GT(e.rms_position_m, 0.3);
+  EXPECT_LT(e.rms_position_aligned_m, 1e-9);
+  EXPECT_NEAR(e.alignment_turn_deg, 3.0, 1e-9);
+  EXPECT_NEAR(e.rms_heading_deg, 3.0, 1e-9);
+  const TrajectoryError w = trajectoryError(bent, truth);
+  EXPECT_NEAR(w.rms_position_aligned_m, 0.05, 0.002);
+  EXPECT_NEAR(w.alignment_turn_deg, 3.0, 0.05);
+  const TrajectoryError self = trajectoryError(truth, truth);
+  EXPECT_LT(self.rms_position_m, 1e-12);
+  EXPECT_LT(self.rms_position_aligned_m, 1e-12);
+  EXPECT_NEAR(self.alignment_turn_deg, 0.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace sonar_nn

@@ -75,6 +75,8 @@ void runEval(const EvalOptions& o) {
     j["rms_position_error_m"] = t.rms_position_m;
     j["max_position_error_m"] = t.max_position_m;
     j["rms_heading_error_deg"] = t.rms_heading_deg;
+    j["rms_position_error_aligned_m"] = t.rms_position_aligned_m;
+    j["alignment_turn_deg"] = t.alignment_turn_deg;
   }
   if (!o.reference_map.empty()) {
     MapAgreement a;
@@ -153,7 +155,10 @@ void addEvalCommand(CLI::App& app, Action& action) {
   cmd->add_option("--title", o->title, "Title for --picture");
   cmd->add_option("--estimated-trajectory", o->estimated_trajectory,
                   "The poses a map was made with ('t x y phi', e.g. DIR/trajectory.txt from 'sonar_nn map'): adds\n"
-                  "rms_position_error_m, max_position_error_m and rms_heading_error_deg against --trajectory");
+                  "rms_position_error_m, max_position_error_m and rms_heading_error_deg against --trajectory, and\n"
+                  "rms_position_error_aligned_m, the position error left after the turn and shift that best fit the\n"
+                  "estimated path onto the true one (alignment_turn_deg, counter-clockwise positive): the path's own\n"
+                  "shape error, without the turn of the whole map");
   cmd->add_option("--reference-map", o->reference_map,
                   "Another map of the same recording (same size and resolution): adds 'reference' with the mean and\n"
                   "max |P - P_ref| over the cells either map knows");

@@ -171,6 +171,7 @@ std::vector<TimedPose> loadTimedTrajectory(const std::string& path) {
 TrajectoryError trajectoryError(const std::vector<TimedPose>& estimated, const std::vector<TimedPose>& truth) {
   TrajectoryError e;
   double sum_d2 = 0.0, sum_h2 = 0.0;
+  std::vector<Vec2> at, true_at;  // the estimated positions and the true ones at their times
   size_t k = 0;
   for (const TimedPose& est : estimated) {
     if (truth.empty() || est.t < truth.front().t || est.t > truth.back().t) continue;
@@ -184,12 +185,36 @@ TrajectoryError trajectoryError(const std::vector<TimedPose>& estimated, const s
     const double h = wrapPi(est.pose.phi - phi) * 180.0 / M_PI;
     sum_d2 += d * d;
     sum_h2 += h * h;
+    at.emplace_back(est.pose.x, est.pose.y);
+    true_at.push_back(p);
     e.max_position_m = std::max(e.max_position_m, d);
     ++e.poses;
   }
   if (e.poses) {
     e.rms_position_m = std::sqrt(sum_d2 / e.poses);
     e.rms_heading_deg = std::sqrt(sum_h2 / e.poses);
+    // The rigid fit in closed form: the turn from the centred positions' cross and dot sums.
+    Vec2 mean_at = Vec2::Zero(), mean_true = Vec2::Zero();
+    for (size_t q = 0; q < at.size(); ++q) {
+      mean_at += at[q];
+      mean_true += true_at[q];
+    }
+    mean_at /= static_cast<double>(at.size());
+    mean_true /= static_cast<double>(at.size());
+    double cross = 0.0, dot = 0.0;
+    for (size_t q = 0; q < at.size(); ++q) {
+      const Vec2 a = at[q] - mean_at, b = true_at[q] - mean_true;
+      cross += a.x() * b.y() - a.y() * b.x();
+      dot += a.dot(b);
+    }
+    const double turn = std::atan2(cross, dot), c = std::cos(turn), s = std::sin(turn);
+    double sum_aligned = 0.0;
+    for (size_t q = 0; q < at.size(); ++q) {
+      const Vec2 a = at[q] - mean_at;
+      sum_aligned += (Vec2(c * a.x() - s * a.y(), s * a.x() + c * a.y()) + mean_true - true_at[q]).squaredNorm();
+    }
+    e.rms_position_aligned_m = std::sqrt(sum_aligned / e.poses);
+    e.alignment_turn_deg = turn * 180.0 / M_PI;
   }
   return e;
 }

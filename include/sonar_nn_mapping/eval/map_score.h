@@ -67,11 +67,17 @@ std::vector<TimedPose> loadTimedTrajectory(const std::string& path);
 
 /// How far an estimated trajectory is from the true one: each estimated pose against the true
 /// pose at its time (linear between the true path's poses; estimated poses outside the true
-/// path's time span are not counted).
+/// path's time span are not counted). Also the position error after the rigid motion (a turn and
+/// a shift) that best fits the estimated positions to the true ones (least squares): what is
+/// left is the path's own shape error; the fit's turn (counter-clockwise positive) is the one
+/// that brings the estimated path onto the true one, so the whole path, and the map made from
+/// it, lies turned that far the other way.
 struct TrajectoryError {
   size_t poses = 0;
   double rms_position_m = 0.0, max_position_m = 0.0;
   double rms_heading_deg = 0.0;
+  double rms_position_aligned_m = 0.0;
+  double alignment_turn_deg = 0.0;
 };
 TrajectoryError trajectoryError(const std::vector<TimedPose>& estimated, const std::vector<TimedPose>& truth);
 
