@@ -12,7 +12,7 @@ Regenerates docs/RESULTS.md: every sensor model on the presets and on held-out r
 and a one-hour bag, plus the benchmark.
   --reuse   keep the stages whose outputs WORK_DIR already holds (delete one to redo it)
   WORK_DIR  where the runs and maps go (default: out/results)
-It REWRITES the tracked docs/RESULTS.md and docs/img/{compare,scan}_*.png (git shows the
+It REWRITES the tracked docs/RESULTS.md and docs/img/{compare,scan}_*.png and docs/img/pose_graph_out_and_back.png (git shows the
 difference). Takes about 4 minutes on 2 cores after set-up.
 EOF
 }
@@ -133,6 +133,17 @@ have "$WORK/pose_graph.md" || "$ROOT/scripts/ablate_pose_graph.sh" "$WORK/pose_g
 
 echo "results: pose correction (held-out plants)" >&2
 have "$WORK/pose_correction/pose_correction.md" || "$ROOT/scripts/evaluate_pose_correction.sh" "$WORK/pose_correction" > /dev/null
+
+# corridor2 driven out and back with drifting odometry: its map from odometry's poses beside the
+# pose graph's (walls the map misses in red).
+C="$WORK/pose_correction/corridor-out-and-back"
+for kind in raw graph; do
+  title="raw odometry"
+  [ "$kind" = graph ] && title="pose graph"
+  "$SONAR_NN" eval --map "$C/$kind/map.yaml" --truth "$WORK/pose_correction/corridor2/plant/truth.yaml" \
+    --trajectory "$C/run/truth_path.txt" --picture "$C/$kind/eval.png" --title "$title" > /dev/null 2>&1
+done
+"$SONAR_NN" montage "$C/raw/eval.png" "$C/graph/eval.png" --out "$ROOT/docs/img/pose_graph_out_and_back.png" > /dev/null
 
 echo "results: benchmark" >&2
 have "$WORK/bench.md" || "$SONAR_NN" bench --repetitions 5 --work "$WORK/bench" --out "$WORK/bench.md" --json "$WORK/bench.json" > /dev/null
@@ -428,6 +439,10 @@ print("the filter's poses stand only if the run's halves agree better at them th
 print("poses on most exact runs. It is a sampler: its figures vary with its seed (three seeds on one plant2 run: 0.12 to")
 print("0.33 m). It is therefore not the default.\n")
 print(open(os.path.join(work, "pose_correction", "pose_correction.md")).read())
+print("corridor2's long leg driven out and back with drifting odometry (a = 0.03, the run of the last table): the map made")
+print("at odometry's poses and at the pose graph's, on the truth's frame (red: true walls the map misses; green: the true")
+print("path).\n")
+print("![corridor2 out and back with drifting odometry: the map at odometry's poses and at the pose graph's](img/pose_graph_out_and_back.png)\n")
 
 print("## Pioneer 3-DX, front array only\n")
 print("`params/p3dx_front.yaml` (8 sonars at +-10, +-30, +-50, +-90 degrees) and its shipped network")
