@@ -33,7 +33,8 @@ is nothing to correct; seeds 518-535 were added after the walls' directions were
 (a = 0.01 and 0.03, noise seeds 1 and 2) on all eighteen plants: raw, the pose graph, without the
 walls' directions, with sub-maps of fixed length, and without both; besides the RMS position
 error, what is left of it after the turn and shift that best fit the path onto the true one
-(the path's own shape error) and that turn. About 25 minutes on 2 cores.
+(the path's own shape error) and that turn. Then the Pioneer 3-DX on the six rooms, both
+arrays and the front array alone, raw and the pose graph. About 30 minutes on 2 cores.
   WORK_DIR  where the runs go (default: out/pose_graph); runs already there are reused
 EOF2
 }
@@ -281,4 +282,41 @@ for arm in arms:
             statistics.mean(r["rms_position_error_m"] for r in runs), statistics.mean(r["rms_position_error_aligned_m"] for r in runs),
             statistics.mean(abs(r["alignment_turn_deg"]) for r in runs), statistics.mean(r["rms_heading_error_deg"] for r in runs)))
     print("| %s | %s |" % (names[arm], " | ".join(cells)))
+PY
+
+# The Pioneer 3-DX on the six rooms: both arrays (16 sonars, a full ring) and the front array
+# alone (8 sonars, the front half), raw odometry and the pose graph (the robot config decides
+# the sonars, the network and so the sub-maps; the error figures are the B21's).
+P="$WORK/p3dx"
+P3_ROBOTS="p3dx p3dx_front"
+for robot in $P3_ROBOTS; do
+  config="$ROOT/params/$robot.yaml"
+  for p in $PLANTS; do
+    seed=${p%%:*}
+    for a in $NOISE; do
+      run="$P/$robot/$seed/a$a/run"
+      [ -f "$run/run.rawlog" ] || "$SONAR_NN" simulate --robot "$config" --plant "$WORK/plant-$seed/plant.yaml" --seed 1 \
+        --odometry-noise "$a,$a,$a,$a" --out "$run" > /dev/null
+      map_and_score "$run" "$WORK/plant-$seed/truth.yaml" "$P/$robot/$seed/a$a/raw" --robot "$config"
+      map_and_score "$run" "$WORK/plant-$seed/truth.yaml" "$P/$robot/$seed/a$a/graph" --robot "$config" --correct-poses --pose-graph
+    done
+  done
+  echo "ablate_pose_graph: $robot" >&2
+done
+/usr/bin/python3 - "$P" "$PLANTS" "$NOISE" "$P3_ROBOTS" <<'PY' | tee -a "$OUT"
+import json, statistics, sys
+work, plants, noise, robots = sys.argv[1], [p.split(":")[0] for p in sys.argv[2].split()], sys.argv[3].split(), sys.argv[4].split()
+print()
+print("| Pioneer 3-DX, validation seeds 500-505, noise seed 1 | correction | " +
+      " | ".join("a = %s: BA, RMS position (m)" % a for a in noise) + " | a = 0: worst change |")
+print("|---|---|" + "---|" * len(noise) + "---|")
+for robot in robots:
+    for arm in ("raw", "graph"):
+        cells = []
+        for a in noise:
+            runs = [json.load(open("%s/%s/%s/a%s/%s/score.json" % (work, robot, seed, a, arm))) for seed in plants]
+            cells.append("%.4f, %.3f" % (statistics.mean(r["balanced_accuracy"] for r in runs), statistics.mean(r["rms_position_error_m"] for r in runs)))
+        change = min(json.load(open("%s/%s/%s/a0/%s/score.json" % (work, robot, seed, arm)))["balanced_accuracy"] -
+                     json.load(open("%s/%s/%s/a0/raw/score.json" % (work, robot, seed)))["balanced_accuracy"] for seed in plants)
+        print("| `%s.yaml` | %s | %s | %+.4f |" % (robot, "pose graph" if arm == "graph" else "raw odometry", " | ".join(cells), change))
 PY

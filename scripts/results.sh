@@ -412,7 +412,12 @@ print("graph once bent two smooth plants' exact trajectories by biased matches. 
 print("eighteen plants with two noise seeds: the walls' directions and the sub-maps' length, each without the other.")
 print("Its RMS position error is also given after the turn and shift that best fit each path onto the true one (`eval`'s")
 print("`rms_position_error_aligned_m`, and that turn, `alignment_turn_deg`): about half of the graph's error, as of raw")
-print("odometry's, is a turn of the whole path (about 1.6 degrees); what is left is the path's own shape error.\n")
+print("odometry's, is a turn of the whole path (about 1.6 degrees); what is left is the path's own shape error. The last")
+print("table runs the Pioneer 3-DX on the six rooms with both its arrays and with the front array alone: the graph's")
+print("settings and error figures are the B21's, the sub-maps the robot's own sonars and network. With the full ring it")
+print("does about what it does for the B21; the front array sees half of what is around it, its sub-maps' walls' directions")
+print("are about twice as far off (5.4 degrees RMS between pairs of 45-ring sub-maps built from exact poses on seeds 500-517,")
+print("against 2.7 for the B21 and 3.8 for both arrays), and the graph gains little under drift and bends one exact run.\n")
 print(open(os.path.join(work, "pose_graph.md")).read())
 
 print("## Pose correction (held-out plants)\n")
