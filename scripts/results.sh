@@ -12,8 +12,9 @@ Regenerates docs/RESULTS.md: every sensor model on the presets and on held-out r
 and a one-hour bag, plus the benchmark.
   --reuse   keep the stages whose outputs WORK_DIR already holds (delete one to redo it)
   WORK_DIR  where the runs and maps go (default: out/results)
-It REWRITES the tracked docs/RESULTS.md and docs/img/{compare,scan}_*.png and docs/img/pose_graph_out_and_back.png (git shows the
-difference). Takes about 4 minutes on 2 cores after set-up.
+It REWRITES the tracked docs/RESULTS.md, docs/img/{compare,scan}_*.png and
+docs/img/pose_graph_out_and_back.png (git shows the difference). Takes about 4 minutes on 2
+cores after set-up.
 EOF
 }
 REUSE=""

@@ -131,7 +131,6 @@ TEST(Doorways, ShareIsNaNWithoutDoorways) {
   EXPECT_DOUBLE_EQ(passableShare({DoorwayScore{"a", 1.0, true}, DoorwayScore{"b", 1.0, false}}), 0.5);
 }
 
-
 // The trajectory error, raw and after the best rigid fit: a path turned and shifted as a whole
 // is off by metres but has no shape error, and the fit finds the turn; noise on top of it stays
 // as shape error.
