@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 #include "sonar_nn_mapping/common/error.h"
@@ -37,6 +38,22 @@ TEST(RobotConfig, P3dxClearsLessThanItsFootprint) {
     EXPECT_DOUBLE_EQ(p.clearingRadius(), 0.21) << file;
     EXPECT_LT(p.clearingRadius(), p.robot_radius_m) << file;
   }
+}
+
+// A full ring looks along every bearing; the P3-DX's two arrays along most (gaps between their
+// widely spaced side sonars); its front array along about half.
+TEST(RobotConfig, BearingCoverageOfRingsAndArrays) {
+  EXPECT_DOUBLE_EQ(bearingCoverage(loadRobotConfig(kParams + "b21.yaml")), 1.0);
+  const double both = bearingCoverage(loadRobotConfig(kParams + "p3dx.yaml"));
+  const double front = bearingCoverage(loadRobotConfig(kParams + "p3dx_front.yaml"));
+  std::printf("[ figures  ] bearings covered: p3dx %.3f, p3dx_front %.3f\n", both, front);
+  EXPECT_GT(both, 0.75);
+  EXPECT_LT(both, 1.0);
+  EXPECT_GT(front, 0.4);
+  EXPECT_LT(front, 0.6);
+  RobotConfig none = loadRobotConfig(kParams + "b21.yaml");
+  none.sonars.clear();
+  EXPECT_DOUBLE_EQ(bearingCoverage(none), 0.0);
 }
 
 TEST(RobotConfig, PioneerIsNotARing) {

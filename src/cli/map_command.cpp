@@ -353,6 +353,13 @@ void runMap(const MapOptions& o) {
     if (o.direction_sigma_deg >= 0.0) g.direction_sigma_rad = o.direction_sigma_deg * M_PI / 180.0;
     g.check_consistency = !o.no_consistency_check;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
+    if (const double coverage = bearingCoverage(robot); coverage < 0.75) {
+      // Measured on validation rooms with the P3-DX's front array (docs/RESULTS.md, "Pose graph").
+      std::cout << "map: note: the sonars look along " << std::lround(100.0 * coverage)
+                << "% of the bearings around the robot; the pose graph's settings were chosen with full rings, and with a "
+                   "front array alone it gained little under drift and bent one exact run of six (README, \"Pose correction\")"
+                << std::endl;
+    }
     // The sub-maps are the learned model's with its defaults, whichever model fills the map.
     const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
     const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot, g);

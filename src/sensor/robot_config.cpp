@@ -132,4 +132,13 @@ bool sonarsCover(const Vec2& point, const RobotConfig& robot) {
   return false;
 }
 
+double bearingCoverage(const RobotConfig& robot) {
+  int covered = 0;
+  for (int degree = 0; degree < 360; ++degree) {
+    const double bearing = degree * M_PI / 180.0;
+    covered += sonarsCover(Vec2(std::cos(bearing), std::sin(bearing)), robot) ? 1 : 0;
+  }
+  return covered / 360.0;
+}
+
 }  // namespace sonar_nn

@@ -76,5 +76,8 @@ Pose2 sonarWorldPose(const Pose2& robot, const SonarMount& mount);
 /// B21's 24 sonars, 15 degrees apart) covers every bearing; a front array leaves the rear
 /// and the gaps between widely spaced sonars uncovered, and no reading says anything there.
 bool sonarsCover(const Vec2& point, const RobotConfig& robot);
+/// The share of bearings around the robot's centre that some sonar looks towards (sonarsCover(),
+/// over whole degrees): 1 for a full ring, about a half for the P3-DX's front array.
+double bearingCoverage(const RobotConfig& robot);
 
 }  // namespace sonar_nn
