@@ -458,45 +458,115 @@ TEST(PoseGraph, SubmapMatchPullsAnOffsetGuessBack) {
 
 // The walls' directions give the heading between sub-maps far apart in time (exact poses, so
 // odometry's relative heading is the truth): from a guess 8 degrees off it comes back to within
-// a few degrees; from a guess 30 degrees off, beyond the window, the correlation's peak lies on
-// the window's edge and the match is refused rather than set on a wrong direction.
+// a degree or so with the echoes' planes, to a few degrees from the learned maps alone; from a
+// guess 30 degrees off, beyond the window, the correlation's peak lies on the window's edge and
+// the match is refused rather than set on a wrong direction.
 TEST(PoseGraph, WallDirectionsGiveTheHeadingOfSubmapsApart) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
   const std::vector<SonarRing> rings = exactThereAndBackRings(robot, 5);
   const auto inserter = makeInserter("mlp", robot, "", LocalMapGeometry{});
-  const PoseGraphOptions o;
-  std::vector<Submap> submaps;
-  for (int first = 0; first + o.submap_rings <= static_cast<int>(rings.size()); first += o.submap_rings)
-    submaps.push_back(buildSubmap(rings, first, first + o.submap_rings, *inserter, robot, o));
-  ASSERT_GE(submaps.size(), 8u);
-  const double off = 8.0 * M_PI / 180.0, far_off = 30.0 * M_PI / 180.0;
-  int pairs = 0, used = 0, far_used = 0;
-  double error = 0.0, largest = 0.0;
-  for (size_t k = 0; k < submaps.size(); ++k) {
-    for (size_t i = 0; i + 3 <= k; ++i) {
-      ++pairs;
-      const double truth = wrapPi(submaps[k].anchor_odometry.phi - submaps[i].anchor_odometry.phi);
-      const DirectionMatch d = matchWallDirections(submaps[i], submaps[k], wrapPi(truth + off), o.direction_window_rad);
-      if (d.accepted && d.similarity >= o.min_direction_similarity) {
-        ++used;
-        const double e = std::abs(wrapPi(d.phi - truth)) * 180.0 / M_PI;
-        error += e;
-        largest = std::max(largest, e);
+  struct Figures {
+    int pairs = 0, used = 0, far_used = 0;
+    double mean = 0.0, largest = 0.0;
+  };
+  auto measure = [&](const PoseGraphOptions& o, std::vector<Submap>& submaps) {
+    for (int first = 0; first + o.submap_rings <= static_cast<int>(rings.size()); first += o.submap_rings)
+      submaps.push_back(buildSubmap(rings, first, first + o.submap_rings, *inserter, robot, o));
+    const double off = 8.0 * M_PI / 180.0, far_off = 30.0 * M_PI / 180.0;
+    Figures f;
+    for (size_t k = 0; k < submaps.size(); ++k) {
+      for (size_t i = 0; i + 3 <= k; ++i) {
+        ++f.pairs;
+        const double truth = wrapPi(submaps[k].anchor_odometry.phi - submaps[i].anchor_odometry.phi);
+        const DirectionMatch d =
+            matchWallDirections(submaps[i], submaps[k], wrapPi(truth + off), o.direction_window_rad, o.direction_edge_margin_rad);
+        if (d.accepted && d.similarity >= o.min_direction_similarity) {
+          ++f.used;
+          const double e = std::abs(wrapPi(d.phi - truth)) * 180.0 / M_PI;
+          f.mean += e;
+          f.largest = std::max(f.largest, e);
+        }
+        const DirectionMatch far = matchWallDirections(submaps[i], submaps[k], wrapPi(truth + far_off), o.direction_window_rad,
+                                                       o.direction_edge_margin_rad);
+        if (far.accepted && far.similarity >= o.min_direction_similarity) ++f.far_used;
       }
-      const DirectionMatch far = matchWallDirections(submaps[i], submaps[k], wrapPi(truth + far_off), o.direction_window_rad);
-      if (far.accepted && far.similarity >= o.min_direction_similarity) ++far_used;
     }
+    if (f.used) f.mean /= f.used;
+    std::printf("[ figures  ] plant2 there and back, %s: %d pairs of sub-maps 3 or more apart: guess 8 deg off, %d matched, mean "
+                "heading error %.2f deg (largest %.2f); guess 30 deg off, %d matched\n",
+                o.echo_directions ? "the learned maps' walls and the echoes' planes" : "the learned maps' walls alone", f.pairs, f.used,
+                f.mean, f.largest, f.far_used);
+    return f;
+  };
+  const PoseGraphOptions o;
+  std::vector<Submap> submaps, learned_only;
+  const Figures both = measure(o, submaps);
+  PoseGraphOptions no_echoes = o;
+  no_echoes.echo_directions = false;
+  const Figures learned = measure(no_echoes, learned_only);
+  ASSERT_GE(submaps.size(), 8u);
+  for (const Figures& f : {both, learned}) {
+    ASSERT_GE(f.used, f.pairs / 2);
+    EXPECT_LE(f.far_used, f.pairs / 5);
   }
-  std::printf("[ figures  ] plant2 there and back, %d pairs of sub-maps 3 or more apart: guess 8 deg off, %d matched, mean heading "
-              "error %.2f deg (largest %.2f); guess 30 deg off, %d matched\n",
-              pairs, used, used ? error / used : 0.0, largest, far_used);
-  ASSERT_GE(used, pairs / 2);
-  EXPECT_LT(error / used, 3.5);
-  EXPECT_LE(far_used, pairs / 5);
+  EXPECT_LT(learned.mean, 3.5);
+  EXPECT_LT(both.mean, 1.2);
+  EXPECT_LT(both.mean, 0.6 * learned.mean);
   // No walls: nothing to match.
   Submap empty = submaps[0];
   empty.directions.assign(empty.directions.size(), 0.0f);
   EXPECT_FALSE(matchWallDirections(submaps[0], empty, 0.0, o.direction_window_rad).accepted);
+}
+
+// The echoes' planes (echoWallDirections()): the B21 driven along a straight wall 7 degrees off
+// its path, each sonar that holds the wall's normal within its beam reading the perpendicular
+// distance with the robot's range noise, gives a histogram that peaks at the wall's normal to a
+// fraction of a degree. Turning on the spot gives no plane (each sonar's run is cut as it
+// turns), nor do readings that all lie beyond range.
+TEST(PoseGraph, EchoPlanesGiveAWallsDirection) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const double tilt = 7.0 * M_PI / 180.0;
+  const Vec2 wall_point(0.0, 1.2), normal(-std::sin(tilt), std::cos(tilt));  // from the path towards the wall
+  const double normal_deg = std::atan2(normal.y(), normal.x()) * 180.0 / M_PI;  // 97 degrees
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto ringAt = [&](const Pose2& pose) {
+    SonarRing ring;
+    ring.pose = pose;
+    for (const SonarMount& m : robot.sonars) {
+      const Pose2 s = sonarWorldPose(pose, m);
+      const double distance = normal.dot(wall_point - Vec2(s.x, s.y));
+      const double off_axis = std::abs(wrapPi(std::atan2(normal.y(), normal.x()) - s.phi));
+      double r = robot.range.max_m;
+      if (distance > robot.range.min_m && off_axis < robot.beam.plane_visibility_rad)
+        r = distance + (robot.range.noise_sd_m + robot.range.noise_fraction * distance) * gauss(rng);
+      ring.range_m.push_back(std::min(r, robot.range.max_m));
+    }
+    return ring;
+  };
+  const PoseGraphOptions o;
+  std::vector<SonarRing> along, spin, far;
+  for (int k = 0; k < 40; ++k) along.push_back(ringAt(Pose2{-1.5 + 0.075 * k, 0.0, 0.0}));
+  for (int k = 0; k < 40; ++k) spin.push_back(ringAt(Pose2{0.0, 0.0, 0.2 * k}));
+  for (int k = 0; k < 40; ++k) {
+    SonarRing r = along[k];
+    r.range_m.assign(r.range_m.size(), robot.range.max_m);  // no echo anywhere
+    far.push_back(r);
+  }
+  auto peak = [](const std::vector<float>& h) {
+    const size_t b = static_cast<size_t>(std::max_element(h.begin(), h.end()) - h.begin());
+    return std::pair<double, double>((b + 0.5) * 180.0 / h.size(), h[b]);
+  };
+  const std::vector<float> h = echoWallDirections(along, 20, robot, o);
+  const auto [direction_deg, height] = peak(h);
+  std::printf("[ figures  ] B21 along a wall 7 deg off its path: the echoes' planes peak at %.2f deg (the wall's normal: %.2f)\n",
+              direction_deg, normal_deg);
+  ASSERT_GT(height, 0.0f);
+  EXPECT_NEAR(direction_deg, normal_deg, 0.5);
+  const std::vector<float> turning = echoWallDirections(spin, 20, robot, o), none = echoWallDirections(far, 20, robot, o);
+  EXPECT_EQ(peak(turning).second, 0.0f);
+  EXPECT_EQ(peak(none).second, 0.0f);
+  EXPECT_EQ(echoWallDirections({}, 0, robot, o).size(), h.size());
 }
 
 // The whole correction on plant2, its tour driven there and back (so that places are seen
@@ -550,11 +620,15 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   EXPECT_TRUE(result.noise_estimated);
   EXPECT_LT(corrected.first, 0.8 * raw.first);
   EXPECT_LT(corrected.second, 0.8 * raw.second);
-  // The run's halves agree better at the corrected poses: the check keeps them.
-  std::printf("[ figures  ] drifting run: the halves agree %.1f at the corrected poses, %.1f at odometry's\n",
-              result.consistency.corrected, result.consistency.odometry);
+  // The noise says odometry drifts: no consistency check, the corrected poses stand. Checked
+  // anyway, the run's halves agree better at them.
+  EXPECT_GT(result.odometry_noise[0], PoseGraphOptions{}.check_below_noise);
+  EXPECT_FALSE(result.consistency.checked);
   EXPECT_FALSE(result.consistency.kept_odometry);
-  EXPECT_GT(result.consistency.corrected, result.consistency.odometry);
+  const ConsistencyVerdict forced = checkConsistency(rings, result.poses, *inserter, robot, PoseGraphOptions{});
+  std::printf("[ figures  ] drifting run: the halves agree %.1f at the corrected poses, %.1f at odometry's\n", forced.corrected,
+              forced.odometry);
+  EXPECT_GT(forced.corrected, forced.odometry);
 
   SimulationOptions exact_odometry = noisy;
   exact_odometry.odometry_noise = {0, 0, 0, 0};
@@ -570,8 +644,10 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   EXPECT_LT(exact_result.odometry_noise[0], result.odometry_noise[0]);
   EXPECT_LT(kept.first, 0.07);
   EXPECT_LT(kept.second, 1.5);
-  // With the check, odometry's poses stand unless the halves agree better at the graph's.
+  // With the check (the noise estimated as small as here), odometry's poses stand unless the
+  // halves agree better at the graph's.
   const PoseGraphResult checked = optimiseTrajectory(exact, *inserter, robot);
+  EXPECT_TRUE(checked.consistency.checked);
   std::printf("[ figures  ] exact run: the halves agree %.1f at the graph's poses, %.1f at odometry's: %s\n",
               checked.consistency.corrected, checked.consistency.odometry, checked.consistency.kept_odometry ? "odometry's stand" : "the graph's kept");
   EXPECT_EQ(checked.consistency.kept_odometry, !(checked.consistency.corrected > checked.consistency.odometry));

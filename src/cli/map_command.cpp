@@ -69,6 +69,7 @@ struct MapOptions {
   double submap_window = -1.0;    ///< < 0: PoseGraphOptions' default window_sigmas
   double direction_sigma_deg = -1.0;  ///< < 0: PoseGraphOptions' default direction_sigma_rad; 0: none
   bool no_consistency_check = false;
+  bool no_echo_directions = false;
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
   std::string out;
@@ -352,6 +353,7 @@ void runMap(const MapOptions& o) {
     if (o.submap_window >= 0.0) g.window_sigmas = o.submap_window;
     if (o.direction_sigma_deg >= 0.0) g.direction_sigma_rad = o.direction_sigma_deg * M_PI / 180.0;
     g.check_consistency = !o.no_consistency_check;
+    g.echo_directions = !o.no_echo_directions;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
     if (const double coverage = bearingCoverage(robot); coverage < 0.75) {
       // Measured on validation rooms with the P3-DX's front array (docs/RESULTS.md, "Pose graph").
@@ -369,10 +371,13 @@ void runMap(const MapOptions& o) {
               << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6)
               << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few directions or matches to estimate it)" : "")
               << std::endl;
-    if (g.check_consistency) {
+    if (result.consistency.checked) {
       std::cout << "map: the run's halves agree " << std::setprecision(4) << result.consistency.corrected << " at the corrected poses, "
                 << result.consistency.odometry << " at odometry's" << std::setprecision(6)
                 << (result.consistency.kept_odometry ? ": odometry's poses stand" : ": mapping again at the corrected poses") << std::endl;
+    } else if (g.check_consistency) {
+      std::cout << "map: odometry drifts (noise above " << g.check_below_noise
+                << "), so no consistency check: mapping again at the corrected poses" << std::endl;
     } else {
       std::cout << "map: mapping again at the corrected poses" << std::endl;
     }
@@ -388,7 +393,8 @@ void runMap(const MapOptions& o) {
                      {"direction_sigma_deg", g.direction_sigma_rad * 180.0 / M_PI},
                      {"direction_matches", result.direction_matches},
                      {"rejected_directions", result.rejected_directions},
-                     {"consistency_checked", g.check_consistency},
+                     {"consistency_checked", result.consistency.checked},
+                     {"echo_directions", g.echo_directions},
                      {"consistency_odometry", result.consistency.odometry},
                      {"consistency_corrected", result.consistency.corrected},
                      {"kept_odometry", result.consistency.kept_odometry}};
@@ -565,7 +571,8 @@ void addMapCommand(CLI::App& app, Action& action) {
   }
   {
     std::ostringstream d;
-    d << "With --pose-graph: headings from the walls' directions. Each sub-map's histogram of wall directions is "
+    d << "With --pose-graph: headings from the walls' directions. Each sub-map's histogram of wall directions (its "
+         "learned map's walls, and the planes its echoes fit) is "
          "correlated with those of the sub-maps 1, 2, 4, 8, ... before it (they need not overlap: the walls of one "
          "building keep their directions), and where the correlation peaks within +-"
       << std::lround(PoseGraphOptions{}.direction_window_rad * 180.0 / M_PI)
@@ -575,10 +582,18 @@ void addMapCommand(CLI::App& app, Action& action) {
       << PoseGraphOptions{}.direction_sigma_rad * 180.0 / M_PI << ")";
     cmd->add_option("--direction-sigma", o->direction_sigma_deg, d.str())->check(CLI::Range(0.0, 90.0))->needs(pose_graph);
   }
-  cmd->add_flag("--no-consistency-check", o->no_consistency_check,
-                "With --pose-graph or --particles: keep the corrected poses even when the maps of the run's two halves "
-                "agree no better at them than at odometry's (by default odometry's poses then stand)")
-      ->needs("--correct-poses");
+  cmd->add_flag("--no-echo-directions", o->no_echo_directions,
+                "With --pose-graph: the walls' directions from the learned maps alone, not also from the echoes (runs of one "
+                "sonar's readings that fit a plane)")
+      ->needs(pose_graph);
+  {
+    std::ostringstream d;
+    d << "With --pose-graph or --particles: keep the corrected poses even when the maps of the run's two halves agree no "
+         "better at them than at odometry's (by default odometry's poses then stand; the pose graph checks only where the "
+         "odometry noise estimated from the run is below "
+      << PoseGraphOptions{}.check_below_noise << ", odometry that looks good)";
+    cmd->add_flag("--no-consistency-check", o->no_consistency_check, d.str())->needs("--correct-poses");
+  }
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
   cmd->add_option("--out", o->out,

@@ -286,9 +286,88 @@ std::vector<float> wallDirections(const Submap& s, double smoothing_rad) {
   }
   return out;
 }
+
+// Odometry's heading variance of each ring relative to ring `anchor` under `noise` (the motion
+// model's heading part, as odometryBetween() accumulates it).
+std::vector<double> headingVariances(const std::vector<SonarRing>& rings, int anchor, const std::array<double, 4>& noise) {
+  std::vector<double> v(rings.size(), 0.0);
+  auto step = [&](const Pose2& a, const Pose2& b) {
+    const Pose2 m = between(a, b);
+    return noise[0] * m.phi * m.phi + noise[1] * (m.x * m.x + m.y * m.y);
+  };
+  for (int r = anchor + 1; r < static_cast<int>(rings.size()); ++r) v[r] = v[r - 1] + step(rings[r - 1].pose, rings[r].pose);
+  for (int r = anchor - 1; r >= 0; --r) v[r] = v[r + 1] + step(rings[r].pose, rings[r + 1].pose);
+  return v;
+}
+
+// One sonar's run of consecutive readings and its plane: r_k = rho - n . s_k, n = (cos a, sin a)
+// the wall's normal, a within the beam of every reading's axis. For a given a the best rho is
+// the mean of r_k + n . s_k, so the fit's residual is a quadratic form of (cos a, sin a) in the
+// run's centred sums, searched over a.
+class PlaneRun {
+ public:
+  struct Fit {
+    double normal = 0.0;      // a, radians
+    double residual = 1e300;  // sum of squared residuals
+    double along = 0.0;       // sum of the squared positions along the wall, about their mean
+    bool interior = false;    // the best a lies inside the window (else on its edge: no plane in the beam)
+  };
+  explicit PlaneRun(double half_beam) : half_(half_beam) {}
+  int size() const { return n_; }
+  double meanRange() const { return n_ ? sr_ / n_ : 0.0; }
+  // The sonar's turn since the run began.
+  double turn() const { return n_ ? axis_max_ - axis_min_ : 0.0; }
+  void add(double x, double y, double r, double axis) {
+    if (n_ == 0) ref_ = axis;
+    const double b = wrapPi(axis - ref_);
+    axis_min_ = std::min(axis_min_, b);
+    axis_max_ = std::max(axis_max_, b);
+    ++n_;
+    sx_ += x; sy_ += y; sr_ += r;
+    sxx_ += x * x; syy_ += y * y; sxy_ += x * y; sxr_ += x * r; syr_ += y * r; srr_ += r * r;
+  }
+  Fit fit() const {
+    Fit f;
+    const double lo = axis_max_ - half_, hi = axis_min_ + half_;  // the normal within every reading's beam
+    if (n_ < 2 || lo > hi) return f;
+    const double cxx = sxx_ - sx_ * sx_ / n_, cyy = syy_ - sy_ * sy_ / n_, cxy = sxy_ - sx_ * sy_ / n_;
+    const double cxr = sxr_ - sx_ * sr_ / n_, cyr = syr_ - sy_ * sr_ / n_, crr = srr_ - sr_ * sr_ / n_;
+    auto residual = [&](double a) {
+      const double c = std::cos(a + ref_), s = std::sin(a + ref_);
+      return crr + c * c * cxx + s * s * cyy + 2 * c * cxr + 2 * s * cyr + 2 * c * s * cxy;
+    };
+    const int steps = std::max(2, static_cast<int>(std::ceil((hi - lo) / kStepRad)));
+    const double h = (hi - lo) / steps;
+    std::vector<double> v(steps + 1);
+    int best = 0;
+    for (int q = 0; q <= steps; ++q) {
+      v[q] = residual(lo + q * h);
+      if (v[q] < v[best]) best = q;
+    }
+    double a = lo + best * h;
+    f.interior = best > 0 && best < steps;
+    if (f.interior) {
+      const double den = v[best - 1] - 2 * v[best] + v[best + 1];
+      if (den > 0) a += h * std::clamp(0.5 * (v[best - 1] - v[best + 1]) / den, -0.5, 0.5);
+    }
+    f.residual = std::max(0.0, residual(a));
+    f.normal = wrapPi(a + ref_);
+    const double c = std::cos(f.normal), s = std::sin(f.normal);
+    f.along = s * s * cxx + c * c * cyy - 2 * c * s * cxy;
+    return f;
+  }
+
+ private:
+  static constexpr double kStepRad = 0.2 * M_PI / 180.0;
+  double half_;
+  int n_ = 0;
+  double ref_ = 0.0, axis_min_ = 1e9, axis_max_ = -1e9;
+  double sx_ = 0, sy_ = 0, sr_ = 0, sxx_ = 0, syy_ = 0, sxy_ = 0, sxr_ = 0, syr_ = 0, srr_ = 0;
+};
 }  // namespace
 
-DirectionMatch matchWallDirections(const Submap& target, const Submap& source, double guess_phi, double window_rad) {
+DirectionMatch matchWallDirections(const Submap& target, const Submap& source, double guess_phi, double window_rad,
+                                   double edge_margin_rad) {
   DirectionMatch m;
   m.phi = guess_phi;
   if (target.directions.size() != kDirectionBins || source.directions.size() != kDirectionBins) return m;
@@ -311,12 +390,74 @@ DirectionMatch matchWallDirections(const Submap& target, const Submap& source, d
   }
   const int best = static_cast<int>(std::max_element(c.begin(), c.end()) - c.begin());
   m.similarity = c[best];
-  if (best == 0 || best == 2 * w) return m;  // on the window's edge
+  const int margin = std::clamp(static_cast<int>(std::lround(edge_margin_rad / bin)), 0, w - 1);
+  if (best <= margin || best >= 2 * w - margin) return m;  // on (or too near) the window's edge
   const double y0 = c[best - 1], y1 = c[best], y2 = c[best + 1], den = y0 - 2 * y1 + y2;
   const double off = den < 0 ? std::clamp(0.5 * (y0 - y2) / den, -0.5, 0.5) : 0.0;
   m.phi = wrapPi((g + best - w + off) * bin);
   m.accepted = true;
   return m;
+}
+
+std::vector<float> echoWallDirections(const std::vector<SonarRing>& rings, int anchor, const RobotConfig& robot,
+                                      const PoseGraphOptions& o) {
+  // A run's direction is never taken as surer than this: no wall is a perfect plane.
+  constexpr double kFloorRad = 0.3 * M_PI / 180.0;
+  std::vector<double> h(kDirectionBins, 0.0);
+  if (rings.empty()) return std::vector<float>(kDirectionBins, 0.0f);
+  const std::vector<double> odometry_variance = headingVariances(rings, std::clamp(anchor, 0, static_cast<int>(rings.size()) - 1), o.odometry_noise);
+  const double half = robot.beam.plane_visibility_rad, bin = M_PI / kDirectionBins;
+  auto rangeSigma = [&](double r) { return robot.range.noise_sd_m + robot.range.noise_fraction * r; };
+  auto emit = [&](const PlaneRun& run, double run_odometry_variance) {
+    if (run.size() < o.echo_min_readings) return;
+    const PlaneRun::Fit f = run.fit();
+    if (!f.interior || !(f.along > 0.0)) return;
+    const double sr = rangeSigma(run.meanRange()), fit_variance = sr * sr / f.along;
+    if (fit_variance > o.echo_max_sigma_rad * o.echo_max_sigma_rad) return;
+    const double sd = std::sqrt(fit_variance + kFloorRad * kFloorRad + run_odometry_variance / run.size());
+    double a = std::fmod(f.normal, M_PI);
+    if (a < 0) a += M_PI;
+    const double u = a / bin, s = std::max(sd / bin, 0.5), w = 1.0 / (sd * sd);
+    const int reach = static_cast<int>(std::ceil(3 * s)), c = static_cast<int>(std::lround(u));
+    for (int d = -reach; d <= reach; ++d) {
+      const double x = (c + d - u) / s;
+      h[((c + d) % kDirectionBins + kDirectionBins) % kDirectionBins] += w * std::exp(-0.5 * x * x) / s;
+    }
+  };
+  for (size_t j = 0; j < robot.sonars.size(); ++j) {
+    PlaneRun run(half);
+    double run_variance = 0.0;  // the sum of its rings' odometry heading variances
+    for (size_t k = 0; k < rings.size(); ++k) {
+      const double r = j < rings[k].range_m.size() ? rings[k].range_m[j] : 0.0;
+      if (!(r > robot.range.min_m && r < robot.range.max_m - 1e-6)) {  // no echo (or none to trust): the run ends
+        emit(run, run_variance);
+        run = PlaneRun(half);
+        run_variance = 0.0;
+        continue;
+      }
+      const Pose2 sp = sonarWorldPose(rings[k].pose, robot.sonars[j]);
+      PlaneRun grown = run;
+      grown.add(sp.x, sp.y, r, sp.phi);
+      bool fits = grown.turn() <= o.echo_max_turn_rad;
+      if (fits && grown.size() >= 3) {
+        const double bound = o.echo_max_residual_sigmas * rangeSigma(grown.meanRange());
+        fits = grown.fit().residual <= bound * bound * (grown.size() - 2);
+      }
+      if (fits) {
+        run = grown;
+        run_variance += odometry_variance[k];
+      } else {
+        emit(run, run_variance);
+        run = PlaneRun(half);
+        run.add(sp.x, sp.y, r, sp.phi);
+        run_variance = odometry_variance[k];
+      }
+    }
+    emit(run, run_variance);
+  }
+  std::vector<float> out(kDirectionBins);
+  for (int b = 0; b < kDirectionBins; ++b) out[b] = static_cast<float>(h[b]);
+  return out;
 }
 
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
@@ -363,7 +504,22 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
     }
   }
   coarsen(s, 4.0 * s.res, s.cx, s.cy, s.cw);
+  const std::vector<double> variance = headingVariances(local, s.anchor_ring - first, o.odometry_noise);
+  for (double v : variance) s.heading_variance += v / static_cast<double>(variance.size());
   s.directions = wallDirections(s, 2.0 * M_PI / 180.0);
+  if (o.echo_directions) {
+    // The learned map's walls and the echoes' planes, each histogram normalised: the echoes'
+    // peaks are the sharper, the learned map's cover walls no run fitted.
+    const std::vector<float> echoes = echoWallDirections(local, s.anchor_ring - first, robot, o);
+    double n_map = 0.0, n_echo = 0.0;
+    for (size_t b = 0; b < echoes.size(); ++b) {
+      n_map += double(s.directions[b]) * s.directions[b];
+      n_echo += double(echoes[b]) * echoes[b];
+    }
+    n_map = n_map > 0.0 ? 1.0 / std::sqrt(n_map) : 0.0;
+    n_echo = n_echo > 0.0 ? 1.0 / std::sqrt(n_echo) : 0.0;
+    for (size_t b = 0; b < echoes.size(); ++b) s.directions[b] = static_cast<float>(s.directions[b] * n_map + echoes[b] * n_echo);
+  }
   return s;
 }
 
@@ -470,6 +626,7 @@ ConsistencyVerdict checkConsistency(const std::vector<SonarRing>& rings, const s
   std::vector<Pose2> odometry(rings.size());
   for (size_t r = 0; r < rings.size(); ++r) odometry[r] = rings[r].pose;
   ConsistencyVerdict v;
+  v.checked = true;
   v.odometry = halvesConsistency(rings, odometry, inserter, robot, o);
   v.corrected = halvesConsistency(rings, corrected, inserter, robot, o);
   v.kept_odometry = !(v.corrected > v.odometry);
@@ -535,12 +692,12 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   // Sub-maps of `length` rings, and each matched against the one before it, from odometry's
   // relative pose.
   std::vector<SubmapMatch> previous;
-  auto makeSubmaps = [&](int length) {
+  auto makeSubmaps = [&](int length, const PoseGraphOptions& with) {
     submaps.clear();
     for (int first = 0; first < n_rings; first += length) {
       int end = std::min(n_rings, first + length);
       if (n_rings - end < length / 2) end = n_rings;  // no short last sub-map
-      submaps.push_back(buildSubmap(rings, first, end, inserter, robot, o));
+      submaps.push_back(buildSubmap(rings, first, end, inserter, robot, with));
       if (end == n_rings) break;
     }
     previous.assign(submaps.size(), SubmapMatch{});
@@ -555,12 +712,13 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     for (int k = 1; k < static_cast<int>(submaps.size()); ++k) {
       for (int gap = 1; k - gap >= 0; gap *= 2) {
         const int i = k - gap;
-        const DirectionMatch d = matchWallDirections(submaps[i], submaps[k], guess(i, k), o.direction_window_rad);
+        const DirectionMatch d =
+            matchWallDirections(submaps[i], submaps[k], guess(i, k), o.direction_window_rad, o.direction_edge_margin_rad);
         use(i, k, d, d.accepted && d.similarity >= o.min_direction_similarity);
       }
     }
   };
-  makeSubmaps(o.submap_rings);
+  makeSubmaps(o.submap_rings, o);
   result.submap_rings = o.submap_rings;
   result.odometry_noise = o.odometry_noise;
   if (o.estimate_odometry_noise) {
@@ -588,16 +746,18 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     }
   }
   // Where odometry drifts, shorter sub-maps (its error within one is what a match cannot undo).
-  if (o.min_submap_rings > 0 && (result.noise_estimated || !o.estimate_odometry_noise)) {
-    const int length = submapLength(rings, result.odometry_noise, o);
-    if (length < o.submap_rings) {
-      makeSubmaps(length);
-      result.submap_rings = length;
-    }
-  }
-  const int n_submaps = static_cast<int>(submaps.size());
+  int length = o.submap_rings;
+  if (o.min_submap_rings > 0 && (result.noise_estimated || !o.estimate_odometry_noise)) length = submapLength(rings, result.odometry_noise, o);
   PoseGraphOptions with_noise = o;
   with_noise.odometry_noise = result.odometry_noise;
+  // The sub-maps again where they get shorter or the noise was estimated: how far odometry may
+  // have turned a sub-map's rings (Submap::heading_variance, and the weight of each echo run's
+  // direction) follows the noise.
+  if (length < o.submap_rings || result.noise_estimated) {
+    makeSubmaps(length, with_noise);
+    result.submap_rings = length;
+  }
+  const int n_submaps = static_cast<int>(submaps.size());
 
   estimate.push_back(submaps[0].anchor_odometry);
   for (int k = 1; k < n_submaps; ++k) {
@@ -649,21 +809,24 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   // Heading from the walls' directions: each sub-map against those 1, 2, 4, 8, ... before it,
   // from the graph's estimate so far (odometry's heading drifts without bound over a long run;
   // the walls of one building keep their directions, seen together or not). A sub-map's
-  // histogram is a little off by itself (the learned walls seen from its few viewpoints), the
-  // same in every pair it is in: so each sub-map has a node of its own for the frame its walls
-  // give, tied to its pose's heading by that error (direction_bias_sigma_rad), and the pairs
+  // histogram is a little off by itself (its walls seen from its few viewpoints, its rings
+  // turned by odometry's error), the same in every pair it is in: so each sub-map has a node of
+  // its own for the frame its walls give, tied to its pose's heading by that error
+  // (direction_bias_sigma_rad and the sub-map's heading_variance), and the pairs
   // constrain those nodes. One sub-map's error then cannot turn all the others; the first
   // sub-map's least of all, which would turn the whole map.
   if (o.direction_sigma_rad > 0.0 && submaps.size() > 1) {
     if (!match_edges.empty()) optimise(1);
-    Eigen::Matrix3d bias = Eigen::Matrix3d::Zero(), pair = Eigen::Matrix3d::Zero();
-    bias(2, 2) = 1.0 / (o.direction_bias_sigma_rad * o.direction_bias_sigma_rad);
+    Eigen::Matrix3d pair = Eigen::Matrix3d::Zero();
     pair(2, 2) = 1.0 / (o.direction_sigma_rad * o.direction_sigma_rad);
     std::vector<int> frame(n_submaps, -1);  // per sub-map, its frame's node (-1: none yet)
     auto frameOf = [&](int k) {
       if (frame[k] < 0) {
         frame[k] = static_cast<int>(estimate.size());
         estimate.push_back(Pose2{0.0, 0.0, estimate[k].phi});
+        // The sub-map's own error, and how far odometry may have turned its rings.
+        Eigen::Matrix3d bias = Eigen::Matrix3d::Zero();
+        bias(2, 2) = 1.0 / (o.direction_bias_sigma_rad * o.direction_bias_sigma_rad + submaps[k].heading_variance);
         edges.push_back(GraphEdge{k, frame[k], Pose2{0.0, 0.0, 0.0}, bias});
       }
       return frame[k];
@@ -712,7 +875,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     const double t = static_cast<double>(r - submaps[k].anchor_ring) / (submaps[k + 1].anchor_ring - submaps[k].anchor_ring);
     result.poses.push_back(Pose2{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), wrapPi(a.phi + t * wrapPi(b.phi - a.phi))});
   }
-  if (o.check_consistency) {
+  if (o.check_consistency && (!result.noise_estimated || result.odometry_noise[0] < o.check_below_noise)) {
     result.consistency = checkConsistency(rings, result.poses, inserter, robot, o);
     if (result.consistency.kept_odometry) {
       for (size_t r = 0; r < rings.size(); ++r) result.poses[r] = rings[r].pose;

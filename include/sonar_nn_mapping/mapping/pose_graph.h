@@ -103,22 +103,52 @@ struct PoseGraphOptions {
   /// (smooth walls) can bend an exact trajectory, and to the matches that looks like drift; the
   /// halves' maps, which meet where the robot came back, show it.
   bool check_consistency = true;
+  /// The check runs only where odometry looks good: the noise estimated from the run
+  /// (estimate_odometry_noise) below this level, or not estimated at all. Exact odometry
+  /// estimates at 1e-5 to 4e-4 on validation plants, drifting odometry (a = 0.01, 0.03) mostly
+  /// far above; and at drifting poses the halves' agreement is a poor test: there it refused
+  /// corrections that had lifted a map's balanced accuracy by up to 0.25.
+  double check_below_noise = 5e-4;
   /// Heading constraints from the walls' directions (matchWallDirections()): each sub-map
   /// against those 1, 2, 4, 8, ... before it, searched +-direction_window_rad around the graph's
-  /// estimate, used where the histograms' correlation peaks inside the window at a similarity
-  /// of at least min_direction_similarity. Their error, on validation plants with exact poses
-  /// (2.7 degrees RMS, no bias), is in two parts: each sub-map's own, the same in every pair it
-  /// is in (direction_bias_sigma_rad, 1.8 degrees), and each pair's (direction_sigma_rad, 1.2
-  /// degrees; 0: no such constraints).
-  double direction_sigma_rad = 1.2 * M_PI / 180.0;
-  double direction_bias_sigma_rad = 1.8 * M_PI / 180.0;
+  /// estimate, used where the histograms' correlation peaks at least direction_edge_margin_rad
+  /// inside the window at a similarity of at least min_direction_similarity. Their error, on
+  /// validation plants with exact poses (0.85 degrees RMS with the echoes' directions, no bias;
+  /// 2.7 degrees from the learned maps alone), is in two parts: each sub-map's own, the same in
+  /// every pair it is in (direction_bias_sigma_rad, 0.52 degrees; 1.8 without the echoes), and
+  /// each pair's (direction_sigma_rad, 0.47 degrees; 1.2 without; 0: no such constraints). To a
+  /// sub-map's own error the graph adds odometry's heading variance over its rings
+  /// (Submap::heading_variance): drifting odometry smears what the sub-map's rings saw.
+  double direction_sigma_rad = 0.5 * M_PI / 180.0;
+  double direction_bias_sigma_rad = 0.55 * M_PI / 180.0;
   double direction_window_rad = 20.0 * M_PI / 180.0;
+  /// A peak this near the window's edge is refused: a sharp histogram's true peak may lie just
+  /// beyond it, and the correlation still climbing at the edge is not a peak.
+  double direction_edge_margin_rad = 2.0 * M_PI / 180.0;
   double min_direction_similarity = 0.6;
+  /// The walls' directions also from the echoes (echoWallDirections()), added to those of the
+  /// learned map (each histogram normalised): a sonar carried along a wall reads its distance to
+  /// a centimetre or two, and the way the ranges change gives the wall's direction to a fraction
+  /// of a degree, where the learned map's walls, blobs of 12 cm cells, give it to a few degrees.
+  bool echo_directions = true;
+  /// A run of one sonar's readings is cut where the sonar has turned by more than this since the
+  /// run began (a turning robot's odometry heading is least sure, and a rough wall seen at the
+  /// beam's edge while turning can fit a plane that is not there) ...
+  double echo_max_turn_rad = 5.0 * M_PI / 180.0;
+  /// ... or where the readings stop fitting one plane: their RMS residual beyond this many range
+  /// noise sigmas (RobotConfig::range) ...
+  double echo_max_residual_sigmas = 2.5;
+  /// ... and it counts only with at least echo_min_readings readings and its direction's
+  /// standard deviation under the range noise within echo_max_sigma_rad (the readings spread
+  /// far enough along the wall).
+  int echo_min_readings = 4;
+  double echo_max_sigma_rad = 3.0 * M_PI / 180.0;
 };
 
 /// The consistency check's figures (halvesConsistency() at odometry's poses and at the corrected
 /// ones; both 0 unchecked) and its verdict.
 struct ConsistencyVerdict {
+  bool checked = false;  ///< the check ran (PoseGraphOptions::check_consistency, check_below_noise)
   double odometry = 0.0, corrected = 0.0;
   bool kept_odometry = false;  ///< the corrected poses agreed no better: odometry's stand
 };
@@ -160,7 +190,11 @@ struct Submap {
   std::vector<float> field;               ///< 2 P - 1, row-major nx x ny
   std::vector<float> px, py, pw;          ///< informative cells: centre (anchor frame) and clamped log-odds
   std::vector<float> cx, cy, cw;          ///< the same, fused into cells four times larger (the coarse search)
-  std::vector<float> directions;          ///< its walls' directions (wallDirections histogram, modulo 180 degrees)
+  std::vector<float> directions;          ///< its walls' directions (histogram, modulo 180 degrees)
+  /// Odometry's heading variance (rad^2, under PoseGraphOptions::odometry_noise) of its rings
+  /// relative to the anchor, averaged over the rings: how far its rings' relative headings, and
+  /// so its walls' directions, may be off.
+  double heading_variance = 0.0;
 };
 
 /// The heading of one sub-map relative to another from their walls' directions alone (they need
@@ -170,7 +204,20 @@ struct DirectionMatch {
   double similarity = 0.0;  ///< the histograms' normalised correlation there, in [0, 1]
   bool accepted = false;    ///< false: the peak lies on the window's edge (or no walls)
 };
-DirectionMatch matchWallDirections(const Submap& target, const Submap& source, double guess_phi, double window_rad);
+DirectionMatch matchWallDirections(const Submap& target, const Submap& source, double guess_phi, double window_rad,
+                                   double edge_margin_rad = 0.0);
+
+/// The walls' directions from the echoes of `rings` (poses in the sub-map's frame), as a histogram
+/// over [0, 180) degrees in half-degree bins. A sonar whose beam holds a wall's normal reads the
+/// perpendicular distance to it, r = rho - n . s (s the transducer's position, n the wall's unit
+/// normal), smooth wall or rough; so runs of one sonar's consecutive readings that fit such a
+/// plane (PoseGraphOptions::echo_*) give n's direction: the least-squares fit with n within the
+/// beam (BeamModel::plane_visibility_rad) of the sonar's axis, refused where the best fit lies
+/// on that window's edge. Each run adds a Gaussian at its normal's direction, weighed by the
+/// inverse of its variance: the fit's under the range noise plus odometry's heading variance
+/// of its rings relative to ring `anchor` (under options.odometry_noise).
+std::vector<float> echoWallDirections(const std::vector<SonarRing>& rings, int anchor, const RobotConfig& robot,
+                                      const PoseGraphOptions& options);
 
 /// Builds a sub-map from rings [first, end) of `rings` (poses: odometry's).
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
