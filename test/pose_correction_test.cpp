@@ -502,7 +502,7 @@ TEST(PoseGraph, WallDirectionsGiveTheHeadingOfSubmapsApart) {
   std::vector<Submap> submaps, learned_only;
   const Figures both = measure(o, submaps);
   PoseGraphOptions no_echoes = o;
-  no_echoes.echo_directions = false;
+  no_echoes.learnedDirectionsOnly();
   const Figures learned = measure(no_echoes, learned_only);
   ASSERT_GE(submaps.size(), 8u);
   for (const Figures& f : {both, learned}) {

@@ -351,9 +351,9 @@ void runMap(const MapOptions& o) {
     if (o.submap_rings > 0) g.submap_rings = o.submap_rings;
     if (o.min_submap_rings >= 0) g.min_submap_rings = o.min_submap_rings;
     if (o.submap_window >= 0.0) g.window_sigmas = o.submap_window;
+    if (o.no_echo_directions) g.learnedDirectionsOnly();  // and their error model
     if (o.direction_sigma_deg >= 0.0) g.direction_sigma_rad = o.direction_sigma_deg * M_PI / 180.0;
     g.check_consistency = !o.no_consistency_check;
-    g.echo_directions = !o.no_echo_directions;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
     if (const double coverage = bearingCoverage(robot); coverage < 0.75) {
       // Measured on validation rooms with the P3-DX's front array (docs/RESULTS.md, "Pose graph").
@@ -584,7 +584,8 @@ void addMapCommand(CLI::App& app, Action& action) {
   }
   cmd->add_flag("--no-echo-directions", o->no_echo_directions,
                 "With --pose-graph: the walls' directions from the learned maps alone, not also from the echoes (runs of one "
-                "sonar's readings that fit a plane)")
+                "sonar's readings that fit a plane), with the error model measured for them (each sub-map's own 1.8 deg, each "
+                "pair's 1.2 deg unless --direction-sigma says otherwise)")
       ->needs(pose_graph);
   {
     std::ostringstream d;

@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -143,6 +144,17 @@ struct PoseGraphOptions {
   /// far enough along the wall).
   int echo_min_readings = 4;
   double echo_max_sigma_rad = 3.0 * M_PI / 180.0;
+
+  /// The walls' directions from the learned maps alone (echo_directions off), with their own
+  /// error model as measured (each sub-map's own 1.8 degrees, each pair's 1.2) and the
+  /// consistency check on every run: from these directions exact odometry's noise estimates at
+  /// up to 0.003 on some plants, as high as drift's.
+  void learnedDirectionsOnly() {
+    echo_directions = false;
+    direction_bias_sigma_rad = 1.8 * M_PI / 180.0;
+    if (direction_sigma_rad > 0.0) direction_sigma_rad = 1.2 * M_PI / 180.0;
+    check_below_noise = std::numeric_limits<double>::infinity();
+  }
 };
 
 /// The consistency check's figures (halvesConsistency() at odometry's poses and at the corrected
