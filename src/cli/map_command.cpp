@@ -590,8 +590,8 @@ void addMapCommand(CLI::App& app, Action& action) {
   {
     std::ostringstream d;
     d << "With --pose-graph or --particles: keep the corrected poses even when the maps of the run's two halves agree no "
-         "better at them than at odometry's (by default odometry's poses then stand; the pose graph checks only where the "
-         "odometry noise estimated from the run is below "
+         "better at them than at odometry's (by default odometry's poses then stand; where the pose graph estimates the "
+         "odometry noise from the walls' directions with the echoes' planes, it checks only below a noise of "
       << PoseGraphOptions{}.check_below_noise << ", odometry that looks good)";
     cmd->add_flag("--no-consistency-check", o->no_consistency_check, d.str())->needs("--correct-poses");
   }

@@ -720,6 +720,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   };
   makeSubmaps(o.submap_rings, o);
   result.submap_rings = o.submap_rings;
+  bool noise_from_echo_directions = false;  // estimated from walls' directions that include the echoes' planes
   result.odometry_noise = o.odometry_noise;
   if (o.estimate_odometry_noise) {
     // The headings the noise is estimated from: the walls' directions between sub-maps 1, 2, 4,
@@ -743,6 +744,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     if (const auto estimated = estimateOdometryNoise(rings, submaps, enough ? from_directions : from_matches, o)) {
       result.odometry_noise = *estimated;
       result.noise_estimated = true;
+      noise_from_echo_directions = enough && o.echo_directions;
     }
   }
   // Where odometry drifts, shorter sub-maps (its error within one is what a match cannot undo).
@@ -875,7 +877,9 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     const double t = static_cast<double>(r - submaps[k].anchor_ring) / (submaps[k + 1].anchor_ring - submaps[k].anchor_ring);
     result.poses.push_back(Pose2{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y), wrapPi(a.phi + t * wrapPi(b.phi - a.phi))});
   }
-  if (o.check_consistency && (!result.noise_estimated || result.odometry_noise[0] < o.check_below_noise)) {
+  // Skipped only where the walls' directions, echoes' planes included, say odometry drifts: from
+  // the matches or the learned maps' walls alone, exact odometry can estimate as high.
+  if (o.check_consistency && !(noise_from_echo_directions && result.odometry_noise[0] >= o.check_below_noise)) {
     result.consistency = checkConsistency(rings, result.poses, inserter, robot, o);
     if (result.consistency.kept_odometry) {
       for (size_t r = 0; r < rings.size(); ++r) result.poses[r] = rings[r].pose;

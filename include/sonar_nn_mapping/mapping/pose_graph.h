@@ -9,7 +9,6 @@
 #include <Eigen/Core>
 #include <array>
 #include <cmath>
-#include <limits>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -104,11 +103,13 @@ struct PoseGraphOptions {
   /// (smooth walls) can bend an exact trajectory, and to the matches that looks like drift; the
   /// halves' maps, which meet where the robot came back, show it.
   bool check_consistency = true;
-  /// The check runs only where odometry looks good: the noise estimated from the run
-  /// (estimate_odometry_noise) below this level, or not estimated at all. Exact odometry
-  /// estimates at 1e-5 to 4e-4 on validation plants, drifting odometry (a = 0.01, 0.03) mostly
-  /// far above; and at drifting poses the halves' agreement is a poor test: there it refused
-  /// corrections that had lifted a map's balanced accuracy by up to 0.25.
+  /// Where the noise is estimated from the walls' directions with the echoes' planes
+  /// (estimate_odometry_noise, echo_directions), the check runs only where it says odometry is
+  /// good: below this level. Exact odometry estimates at 1e-5 to 4e-4 so on validation plants,
+  /// drifting odometry (a = 0.01, 0.03) mostly far above; and at drifting poses the halves'
+  /// agreement is a poor test: there it refused corrections that had lifted a map's balanced
+  /// accuracy by up to 0.25. Estimated otherwise (from the matches, or the learned maps' walls
+  /// alone), given or not estimated, the noise can read exact odometry as drift: the check runs.
   double check_below_noise = 5e-4;
   /// Heading constraints from the walls' directions (matchWallDirections()): each sub-map
   /// against those 1, 2, 4, 8, ... before it, searched +-direction_window_rad around the graph's
@@ -146,14 +147,12 @@ struct PoseGraphOptions {
   double echo_max_sigma_rad = 3.0 * M_PI / 180.0;
 
   /// The walls' directions from the learned maps alone (echo_directions off), with their own
-  /// error model as measured (each sub-map's own 1.8 degrees, each pair's 1.2) and the
-  /// consistency check on every run: from these directions exact odometry's noise estimates at
-  /// up to 0.003 on some plants, as high as drift's.
+  /// error model as measured (each sub-map's own 1.8 degrees, each pair's 1.2). The consistency
+  /// check then runs on every run (check_below_noise).
   void learnedDirectionsOnly() {
     echo_directions = false;
     direction_bias_sigma_rad = 1.8 * M_PI / 180.0;
     if (direction_sigma_rad > 0.0) direction_sigma_rad = 1.2 * M_PI / 180.0;
-    check_below_noise = std::numeric_limits<double>::infinity();
   }
 };
 
