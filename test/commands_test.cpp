@@ -479,12 +479,26 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     }
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--min-submap-rings", "20"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--direction-sigma", "3"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--no-echo-directions"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--direction-sigma", "-1"}), 0);
     EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
-    // The consistency check: reported, and its verdict follows its figures; off on request.
+    // The consistency check: reported, and its verdict follows its figures; off on request. With
+    // the echoes' planes the noise of this drifting run is estimated above check_below_noise, and
+    // the check is skipped; with the learned maps' directions alone it runs.
     const nlohmann::json& pg = summary["pose_graph"];
-    EXPECT_TRUE(pg["consistency_checked"].get<bool>());
-    EXPECT_EQ(pg["kept_odometry"].get<bool>(), !(pg["consistency_corrected"].get<double>() > pg["consistency_odometry"].get<double>()));
+    EXPECT_TRUE(pg["echo_directions"].get<bool>());
+    EXPECT_GE(pg["odometry_noise"][0].get<double>(), PoseGraphOptions{}.check_below_noise);
+    EXPECT_FALSE(pg["consistency_checked"].get<bool>());
+    EXPECT_FALSE(pg["kept_odometry"].get<bool>());
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/learned", "--correct-poses", "--pose-graph",
+                        "--no-echo-directions"}), 0);
+    std::ifstream learned_in(run + "/learned/summary.json");
+    const nlohmann::json learned = nlohmann::json::parse(learned_in)["pose_graph"];
+    EXPECT_FALSE(learned["echo_directions"].get<bool>());
+    EXPECT_NEAR(learned["direction_sigma_deg"].get<double>(), 1.2, 1e-9);
+    EXPECT_TRUE(learned["consistency_checked"].get<bool>());
+    EXPECT_EQ(learned["kept_odometry"].get<bool>(),
+              !(learned["consistency_corrected"].get<double>() > learned["consistency_odometry"].get<double>()));
     ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/unchecked", "--correct-poses", "--pose-graph",
                         "--no-consistency-check"}), 0);
     std::ifstream unchecked_in(run + "/unchecked/summary.json");

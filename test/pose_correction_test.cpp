@@ -494,8 +494,8 @@ TEST(PoseGraph, WallDirectionsGiveTheHeadingOfSubmapsApart) {
     if (f.used) f.mean /= f.used;
     std::printf("[ figures  ] plant2 there and back, %s: %d pairs of sub-maps 3 or more apart: guess 8 deg off, %d matched, mean "
                 "heading error %.2f deg (largest %.2f); guess 30 deg off, %d matched\n",
-                o.echo_directions ? "the learned maps' walls and the echoes' planes" : "the learned maps' walls alone", f.pairs, f.used,
-                f.mean, f.largest, f.far_used);
+                o.echo_directions ? "the learned maps' walls and the echoes' planes" : "the learned maps' walls alone", f.pairs,
+                f.used, f.mean, f.largest, f.far_used);
     return f;
   };
   const PoseGraphOptions o;

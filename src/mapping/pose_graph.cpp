@@ -405,7 +405,8 @@ std::vector<float> echoWallDirections(const std::vector<SonarRing>& rings, int a
   constexpr double kFloorRad = 0.3 * M_PI / 180.0;
   std::vector<double> h(kDirectionBins, 0.0);
   if (rings.empty()) return std::vector<float>(kDirectionBins, 0.0f);
-  const std::vector<double> odometry_variance = headingVariances(rings, std::clamp(anchor, 0, static_cast<int>(rings.size()) - 1), o.odometry_noise);
+  const int from = std::clamp(anchor, 0, static_cast<int>(rings.size()) - 1);
+  const std::vector<double> odometry_variance = headingVariances(rings, from, o.odometry_noise);
   const double half = robot.beam.plane_visibility_rad, bin = M_PI / kDirectionBins;
   auto rangeSigma = [&](double r) { return robot.range.noise_sd_m + robot.range.noise_fraction * r; };
   auto emit = [&](const PlaneRun& run, double run_odometry_variance) {
@@ -749,7 +750,8 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   }
   // Where odometry drifts, shorter sub-maps (its error within one is what a match cannot undo).
   int length = o.submap_rings;
-  if (o.min_submap_rings > 0 && (result.noise_estimated || !o.estimate_odometry_noise)) length = submapLength(rings, result.odometry_noise, o);
+  if (o.min_submap_rings > 0 && (result.noise_estimated || !o.estimate_odometry_noise))
+    length = submapLength(rings, result.odometry_noise, o);
   PoseGraphOptions with_noise = o;
   with_noise.odometry_noise = result.odometry_noise;
   // The sub-maps again where they get shorter or the noise was estimated: how far odometry may
