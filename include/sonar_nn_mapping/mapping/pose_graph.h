@@ -105,11 +105,12 @@ struct PoseGraphOptions {
   bool check_consistency = true;
   /// Where the noise is estimated from the walls' directions with the echoes' planes
   /// (estimate_odometry_noise, echo_directions), the check runs only where it says odometry is
-  /// good: below this level. Exact odometry estimates at 1e-5 to 4e-4 so on validation plants,
-  /// drifting odometry (a = 0.01, 0.03) mostly far above; and at drifting poses the halves'
-  /// agreement is a poor test: there it refused corrections that had lifted a map's balanced
-  /// accuracy by up to 0.25. Estimated otherwise (from the matches, or the learned maps' walls
-  /// alone), given or not estimated, the noise can read exact odometry as drift: the check runs.
+  /// good: below this level. So estimated, exact odometry comes out at 1e-5 to 4e-4 on
+  /// validation plants, drifting odometry (a = 0.01, 0.03) mostly far above; and at drifting
+  /// poses the halves' agreement is a poor test: there it refused corrections that had lifted a
+  /// map's balanced accuracy by up to 0.25. Estimated otherwise (from the matches, or the learned
+  /// maps' walls alone), given or not estimated, the noise can read exact odometry as drift: the
+  /// check runs.
   double check_below_noise = 5e-4;
   /// Heading constraints from the walls' directions (matchWallDirections()): each sub-map
   /// against those 1, 2, 4, 8, ... before it, searched +-direction_window_rad around the graph's
@@ -213,7 +214,7 @@ struct Submap {
 struct DirectionMatch {
   double phi = 0.0;         ///< the source's heading in the target's frame
   double similarity = 0.0;  ///< the histograms' normalised correlation there, in [0, 1]
-  bool accepted = false;    ///< false: the peak lies on the window's edge (or no walls)
+  bool accepted = false;    ///< false: the peak lies on or near (edge_margin_rad) the window's edge, or no walls
 };
 DirectionMatch matchWallDirections(const Submap& target, const Submap& source, double guess_phi, double window_rad,
                                    double edge_margin_rad = 0.0);
