@@ -24,6 +24,11 @@ Eigen::Matrix3d composeCovariance(const Pose2& a, const Eigen::Matrix3d& cov_a, 
   return ja * cov_a * ja.transpose() + jb * cov_b * jb.transpose();
 }
 
+// The heading variance the motion model gives one ring-to-ring motion `m` under `noise`.
+double motionHeadingVariance(const Pose2& m, const std::array<double, 4>& noise) {
+  return noise[0] * m.phi * m.phi + noise[1] * (m.x * m.x + m.y * m.y);
+}
+
 // Odometry's relative motion from ring `from` to ring `to` and its covariance under the
 // motion model, accumulated ring by ring.
 void odometryBetween(const std::vector<SonarRing>& rings, int from, int to, const PoseGraphOptions& o, Pose2& rel,
@@ -35,7 +40,7 @@ void odometryBetween(const std::vector<SonarRing>& rings, int from, int to, cons
     const Pose2 m = between(rings[r].pose, rings[r + 1].pose);
     const double d2 = m.x * m.x + m.y * m.y, r2 = m.phi * m.phi;
     const double st2 = o.odometry_noise[2] * d2 + o.odometry_noise[3] * r2 + kFloorXy * kFloorXy;
-    const double sr2 = o.odometry_noise[0] * r2 + o.odometry_noise[1] * d2 + kFloorPhi * kFloorPhi;
+    const double sr2 = motionHeadingVariance(m, o.odometry_noise) + kFloorPhi * kFloorPhi;
     const Eigen::Matrix3d q = Eigen::Vector3d(st2, st2, sr2).asDiagonal();
     cov = composeCovariance(rel, cov, m, q);
     rel = compose(rel, m);
@@ -291,10 +296,7 @@ std::vector<float> wallDirections(const Submap& s, double smoothing_rad) {
 // model's heading part, as odometryBetween() accumulates it).
 std::vector<double> headingVariances(const std::vector<SonarRing>& rings, int anchor, const std::array<double, 4>& noise) {
   std::vector<double> v(rings.size(), 0.0);
-  auto step = [&](const Pose2& a, const Pose2& b) {
-    const Pose2 m = between(a, b);
-    return noise[0] * m.phi * m.phi + noise[1] * (m.x * m.x + m.y * m.y);
-  };
+  auto step = [&](const Pose2& a, const Pose2& b) { return motionHeadingVariance(between(a, b), noise); };
   for (int r = anchor + 1; r < static_cast<int>(rings.size()); ++r) v[r] = v[r - 1] + step(rings[r - 1].pose, rings[r].pose);
   for (int r = anchor - 1; r >= 0; --r) v[r] = v[r + 1] + step(rings[r].pose, rings[r + 1].pose);
   return v;
@@ -399,14 +401,13 @@ DirectionMatch matchWallDirections(const Submap& target, const Submap& source, d
   return m;
 }
 
-std::vector<float> echoWallDirections(const std::vector<SonarRing>& rings, int anchor, const RobotConfig& robot,
-                                      const PoseGraphOptions& o) {
+namespace {
+// echoWallDirections() with each ring's odometry heading variance relative to the anchor given.
+std::vector<float> echoDirections(const std::vector<SonarRing>& rings, const std::vector<double>& odometry_variance,
+                                  const RobotConfig& robot, const PoseGraphOptions& o) {
   // A run's direction is never taken as surer than this: no wall is a perfect plane.
   constexpr double kFloorRad = 0.3 * M_PI / 180.0;
   std::vector<double> h(kDirectionBins, 0.0);
-  if (rings.empty()) return std::vector<float>(kDirectionBins, 0.0f);
-  const int from = std::clamp(anchor, 0, static_cast<int>(rings.size()) - 1);
-  const std::vector<double> odometry_variance = headingVariances(rings, from, o.odometry_noise);
   const double half = robot.beam.plane_visibility_rad, bin = M_PI / kDirectionBins;
   auto rangeSigma = [&](double r) { return robot.range.noise_sd_m + robot.range.noise_fraction * r; };
   auto emit = [&](const PlaneRun& run, double run_odometry_variance) {
@@ -460,6 +461,14 @@ std::vector<float> echoWallDirections(const std::vector<SonarRing>& rings, int a
   for (int b = 0; b < kDirectionBins; ++b) out[b] = static_cast<float>(h[b]);
   return out;
 }
+}  // namespace
+
+std::vector<float> echoWallDirections(const std::vector<SonarRing>& rings, int anchor, const RobotConfig& robot,
+                                      const PoseGraphOptions& o) {
+  if (rings.empty()) return std::vector<float>(kDirectionBins, 0.0f);
+  const int from = std::clamp(anchor, 0, static_cast<int>(rings.size()) - 1);
+  return echoDirections(rings, headingVariances(rings, from, o.odometry_noise), robot, o);
+}
 
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
                    const RobotConfig& robot, const PoseGraphOptions& o) {
@@ -511,7 +520,7 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
   if (o.echo_directions) {
     // The learned map's walls and the echoes' planes, each histogram normalised: the echoes'
     // peaks are the sharper, the learned map's cover walls no run fitted.
-    const std::vector<float> echoes = echoWallDirections(local, s.anchor_ring - first, robot, o);
+    const std::vector<float> echoes = echoDirections(local, variance, robot, o);
     double n_map = 0.0, n_echo = 0.0;
     for (size_t b = 0; b < echoes.size(); ++b) {
       n_map += double(s.directions[b]) * s.directions[b];
@@ -639,8 +648,7 @@ int submapLength(const std::vector<SonarRing>& rings, const std::array<double, 4
   // Odometry's heading variance per ring under `noise`, on average over the run.
   double per_ring = 0.0;
   for (size_t r = 1; r < rings.size(); ++r) {
-    const Pose2 m = between(rings[r - 1].pose, rings[r].pose);
-    per_ring += noise[0] * m.phi * m.phi + noise[1] * (m.x * m.x + m.y * m.y);
+    per_ring += motionHeadingVariance(between(rings[r - 1].pose, rings[r].pose), noise);
   }
   per_ring /= static_cast<double>(rings.size() - 1);
   if (!(per_ring > 0.0)) return o.submap_rings;
