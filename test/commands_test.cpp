@@ -480,6 +480,7 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--min-submap-rings", "20"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--direction-sigma", "3"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--no-echo-directions"}), 0);
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--no-echo-planes"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--direction-sigma", "-1"}), 0);
     EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
     // The consistency check: reported, and its verdict follows its figures; off on request. With
@@ -487,6 +488,8 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     // the check is skipped; with the learned maps' directions alone it runs.
     const nlohmann::json& pg = summary["pose_graph"];
     EXPECT_TRUE(pg["echo_directions"].get<bool>());
+    EXPECT_TRUE(pg["echo_planes"].get<bool>());
+    EXPECT_GT(pg["plane_matches"].get<int>(), 0);
     EXPECT_GE(pg["odometry_noise"][0].get<double>(), PoseGraphOptions{}.check_below_noise);
     EXPECT_FALSE(pg["consistency_checked"].get<bool>());
     EXPECT_FALSE(pg["kept_odometry"].get<bool>());
@@ -495,6 +498,15 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     std::ifstream learned_in(run + "/learned/summary.json");
     const nlohmann::json learned = nlohmann::json::parse(learned_in)["pose_graph"];
     EXPECT_FALSE(learned["echo_directions"].get<bool>());
+    EXPECT_FALSE(learned["echo_planes"].get<bool>());
+    EXPECT_EQ(learned["plane_matches"].get<int>(), 0);
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/no_planes", "--correct-poses", "--pose-graph",
+                        "--no-echo-planes"}), 0);
+    std::ifstream no_planes_in(run + "/no_planes/summary.json");
+    const nlohmann::json no_planes = nlohmann::json::parse(no_planes_in)["pose_graph"];
+    EXPECT_TRUE(no_planes["echo_directions"].get<bool>());
+    EXPECT_FALSE(no_planes["echo_planes"].get<bool>());
+    EXPECT_EQ(no_planes["plane_matches"].get<int>(), 0);
     EXPECT_NEAR(learned["direction_sigma_deg"].get<double>(), 1.2, 1e-9);
     EXPECT_TRUE(learned["consistency_checked"].get<bool>());
     EXPECT_EQ(learned["kept_odometry"].get<bool>(),

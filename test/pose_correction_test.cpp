@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <map>
 #include <random>
+#include <set>
 #include <memory>
 #include <vector>
 
@@ -569,6 +570,77 @@ TEST(PoseGraph, EchoPlanesGiveAWallsDirection) {
   EXPECT_EQ(echoWallDirections({}, 0, robot, o).size(), h.size());
 }
 
+// The echoes' planes place two sub-maps along a wall's normal: the B21 driven along a wall 7
+// degrees off its path, the first half of the run one sub-map and the second half another (in
+// its own anchor's frame). Each run's foot lies on the wall; the second sub-map placed at its
+// true pose moved by a known shift pairs its planes with the first's at an offset of the shift's
+// part along the normal; moved too far, or turned, they do not pair.
+TEST(PoseGraph, EchoPlanesPlaceSubmapsAlongAWallsNormal) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const double tilt = 7.0 * M_PI / 180.0;
+  const Vec2 wall_point(0.0, 1.2), normal(-std::sin(tilt), std::cos(tilt));
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  auto ringAt = [&](const Pose2& pose) {
+    SonarRing ring;
+    ring.pose = pose;
+    for (const SonarMount& m : robot.sonars) {
+      const Pose2 s = sonarWorldPose(pose, m);
+      const double distance = normal.dot(wall_point - Vec2(s.x, s.y));
+      const double off_axis = std::abs(wrapPi(std::atan2(normal.y(), normal.x()) - s.phi));
+      double r = robot.range.max_m;
+      if (distance > robot.range.min_m && off_axis < robot.beam.plane_visibility_rad)
+        r = distance + (robot.range.noise_sd_m + robot.range.noise_fraction * distance) * gauss(rng);
+      ring.range_m.push_back(std::min(r, robot.range.max_m));
+    }
+    return ring;
+  };
+  PoseGraphOptions o;
+  o.odometry_noise = {0.0, 0.0, 0.0, 0.0};
+  std::vector<SonarRing> first, second;
+  for (int k = 0; k < 30; ++k) first.push_back(ringAt(Pose2{-2.0 + 0.07 * k, 0.0, 0.0}));
+  const Pose2 anchor{0.2, 0.1, 0.05};  // the second sub-map's frame
+  for (int k = 0; k < 30; ++k) {
+    SonarRing r = ringAt(compose(anchor, Pose2{0.07 * k - 1.0, 0.0, -0.05}));
+    r.pose = between(anchor, r.pose);
+    second.push_back(r);
+  }
+  Submap a, b;
+  a.planes = echoPlanes(first, 15, robot, o);
+  b.planes = echoPlanes(second, 15, robot, o);
+  ASSERT_FALSE(a.planes.empty());
+  ASSERT_FALSE(b.planes.empty());
+  double worst_foot = 0.0;
+  for (const EchoPlane& p : a.planes) {
+    worst_foot = std::max(worst_foot, std::abs(normal.dot(wall_point - Vec2(p.x, p.y))));
+    EXPECT_NEAR(wrapPi(p.normal - std::atan2(normal.y(), normal.x())), 0.0, 1.0 * M_PI / 180.0);
+    EXPECT_GT(p.offset_variance, 0.0);
+    EXPECT_GT(p.half_length, 0.1);
+  }
+  const Vec2 shift(0.04, -0.05);
+  const std::vector<PlaneMatch> at_truth = matchPlanes(a, b, anchor, o);
+  const std::vector<PlaneMatch> shifted = matchPlanes(a, b, Pose2{anchor.x + shift.x(), anchor.y + shift.y(), anchor.phi}, o);
+  ASSERT_FALSE(at_truth.empty());
+  ASSERT_EQ(shifted.size(), at_truth.size());
+  double worst_truth = 0.0, worst_shift = 0.0;
+  for (const PlaneMatch& m : at_truth) worst_truth = std::max(worst_truth, std::abs(m.offset));
+  for (const PlaneMatch& m : shifted) worst_shift = std::max(worst_shift, std::abs(m.offset - normal.dot(shift)));
+  std::printf("[ figures  ] %zu and %zu planes; feet within %.4f m of the wall; %zu pairs, offsets within %.4f m at the true pose "
+              "and within %.4f m of the shift's %.4f m along the normal\n",
+              a.planes.size(), b.planes.size(), worst_foot, at_truth.size(), worst_truth, worst_shift, normal.dot(shift));
+  EXPECT_LT(worst_foot, 0.02);
+  EXPECT_LT(worst_truth, 0.02);
+  EXPECT_LT(worst_shift, 0.02);
+  // One pair per plane of the target's at most: the source's runs on one wall say the same.
+  std::set<int> targets;
+  for (const PlaneMatch& m : at_truth) targets.insert(m.target);
+  EXPECT_EQ(targets.size(), at_truth.size());
+  const Pose2 far{anchor.x - 0.3 * normal.x(), anchor.y - 0.3 * normal.y(), anchor.phi};
+  const Pose2 turned{anchor.x, anchor.y, anchor.phi + 10.0 * M_PI / 180.0};
+  EXPECT_TRUE(matchPlanes(a, b, far, o).empty());
+  EXPECT_TRUE(matchPlanes(a, b, turned, o).empty());
+}
+
 // The whole correction on plant2, its tour driven there and back (so that places are seen
 // again): with drifting odometry (0.03) the poses come nearer the truth, in position and in
 // heading (the map's balanced accuracy is printed: on this run it does not follow); with exact
@@ -598,14 +670,16 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   };
   const double ba_raw = mapAt(odometry), ba_corrected = mapAt(result.poses);
   std::printf("[ figures  ] plant2, odometry noise 0.03, %zu rings, %d sub-maps (%d sequential, %d loop matches, %d rejected; "
-              "%d headings from the walls' directions, %d rejected): rms position error %.4f m raw, %.4f m corrected; heading "
-              "%.2f, %.2f deg; balanced accuracy %.4f, %.4f\n",
+              "%d headings from the walls' directions, %d rejected; %d offsets from echo planes): rms position error %.4f m "
+              "raw, %.4f m corrected; heading %.2f, %.2f deg; balanced accuracy %.4f, %.4f\n",
               rings.size(), result.submaps, result.sequential_matches, result.loop_matches, result.rejected_matches,
-              result.direction_matches, result.rejected_directions, raw.first, corrected.first, raw.second, corrected.second, ba_raw,
-              ba_corrected);
+              result.direction_matches, result.rejected_directions, result.plane_matches, raw.first, corrected.first, raw.second,
+              corrected.second, ba_raw, ba_corrected);
   EXPECT_GT(result.direction_matches, 0);
-  // Without the walls' directions (printed: on this run, with its shorter sub-maps, the graph's
-  // heading is better without them; on the validation plants it is worse, docs/RESULTS.md).
+  EXPECT_GT(result.plane_matches, 0);
+  // Without the walls' directions, the echoes' planes still placing the sub-maps (printed: on
+  // this run, with its shorter sub-maps, the graph's heading is better without them; on the
+  // validation plants it is worse, docs/RESULTS.md).
   PoseGraphOptions no_directions;
   no_directions.direction_sigma_rad = 0.0;
   const PoseGraphResult without = optimiseTrajectory(rings, *inserter, robot, no_directions);
@@ -657,8 +731,9 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   PoseGraphOptions none = unchecked;
   none.min_overlap = 2.0;  // no match can be used
   none.direction_sigma_rad = 0.0;  // nor the walls' directions
+  none.echo_planes = false;        // nor the echoes' planes
   const PoseGraphResult unmatched = optimiseTrajectory(rings, *inserter, robot, none);
-  EXPECT_EQ(unmatched.loop_matches + unmatched.sequential_matches + unmatched.direction_matches, 0);
+  EXPECT_EQ(unmatched.loop_matches + unmatched.sequential_matches + unmatched.direction_matches + unmatched.plane_matches, 0);
   double largest = 0.0;
   for (size_t k = 0; k < rings.size(); ++k) {
     largest = std::max({largest, std::abs(unmatched.poses[k].x - odometry[k].x), std::abs(unmatched.poses[k].y - odometry[k].y),

@@ -70,6 +70,7 @@ struct MapOptions {
   double direction_sigma_deg = -1.0;  ///< < 0: PoseGraphOptions' default direction_sigma_rad; 0: none
   bool no_consistency_check = false;
   bool no_echo_directions = false;
+  bool no_echo_planes = false;
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
   std::string out;
@@ -352,6 +353,7 @@ void runMap(const MapOptions& o) {
     if (o.min_submap_rings >= 0) g.min_submap_rings = o.min_submap_rings;
     if (o.submap_window >= 0.0) g.window_sigmas = o.submap_window;
     if (o.no_echo_directions) g.learnedDirectionsOnly();  // and their error model
+    if (o.no_echo_planes) g.echo_planes = false;
     if (o.direction_sigma_deg >= 0.0) g.direction_sigma_rad = o.direction_sigma_deg * M_PI / 180.0;
     g.check_consistency = !o.no_consistency_check;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
@@ -367,7 +369,8 @@ void runMap(const MapOptions& o) {
     const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot, g);
     std::cout << "map: " << result.submaps << " sub-maps of " << result.submap_rings << " rings, " << result.sequential_matches << " sequential and " << result.loop_matches
               << " loop-closing matches (" << result.rejected_matches << " rejected), " << result.direction_matches
-              << " headings from the walls' directions (" << result.rejected_directions << " rejected), odometry noise "
+              << " headings from the walls' directions (" << result.rejected_directions << " rejected), "
+              << result.plane_matches << " offsets from echo planes (" << result.rejected_planes << " rejected), odometry noise "
               << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6)
               << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few directions or matches to estimate it)" : "")
               << std::endl;
@@ -395,6 +398,9 @@ void runMap(const MapOptions& o) {
                      {"rejected_directions", result.rejected_directions},
                      {"consistency_checked", result.consistency.checked},
                      {"echo_directions", g.echo_directions},
+                     {"echo_planes", g.echo_directions && g.echo_planes},
+                     {"plane_matches", result.plane_matches},
+                     {"rejected_planes", result.rejected_planes},
                      {"consistency_odometry", result.consistency.odometry},
                      {"consistency_corrected", result.consistency.corrected},
                      {"kept_odometry", result.consistency.kept_odometry}};
@@ -585,7 +591,11 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_flag("--no-echo-directions", o->no_echo_directions,
                 "With --pose-graph: the walls' directions from the learned maps alone, not also from the echoes (runs of one "
                 "sonar's readings that fit a plane), with the error model measured for them (each sub-map's own 1.8 deg, each "
-                "pair's 1.2 deg unless --direction-sigma says otherwise)")
+                "pair's 1.2 deg unless --direction-sigma says otherwise), and no offsets from the echoes' planes")
+      ->needs(pose_graph);
+  cmd->add_flag("--no-echo-planes", o->no_echo_planes,
+                "With --pose-graph: no offsets from the echoes' planes (a wall two sub-maps' runs both fit places them along "
+                "its normal to the range noise); the walls' directions still use the echoes")
       ->needs(pose_graph);
   {
     std::ostringstream d;

@@ -317,6 +317,8 @@ class PlaneRun {
   explicit PlaneRun(double half_beam) : half_(half_beam) {}
   int size() const { return n_; }
   double meanRange() const { return n_ ? sr_ / n_ : 0.0; }
+  double meanX() const { return n_ ? sx_ / n_ : 0.0; }
+  double meanY() const { return n_ ? sy_ / n_ : 0.0; }
   // The sonar's turn since the run began.
   double turn() const { return n_ ? axis_max_ - axis_min_ : 0.0; }
   void add(double x, double y, double r, double axis) {
@@ -402,21 +404,45 @@ DirectionMatch matchWallDirections(const Submap& target, const Submap& source, d
 }
 
 namespace {
-// echoWallDirections() with each ring's odometry heading variance relative to the anchor given.
+// Odometry's position variance (m^2, the mean of x's and y's) of each ring relative to ring
+// `anchor` under `noise`, as odometryBetween() accumulates it.
+std::vector<double> positionVariances(const std::vector<SonarRing>& rings, int anchor, const PoseGraphOptions& o) {
+  std::vector<double> v(rings.size(), 0.0);
+  Pose2 rel;
+  Eigen::Matrix3d cov;
+  for (int r = 0; r < static_cast<int>(rings.size()); ++r) {
+    if (r == anchor) continue;
+    odometryBetween(rings, std::min(r, anchor), std::max(r, anchor), o, rel, cov);
+    v[r] = 0.5 * (cov(0, 0) + cov(1, 1));
+  }
+  return v;
+}
+
+// echoWallDirections() with each ring's odometry heading variance relative to the anchor given;
+// with `position_variance` (the rings' odometry position variance relative to the anchor), the
+// runs' planes also go to `planes`.
 std::vector<float> echoDirections(const std::vector<SonarRing>& rings, const std::vector<double>& odometry_variance,
-                                  const RobotConfig& robot, const PoseGraphOptions& o) {
+                                  const RobotConfig& robot, const PoseGraphOptions& o,
+                                  const std::vector<double>* position_variance = nullptr, std::vector<EchoPlane>* planes = nullptr) {
   // A run's direction is never taken as surer than this: no wall is a perfect plane.
   constexpr double kFloorRad = 0.3 * M_PI / 180.0;
   std::vector<double> h(kDirectionBins, 0.0);
   const double half = robot.beam.plane_visibility_rad, bin = M_PI / kDirectionBins;
   auto rangeSigma = [&](double r) { return robot.range.noise_sd_m + robot.range.noise_fraction * r; };
-  auto emit = [&](const PlaneRun& run, double run_odometry_variance) {
+  auto emit = [&](const PlaneRun& run, double run_odometry_variance, double run_position_variance) {
     if (run.size() < o.echo_min_readings) return;
     const PlaneRun::Fit f = run.fit();
     if (!f.interior || !(f.along > 0.0)) return;
     const double sr = rangeSigma(run.meanRange()), fit_variance = sr * sr / f.along;
     if (fit_variance > o.echo_max_sigma_rad * o.echo_max_sigma_rad) return;
     const double sd = std::sqrt(fit_variance + kFloorRad * kFloorRad + run_odometry_variance / run.size());
+    if (planes) {
+      // The foot of the mean transducer position: the line's offset there is the mean range's
+      // (r = rho - n . s), uncorrelated with the normal's error.
+      const double c = std::cos(f.normal), si = std::sin(f.normal), r = run.meanRange();
+      planes->push_back(EchoPlane{f.normal, run.meanX() + r * c, run.meanY() + r * si, std::sqrt(3.0 * f.along / run.size()),
+                                  sr * sr / run.size() + run_position_variance / run.size(), sd * sd});
+    }
     double a = std::fmod(f.normal, M_PI);
     if (a < 0) a += M_PI;
     const double u = a / bin, s = std::max(sd / bin, 0.5), w = 1.0 / (sd * sd);
@@ -428,13 +454,14 @@ std::vector<float> echoDirections(const std::vector<SonarRing>& rings, const std
   };
   for (size_t j = 0; j < robot.sonars.size(); ++j) {
     PlaneRun run(half);
-    double run_variance = 0.0;  // the sum of its rings' odometry heading variances
+    double run_variance = 0.0, run_position = 0.0;  // the sums of its rings' odometry heading and position variances
+    auto positionVariance = [&](size_t k) { return position_variance ? (*position_variance)[k] : 0.0; };
     for (size_t k = 0; k < rings.size(); ++k) {
       const double r = j < rings[k].range_m.size() ? rings[k].range_m[j] : 0.0;
       if (!(r > robot.range.min_m && r < robot.range.max_m - 1e-6)) {  // no echo (or none to trust): the run ends
-        emit(run, run_variance);
+        emit(run, run_variance, run_position);
         run = PlaneRun(half);
-        run_variance = 0.0;
+        run_variance = run_position = 0.0;
         continue;
       }
       const Pose2 sp = sonarWorldPose(rings[k].pose, robot.sonars[j]);
@@ -448,14 +475,16 @@ std::vector<float> echoDirections(const std::vector<SonarRing>& rings, const std
       if (fits) {
         run = grown;
         run_variance += odometry_variance[k];
+        run_position += positionVariance(k);
       } else {
-        emit(run, run_variance);
+        emit(run, run_variance, run_position);
         run = PlaneRun(half);
         run.add(sp.x, sp.y, r, sp.phi);
         run_variance = odometry_variance[k];
+        run_position = positionVariance(k);
       }
     }
-    emit(run, run_variance);
+    emit(run, run_variance, run_position);
   }
   std::vector<float> out(kDirectionBins);
   for (int b = 0; b < kDirectionBins; ++b) out[b] = static_cast<float>(h[b]);
@@ -468,6 +497,52 @@ std::vector<float> echoWallDirections(const std::vector<SonarRing>& rings, int a
   if (rings.empty()) return std::vector<float>(kDirectionBins, 0.0f);
   const int from = std::clamp(anchor, 0, static_cast<int>(rings.size()) - 1);
   return echoDirections(rings, headingVariances(rings, from, o.odometry_noise), robot, o);
+}
+
+std::vector<EchoPlane> echoPlanes(const std::vector<SonarRing>& rings, int anchor, const RobotConfig& robot,
+                                  const PoseGraphOptions& o) {
+  std::vector<EchoPlane> planes;
+  if (rings.empty()) return planes;
+  const int from = std::clamp(anchor, 0, static_cast<int>(rings.size()) - 1);
+  const std::vector<double> position = positionVariances(rings, from, o);
+  echoDirections(rings, headingVariances(rings, from, o.odometry_noise), robot, o, &position, &planes);
+  return planes;
+}
+
+std::vector<PlaneMatch> matchPlanes(const Submap& target, const Submap& source, const Pose2& pose, const PoseGraphOptions& o) {
+  std::vector<PlaneMatch> out;
+  const double c = std::cos(pose.phi), s = std::sin(pose.phi);
+  for (size_t q = 0; q < source.planes.size(); ++q) {
+    const EchoPlane& b = source.planes[q];
+    const double bx = c * b.x - s * b.y + pose.x, by = s * b.x + c * b.y + pose.y, bn = b.normal + pose.phi;
+    PlaneMatch best;
+    double best_score = 1e300;
+    for (size_t p = 0; p < target.planes.size(); ++p) {
+      const EchoPlane& a = target.planes[p];
+      if (std::abs(wrapPi(bn - a.normal)) > o.plane_max_angle_rad) continue;
+      const double nx = std::cos(a.normal), ny = std::sin(a.normal);
+      const double offset = nx * (bx - a.x) + ny * (by - a.y), along = -ny * (bx - a.x) + nx * (by - a.y);
+      if (std::abs(offset) > o.plane_max_offset_m) continue;
+      if (std::abs(along) > a.half_length + b.half_length + o.plane_max_gap_m) continue;
+      // Each normal's error, over the distance between the feet, moves the other's foot off its line.
+      const double variance = a.offset_variance + b.offset_variance + along * along * (a.normal_variance + b.normal_variance) +
+                              o.plane_sigma_m * o.plane_sigma_m;
+      const double score = offset * offset / variance;
+      if (score < best_score) {
+        best_score = score;
+        best = PlaneMatch{static_cast<int>(p), static_cast<int>(q), offset, variance};
+      }
+    }
+    if (best_score < 1e300) out.push_back(best);
+  }
+  // Several runs of the source on one wall of the target's (other sonars, or one sonar's run cut
+  // in two) say the same: the surest stands for them.
+  std::sort(out.begin(), out.end(), [](const PlaneMatch& l, const PlaneMatch& r) {
+    return l.target != r.target ? l.target < r.target : l.variance < r.variance;
+  });
+  out.erase(std::unique(out.begin(), out.end(), [](const PlaneMatch& l, const PlaneMatch& r) { return l.target == r.target; }),
+            out.end());
+  return out;
 }
 
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
@@ -520,7 +595,10 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
   if (o.echo_directions) {
     // The learned map's walls and the echoes' planes, each histogram normalised: the echoes'
     // peaks are the sharper, the learned map's cover walls no run fitted.
-    const std::vector<float> echoes = echoDirections(local, variance, robot, o);
+    std::vector<double> position;
+    if (o.echo_planes) position = positionVariances(local, s.anchor_ring - first, o);
+    const std::vector<float> echoes =
+        echoDirections(local, variance, robot, o, o.echo_planes ? &position : nullptr, o.echo_planes ? &s.planes : nullptr);
     double n_map = 0.0, n_echo = 0.0;
     for (size_t b = 0; b < echoes.size(); ++b) {
       n_map += double(s.directions[b]) * s.directions[b];
@@ -675,6 +753,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     bool loop;
     bool dropped = false;
     bool direction = false;  // heading only, from the walls' directions
+    bool plane = false;      // an offset along a wall's normal, from the echoes' planes
   };
   std::vector<MatchEdge> match_edges;
   auto addEdge = [&](int from, int to, const Pose2& mean, const Eigen::Matrix3d& cov) {
@@ -853,6 +932,48 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
                           match_edges.push_back(MatchEdge{edges.size() - 1, pair, false, false, true});
                         });
   }
+  // Offsets along the walls' normals from the echoes' planes two sub-maps share: the pairs the
+  // walls' directions use and those near each other, paired at the graph's estimate; each
+  // offset linearised there (a rank-one information on the edge). Paired once the matches and
+  // directions have placed the sub-maps, and again (and linearised anew) once the planes have.
+  if (o.echo_directions && o.echo_planes && submaps.size() > 1) {
+    const size_t edges_before = edges.size(), matches_before = match_edges.size();
+    auto addPlaneEdges = [&]() {
+      edges.resize(edges_before);
+      match_edges.resize(matches_before);
+      for (int k = 1; k < n_submaps; ++k) {
+        std::vector<int> pairs;
+        for (int gap = 1; k - gap >= 0; gap *= 2) pairs.push_back(k - gap);
+        std::vector<std::pair<double, int>> near;
+        for (int i = 0; i < k; ++i) {
+          const double d = std::hypot(estimate[i].x - estimate[k].x, estimate[i].y - estimate[k].y);
+          if (d < o.loop_radius_m && std::find(pairs.begin(), pairs.end(), i) == pairs.end()) near.emplace_back(d, i);
+        }
+        std::sort(near.begin(), near.end());
+        for (size_t q = 0; q < near.size() && static_cast<int>(q) < o.max_loop_candidates; ++q) pairs.push_back(near[q].second);
+        for (int i : pairs) {
+          const Pose2 rel = between(estimate[i], estimate[k]);
+          const double cz = std::cos(rel.phi), sz = std::sin(rel.phi);
+          for (const PlaneMatch& pm : matchPlanes(submaps[i], submaps[k], rel, o)) {
+            const EchoPlane& a = submaps[i].planes[pm.target];
+            const EchoPlane& b = submaps[k].planes[pm.source];
+            const double nx = std::cos(a.normal), ny = std::sin(a.normal);
+            // The offset as a function of the edge's residual r (edgeResidual()), to first order:
+            // g . r, with g = (R^T n, n . perp(R q)) for R the relative heading and q b's foot.
+            const double qx = cz * b.x - sz * b.y, qy = sz * b.x + cz * b.y;
+            const Eigen::Vector3d g(cz * nx + sz * ny, -sz * nx + cz * ny, -nx * qy + ny * qx);
+            const Eigen::Matrix3d information = g * g.transpose() / pm.variance;
+            edges.push_back(GraphEdge{i, k, Pose2{rel.x - pm.offset * nx, rel.y - pm.offset * ny, rel.phi}, information});
+            match_edges.push_back(MatchEdge{edges.size() - 1, information, false, false, false, true});
+          }
+        }
+      }
+    };
+    optimise(1);
+    addPlaneEdges();
+    optimise(o.robust_rounds);
+    addPlaneEdges();
+  }
   if (submaps.size() > 1) {
     optimise(o.robust_rounds);
     // Outliers: matches the optimum still disagrees with far beyond their covariance.
@@ -866,9 +987,12 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     if (dropped > 0) optimise(1);
     for (const MatchEdge& m : match_edges) {
       if (m.dropped)
-        ++(m.direction ? result.rejected_directions : result.rejected_matches);
+        ++(m.direction ? result.rejected_directions : m.plane ? result.rejected_planes : result.rejected_matches);
       else
-        ++(m.direction ? result.direction_matches : m.loop ? result.loop_matches : result.sequential_matches);
+        ++(m.direction ? result.direction_matches
+           : m.plane   ? result.plane_matches
+           : m.loop    ? result.loop_matches
+                       : result.sequential_matches);
     }
   }
 

@@ -146,12 +146,28 @@ struct PoseGraphOptions {
   /// far enough along the wall).
   int echo_min_readings = 4;
   double echo_max_sigma_rad = 3.0 * M_PI / 180.0;
+  /// The echoes' planes also place the sub-maps (echo_directions on): a wall that two sub-maps'
+  /// runs both fit gives their relative position along its normal to the range noise, a
+  /// centimetre or two, where a correlative match of 12 cm walls is floored at min_sigma_xy_m.
+  /// Planes pair where, at the graph's estimate, their normals (seen from the same side) agree
+  /// within plane_max_angle_rad, the one's foot lies within plane_max_offset_m of the other's
+  /// line, and their stretches of wall come within plane_max_gap_m of each other; the sub-maps
+  /// paired are those the walls' directions pair (1, 2, 4, ... apart) and those near each
+  /// other (loop_radius_m, max_loop_candidates). The offset's error is the fits', odometry's
+  /// position variance of the runs' rings relative to their anchors, the normals' error over
+  /// the distance between the feet, and plane_sigma_m for walls that are not quite planes.
+  bool echo_planes = true;
+  double plane_max_angle_rad = 4.0 * M_PI / 180.0;
+  double plane_max_offset_m = 0.15;
+  double plane_max_gap_m = 0.5;
+  double plane_sigma_m = 0.015;
 
   /// The walls' directions from the learned maps alone (echo_directions off), with their own
   /// error model as measured (each sub-map's own 1.8 degrees, each pair's 1.2). The consistency
   /// check then runs on every run (check_below_noise).
   void learnedDirectionsOnly() {
     echo_directions = false;
+    echo_planes = false;
     direction_bias_sigma_rad = 1.8 * M_PI / 180.0;
     if (direction_sigma_rad > 0.0) direction_sigma_rad = 1.2 * M_PI / 180.0;
   }
@@ -175,6 +191,8 @@ struct PoseGraphResult {
   int rejected_matches = 0;    ///< matches tried and not used (too little overlap or agreement, or dropped as outliers)
   int direction_matches = 0;   ///< heading constraints from the walls' directions used
   int rejected_directions = 0; ///< those tried and not used (no peak inside the window, too dissimilar, or outliers)
+  int plane_matches = 0;       ///< offset constraints from echo planes two sub-maps share (PoseGraphOptions::echo_planes)
+  int rejected_planes = 0;     ///< those dropped as outliers
   int widened_matches = 0;     ///< matches tried in a window widened to odometry's covariance (PoseGraphOptions::window_sigmas)
   std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used
   bool noise_estimated = false;  ///< it was estimated from the run (else: PoseGraphOptions::odometry_noise)
@@ -189,6 +207,15 @@ struct SubmapMatch {
   double overlap = 0.0;    ///< fraction of the source's weight on cells the target knows
   double agreement = 0.0;  ///< score / sum |w (2 P - 1)| at the optimum, in [-1, 1]
   bool accepted = false;
+};
+
+/// A wall one sonar's run of echoes fits (echoWallDirections()), in a sub-map's anchor frame.
+struct EchoPlane {
+  double normal = 0.0;           ///< the normal's direction, from the sonar towards the wall (rad)
+  double x = 0.0, y = 0.0;       ///< the foot of the run's mean transducer position on the wall
+  double half_length = 0.0;      ///< half the stretch of wall the run's feet cover
+  double offset_variance = 0.0;  ///< the wall's offset at the foot (m^2): the fit's and odometry's
+  double normal_variance = 0.0;  ///< the normal's (rad^2): the fit's and odometry's heading
 };
 
 /// A sub-map: the learned local maps of consecutive rings fused at their odometry poses
@@ -207,6 +234,7 @@ struct Submap {
   /// relative to the anchor, averaged over the rings: how far its rings' relative headings, and
   /// so its walls' directions, may be off.
   double heading_variance = 0.0;
+  std::vector<EchoPlane> planes;  ///< its echoes' planes (PoseGraphOptions::echo_planes)
 };
 
 /// The heading of one sub-map relative to another from their walls' directions alone (they need
@@ -230,6 +258,24 @@ DirectionMatch matchWallDirections(const Submap& target, const Submap& source, d
 /// of its rings relative to ring `anchor` (under options.odometry_noise).
 std::vector<float> echoWallDirections(const std::vector<SonarRing>& rings, int anchor, const RobotConfig& robot,
                                       const PoseGraphOptions& options);
+
+/// The echoes' planes of `rings` (poses in the sub-map's frame), the runs echoWallDirections()
+/// fits, with their offsets' and normals' errors under the range noise and odometry's relative
+/// to ring `anchor` (under options.odometry_noise).
+std::vector<EchoPlane> echoPlanes(const std::vector<SonarRing>& rings, int anchor, const RobotConfig& robot,
+                                  const PoseGraphOptions& options);
+
+/// A wall two sub-maps' echo planes share: the source's plane's foot, placed at the source's
+/// pose in the target's frame, lies `offset` beyond the target's plane along its normal.
+struct PlaneMatch {
+  int target = 0, source = 0;  ///< indices into the sub-maps' planes
+  double offset = 0.0;         ///< m
+  double variance = 0.0;       ///< the offset's error (m^2), PoseGraphOptions::echo_planes
+};
+/// The planes of `source` that pair with one of `target`'s with the source at `pose` in the
+/// target's frame (PoseGraphOptions::plane_*): each source plane with the target plane of least
+/// normalised offset, and each target plane with one source plane at most (the surest).
+std::vector<PlaneMatch> matchPlanes(const Submap& target, const Submap& source, const Pose2& pose, const PoseGraphOptions& options);
 
 /// Builds a sub-map from rings [first, end) of `rings` (poses: odometry's).
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
