@@ -15,8 +15,9 @@ rough, mixed) with odometry noise a = 0, 0.01 and 0.03 on all four parameters (n
 and maps each run with the learned model: raw odometry, --correct-poses (the matcher),
 --correct-poses --particles 50 (the particle filter) and --correct-poses --pose-graph with
 --submap-rings 30, 45 (the default) and 60, and with 45 and the fixed search window
-(--submap-window 0), without the consistency check (--no-consistency-check), with the walls'
-directions from the learned maps alone (--no-echo-directions), without the walls' directions
+(--submap-window 0), without the consistency check (--no-consistency-check), without the
+offsets from the echoes' planes (--no-echo-planes), with the walls' directions from the learned
+maps alone and no echo planes (--no-echo-directions), without the walls' directions
 (--direction-sigma 0), with sub-maps of fixed length (--min-submap-rings 0)
 or without both. Writes the mean balanced accuracy and RMS position
 and heading errors per noise level as a markdown table to OUT_MD (default:
@@ -24,16 +25,16 @@ WORK_DIR/pose_graph.md) and stdout.
 Then drives two validation corridors (9 m x 1.8 m rough with door recesses; 8 m x 2.1 m
 smooth with a rough stretch and a column) out and back with a = 0, 0.01 and 0.03 and noise
 seeds 1-3, and maps each run with raw odometry and the pose graph: by default, without the
-check, with the fixed search window (--submap-window 0), with the walls' directions from the
-learned maps alone, without them, and
+check, with the fixed search window (--submap-window 0), without the echoes' planes, with the
+walls' directions from the learned maps alone, without them, and
 with the odometry noise fixed at 0.001 and 0.01. The
 second table gives the mean gap between the two passes' walls, RMS position error and
 balanced accuracy. Then thirty more validation plants (seeds 506-535) with exact odometry:
-raw, the pose graph (45- and 30-ring sub-maps), without the consistency check, with the walls'
-directions from the learned maps alone, without them, and without them with sub-maps of fixed length (what each costs where there
+raw, the pose graph (45- and 30-ring sub-maps), without the consistency check, without the
+echoes' planes, with the walls' directions from the learned maps alone, without them, and without them with sub-maps of fixed length (what each costs where there
 is nothing to correct; seeds 518-535 were added after the walls' directions were chosen). Last, drifting runs
-(a = 0.01 and 0.03, noise seeds 1 and 2) on all eighteen plants: raw, the pose graph, with the
-walls' directions from the learned maps alone, without them, with sub-maps of fixed length, and without both; besides the RMS position
+(a = 0.01 and 0.03, noise seeds 1 and 2) on all eighteen plants: raw, the pose graph, without
+the echoes' planes, with the walls' directions from the learned maps alone, without them, with sub-maps of fixed length, and without both; besides the RMS position
 error, what is left of it after the turn and shift that best fit the path onto the true one
 (the path's own shape error) and that turn. Then the Pioneer 3-DX on the six rooms, both
 arrays and the front array alone, raw and the pose graph. About 30 minutes on 2 cores.
@@ -59,7 +60,7 @@ map_and_score() {
 }
 PLANTS="500:smooth 501:rough 502:mixed 503:smooth 504:rough 505:mixed"
 NOISE="0 0.01 0.03"
-ARMS="raw matched filtered graph30 graph45 graph60 fixed45 unchecked45 noechoes45 nodirections45 constlen45 neither45"
+ARMS="raw matched filtered graph30 graph45 graph60 fixed45 unchecked45 noplanes45 noechoes45 nodirections45 constlen45 neither45"
 arm_options() {
   case "$1" in
     raw) ;;
@@ -70,6 +71,7 @@ arm_options() {
     unchecked*) echo "--correct-poses --pose-graph --submap-rings ${1#unchecked} --no-consistency-check" ;;
     nodirections*) echo "--correct-poses --pose-graph --submap-rings ${1#nodirections} --direction-sigma 0" ;;
     noechoes*) echo "--correct-poses --pose-graph --submap-rings ${1#noechoes} --no-echo-directions" ;;
+    noplanes*) echo "--correct-poses --pose-graph --submap-rings ${1#noplanes} --no-echo-planes" ;;
     constlen*) echo "--correct-poses --pose-graph --submap-rings ${1#constlen} --min-submap-rings 0" ;;
     neither*) echo "--correct-poses --pose-graph --submap-rings ${1#neither} --direction-sigma 0 --min-submap-rings 0" ;;
   esac
@@ -95,7 +97,8 @@ names = {"raw": "raw odometry", "matched": "matched (`--correct-poses`)", "filte
          "graph30": "pose graph, sub-maps of up to 30 rings", "graph45": "pose graph, up to 45 rings (default)",
          "graph60": "pose graph, up to 60 rings", "fixed45": "pose graph, up to 45 rings, fixed window (`--submap-window 0`)",
          "unchecked45": "pose graph, up to 45 rings, no consistency check (`--no-consistency-check`)",
-         "noechoes45": "pose graph, up to 45 rings, the walls' directions from the learned maps alone (`--no-echo-directions`)",
+         "noplanes45": "pose graph, up to 45 rings, no offsets from the echoes' planes (`--no-echo-planes`)",
+         "noechoes45": "pose graph, up to 45 rings, the walls' directions from the learned maps alone, no echo planes (`--no-echo-directions`)",
          "nodirections45": "pose graph, up to 45 rings, without the walls' directions (`--direction-sigma 0`)",
          "constlen45": "pose graph, sub-maps of 45 rings always (`--min-submap-rings 0`)",
          "neither45": "pose graph, 45 rings always, without the walls' directions"}
@@ -150,7 +153,7 @@ start: [0.7, 1.0, 0]
 EOF2
 printf '0.7 0.9 0\n8.3 0.9\n0.7 0.9\n' > "$C/c1-waypoints.txt"
 printf '0.7 1.0 0\n7.3 1.0\n0.7 1.0\n' > "$C/c2-waypoints.txt"
-CORRIDOR_ARMS="raw graph unchecked fixed noechoes nodirections noise0.001 noise0.01"
+CORRIDOR_ARMS="raw graph unchecked fixed noplanes noechoes nodirections noise0.001 noise0.01"
 corridor_options() {
   case "$1" in
     raw) ;;
@@ -160,6 +163,7 @@ corridor_options() {
     fixed) echo "--correct-poses --pose-graph --submap-window 0" ;;
     nodirections) echo "--correct-poses --pose-graph --direction-sigma 0" ;;
     noechoes) echo "--correct-poses --pose-graph --no-echo-directions" ;;
+    noplanes) echo "--correct-poses --pose-graph --no-echo-planes" ;;
     fixedlength) echo "--correct-poses --pose-graph --min-submap-rings 0" ;;
     neither) echo "--correct-poses --pose-graph --direction-sigma 0 --min-submap-rings 0" ;;
     noise*) n=${1#noise}; echo "--correct-poses --pose-graph --correction-noise $n,$n,$n,$n" ;;
@@ -189,7 +193,8 @@ import out_and_back
 corridors = {"c1": (1.8, 1.0, 7.5), "c2": (2.1, 1.0, 6.5)}
 names = {"raw": "raw odometry", "graph": "pose graph (default)", "unchecked": "pose graph, no consistency check",
          "fixed": "pose graph, fixed window (`--submap-window 0`)",
-         "noechoes": "pose graph, the walls' directions from the learned maps alone (`--no-echo-directions`)",
+         "noplanes": "pose graph, no offsets from the echoes' planes (`--no-echo-planes`)",
+         "noechoes": "pose graph, the walls' directions from the learned maps alone, no echo planes (`--no-echo-directions`)",
          "nodirections": "pose graph, without the walls' directions (`--direction-sigma 0`)",
          "noise0.001": "pose graph, noise 0.001", "noise0.01": "pose graph, noise 0.01"}
 def gap(d, arm, width, x0, x1):
@@ -215,7 +220,7 @@ PY
 
 # Exact odometry on more validation plants: what the graph costs where there is nothing to correct.
 E="$WORK/exact"
-EXACT_ARMS="raw graph graph30 unchecked noechoes nodirections neither"
+EXACT_ARMS="raw graph graph30 unchecked noplanes noechoes nodirections neither"
 EXACT_SEEDS="$(seq -s " " 506 535)"
 SURFACES=(smooth rough mixed)
 for seed in $EXACT_SEEDS; do
@@ -233,7 +238,8 @@ echo "ablate_pose_graph: exact odometry on seeds 506-535" >&2
 import json, statistics, sys
 work, seeds, arms = sys.argv[1], sys.argv[2].split(), sys.argv[3].split()
 names = {"raw": "raw odometry", "graph": "pose graph (default)", "graph30": "pose graph, 30-ring sub-maps",
-         "unchecked": "pose graph, no consistency check", "noechoes": "pose graph, the walls' directions from the learned maps alone",
+         "unchecked": "pose graph, no consistency check", "noplanes": "pose graph, no offsets from the echoes' planes",
+         "noechoes": "pose graph, the walls' directions from the learned maps alone, no echo planes",
          "nodirections": "pose graph, without the walls' directions",
          "neither": "pose graph, 45 rings always, without the walls' directions"}
 print()
@@ -250,7 +256,7 @@ PY
 # Drifting runs on all eighteen validation plants, two noise seeds: the walls' directions and
 # the sub-maps' length.
 D="$WORK/drifting"
-DRIFT_ARMS="raw graph noechoes nodirections fixedlength neither"
+DRIFT_ARMS="raw graph noplanes noechoes nodirections fixedlength neither"
 DRIFT_NOISE="0.01 0.03"
 DRIFT_PLANTS=""
 for p in $PLANTS; do DRIFT_PLANTS="$DRIFT_PLANTS ${p%%:*}:$WORK/plant-${p%%:*}"; done
@@ -274,7 +280,8 @@ echo "ablate_pose_graph: drifting runs on seeds 500-517" >&2
 import json, statistics, sys
 work, plants, noise, arms = sys.argv[1], [p.split(":")[0] for p in sys.argv[2].split()], sys.argv[3].split(), sys.argv[4].split()
 names = {"raw": "raw odometry", "graph": "pose graph (default)",
-         "noechoes": "pose graph, the walls' directions from the learned maps alone",
+         "noplanes": "pose graph, no offsets from the echoes' planes",
+         "noechoes": "pose graph, the walls' directions from the learned maps alone, no echo planes",
          "nodirections": "pose graph, without the walls' directions",
          "fixedlength": "pose graph, sub-maps of 45 rings always", "neither": "pose graph, 45 rings always, without the walls' directions"}
 print()
