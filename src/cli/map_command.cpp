@@ -361,7 +361,7 @@ void runMap(const MapOptions& o) {
       // Measured on validation rooms with the P3-DX's front array (docs/RESULTS.md, "Pose graph").
       std::cout << "map: note: the sonars look along " << std::lround(100.0 * coverage)
                 << "% of the bearings around the robot; the pose graph's settings were chosen with full rings, and with a "
-                   "front array alone it did not help at odometry noise 0.01 on validation rooms (README, \"Pose correction\")"
+                   "front array alone it corrected less on validation rooms (README, \"Pose correction\")"
                 << std::endl;
     }
     // The sub-maps are the learned model's with its defaults, whichever model fills the map.

@@ -29,20 +29,24 @@ double motionHeadingVariance(const Pose2& m, const std::array<double, 4>& noise)
   return noise[0] * m.phi * m.phi + noise[1] * (m.x * m.x + m.y * m.y);
 }
 
+// The motion model's covariance of one ring-to-ring motion `m`.
+Eigen::Matrix3d motionCovariance(const Pose2& m, const PoseGraphOptions& o) {
+  constexpr double kFloorXy = 0.001, kFloorPhi = 0.05 * M_PI / 180.0;  // per ring: a robot standing still
+  const double d2 = m.x * m.x + m.y * m.y, r2 = m.phi * m.phi;
+  const double st2 = o.odometry_noise[2] * d2 + o.odometry_noise[3] * r2 + kFloorXy * kFloorXy;
+  const double sr2 = motionHeadingVariance(m, o.odometry_noise) + kFloorPhi * kFloorPhi;
+  return Eigen::Vector3d(st2, st2, sr2).asDiagonal();
+}
+
 // Odometry's relative motion from ring `from` to ring `to` and its covariance under the
 // motion model, accumulated ring by ring.
 void odometryBetween(const std::vector<SonarRing>& rings, int from, int to, const PoseGraphOptions& o, Pose2& rel,
                      Eigen::Matrix3d& cov) {
-  constexpr double kFloorXy = 0.001, kFloorPhi = 0.05 * M_PI / 180.0;  // per ring: a robot standing still
   rel = Pose2{};
   cov = Eigen::Matrix3d::Zero();
   for (int r = from; r < to; ++r) {
     const Pose2 m = between(rings[r].pose, rings[r + 1].pose);
-    const double d2 = m.x * m.x + m.y * m.y, r2 = m.phi * m.phi;
-    const double st2 = o.odometry_noise[2] * d2 + o.odometry_noise[3] * r2 + kFloorXy * kFloorXy;
-    const double sr2 = motionHeadingVariance(m, o.odometry_noise) + kFloorPhi * kFloorPhi;
-    const Eigen::Matrix3d q = Eigen::Vector3d(st2, st2, sr2).asDiagonal();
-    cov = composeCovariance(rel, cov, m, q);
+    cov = composeCovariance(rel, cov, m, motionCovariance(m, o));
     rel = compose(rel, m);
   }
 }
@@ -150,6 +154,8 @@ Eigen::Vector3d edgeResidual(const GraphEdge& e, const Pose2& from, const Pose2&
 void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& poses, int max_iterations) {
   const int n = static_cast<int>(poses.size());
   if (n < 2) return;
+  // The normal equations' pattern is the edges', the same every iteration: ordered once.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
     std::vector<Eigen::Triplet<double>> triplets;
     Eigen::VectorXd b = Eigen::VectorXd::Zero(3 * n);
@@ -187,7 +193,8 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
     for (int u = 0; u < 3 * n; ++u) triplets.emplace_back(u, u, 1e-9);  // a pose no edge reaches stays
     Eigen::SparseMatrix<double> h(3 * n, 3 * n);
     h.setFromTriplets(triplets.begin(), triplets.end());
-    const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(h);
+    if (iteration == 0) solver.analyzePattern(h);
+    solver.factorize(h);
     if (solver.info() != Eigen::Success) return;
     const Eigen::VectorXd step = solver.solve(-b);
     if (solver.info() != Eigen::Success || !step.allFinite()) return;
@@ -407,12 +414,24 @@ namespace {
 // Odometry's position variance (m^2, the mean of x's and y's) of each ring relative to ring
 // `anchor` under `noise`, as odometryBetween() accumulates it.
 std::vector<double> positionVariances(const std::vector<SonarRing>& rings, int anchor, const PoseGraphOptions& o) {
+  const int n = static_cast<int>(rings.size());
   std::vector<double> v(rings.size(), 0.0);
+  // After the anchor: odometryBetween(anchor, r), one motion more each ring.
   Pose2 rel;
-  Eigen::Matrix3d cov;
-  for (int r = 0; r < static_cast<int>(rings.size()); ++r) {
-    if (r == anchor) continue;
-    odometryBetween(rings, std::min(r, anchor), std::max(r, anchor), o, rel, cov);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (int r = anchor + 1; r < n; ++r) {
+    const Pose2 m = between(rings[r - 1].pose, rings[r].pose);
+    cov = composeCovariance(rel, cov, m, motionCovariance(m, o));
+    rel = compose(rel, m);
+    v[r] = 0.5 * (cov(0, 0) + cov(1, 1));
+  }
+  // Before it: odometryBetween(r, anchor), one motion more in front each ring.
+  rel = Pose2{};
+  cov.setZero();
+  for (int r = anchor - 1; r >= 0; --r) {
+    const Pose2 m = between(rings[r].pose, rings[r + 1].pose);
+    cov = composeCovariance(m, motionCovariance(m, o), rel, cov);
+    rel = compose(m, rel);
     v[r] = 0.5 * (cov(0, 0) + cov(1, 1));
   }
   return v;
