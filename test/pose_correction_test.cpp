@@ -519,6 +519,26 @@ TEST(PoseGraph, WallDirectionsGiveTheHeadingOfSubmapsApart) {
   EXPECT_FALSE(matchWallDirections(submaps[0], empty, 0.0, o.direction_window_rad).accepted);
 }
 
+// A ring at `pose` beside one plane wall (through `wall_point`, unit normal `normal` from the
+// robot towards it) as the geometric model reads it: each sonar whose beam holds the normal reads
+// the perpendicular distance with the robot's range noise; the others read no echo.
+SonarRing ringBesideWall(const RobotConfig& robot, const Pose2& pose, const Vec2& wall_point, const Vec2& normal,
+                         std::mt19937_64& rng) {
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  SonarRing ring;
+  ring.pose = pose;
+  for (const SonarMount& m : robot.sonars) {
+    const Pose2 s = sonarWorldPose(pose, m);
+    const double distance = normal.dot(wall_point - Vec2(s.x, s.y));
+    const double off_axis = std::abs(wrapPi(std::atan2(normal.y(), normal.x()) - s.phi));
+    double r = robot.range.max_m;
+    if (distance > robot.range.min_m && off_axis < robot.beam.plane_visibility_rad)
+      r = distance + (robot.range.noise_sd_m + robot.range.noise_fraction * distance) * gauss(rng);
+    ring.range_m.push_back(std::min(r, robot.range.max_m));
+  }
+  return ring;
+}
+
 // The echoes' planes (echoWallDirections()): the B21 driven along a straight wall 7 degrees off
 // its path, each sonar that holds the wall's normal within its beam reading the perpendicular
 // distance with the robot's range noise, gives a histogram that peaks at the wall's normal to a
@@ -530,21 +550,7 @@ TEST(PoseGraph, EchoPlanesGiveAWallsDirection) {
   const Vec2 wall_point(0.0, 1.2), normal(-std::sin(tilt), std::cos(tilt));  // from the path towards the wall
   const double normal_deg = std::atan2(normal.y(), normal.x()) * 180.0 / M_PI;  // 97 degrees
   std::mt19937_64 rng(11);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  auto ringAt = [&](const Pose2& pose) {
-    SonarRing ring;
-    ring.pose = pose;
-    for (const SonarMount& m : robot.sonars) {
-      const Pose2 s = sonarWorldPose(pose, m);
-      const double distance = normal.dot(wall_point - Vec2(s.x, s.y));
-      const double off_axis = std::abs(wrapPi(std::atan2(normal.y(), normal.x()) - s.phi));
-      double r = robot.range.max_m;
-      if (distance > robot.range.min_m && off_axis < robot.beam.plane_visibility_rad)
-        r = distance + (robot.range.noise_sd_m + robot.range.noise_fraction * distance) * gauss(rng);
-      ring.range_m.push_back(std::min(r, robot.range.max_m));
-    }
-    return ring;
-  };
+  auto ringAt = [&](const Pose2& pose) { return ringBesideWall(robot, pose, wall_point, normal, rng); };
   const PoseGraphOptions o;
   std::vector<SonarRing> along, spin, far;
   for (int k = 0; k < 40; ++k) along.push_back(ringAt(Pose2{-1.5 + 0.075 * k, 0.0, 0.0}));
@@ -580,21 +586,7 @@ TEST(PoseGraph, EchoPlanesPlaceSubmapsAlongAWallsNormal) {
   const double tilt = 7.0 * M_PI / 180.0;
   const Vec2 wall_point(0.0, 1.2), normal(-std::sin(tilt), std::cos(tilt));
   std::mt19937_64 rng(5);
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  auto ringAt = [&](const Pose2& pose) {
-    SonarRing ring;
-    ring.pose = pose;
-    for (const SonarMount& m : robot.sonars) {
-      const Pose2 s = sonarWorldPose(pose, m);
-      const double distance = normal.dot(wall_point - Vec2(s.x, s.y));
-      const double off_axis = std::abs(wrapPi(std::atan2(normal.y(), normal.x()) - s.phi));
-      double r = robot.range.max_m;
-      if (distance > robot.range.min_m && off_axis < robot.beam.plane_visibility_rad)
-        r = distance + (robot.range.noise_sd_m + robot.range.noise_fraction * distance) * gauss(rng);
-      ring.range_m.push_back(std::min(r, robot.range.max_m));
-    }
-    return ring;
-  };
+  auto ringAt = [&](const Pose2& pose) { return ringBesideWall(robot, pose, wall_point, normal, rng); };
   PoseGraphOptions o;
   o.odometry_noise = {0.0, 0.0, 0.0, 0.0};
   std::vector<SonarRing> first, second;
