@@ -724,7 +724,9 @@ double halvesConsistency(const std::vector<SonarRing>& rings, const std::vector<
   if (n < 2) return 0.0;
   std::vector<SonarRing> at = rings;
   for (int k = 0; k < n; ++k) at[k].pose = poses[k];
-  const Submap a = buildSubmap(at, 0, n / 2, inserter, robot, o), b = buildSubmap(at, n / 2, n, inserter, robot, o);
+  PoseGraphOptions halves = o;
+  halves.echo_planes = false;  // only their fields are compared
+  const Submap a = buildSubmap(at, 0, n / 2, inserter, robot, halves), b = buildSubmap(at, n / 2, n, inserter, robot, halves);
   return fitAt(a, b, between(a.anchor_odometry, b.anchor_odometry)).score + fitAt(b, a, between(b.anchor_odometry, a.anchor_odometry)).score;
 }
 
