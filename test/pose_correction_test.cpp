@@ -633,6 +633,47 @@ TEST(PoseGraph, EchoPlanesPlaceSubmapsAlongAWallsNormal) {
   EXPECT_TRUE(matchPlanes(a, b, turned, o).empty());
 }
 
+// The odometry noise from relative headings: ten pairs of sub-maps that agree with exact
+// odometry to a fraction of a degree and three false ones 9 degrees off. Taken as Gaussian
+// throughout, the three read as drift; with each observation possibly a false pair
+// (noise_outlier_fraction), the estimate stays at the floor, and headings that drift as the
+// motion model says are still read as drift.
+TEST(PoseGraph, NoiseEstimateIsNotReadFromAFewFalsePairs) {
+  std::vector<SonarRing> rings(200);
+  for (int r = 0; r < 200; ++r) rings[r].pose = Pose2{0.07 * r, 0.0, 0.0};  // straight ahead, 7 cm a ring
+  std::vector<Submap> submaps(5);
+  for (int k = 0; k < 5; ++k) submaps[k].anchor_ring = 20 + 40 * k;
+  const double sigma = 0.7 * M_PI / 180.0, deg = M_PI / 180.0;
+  std::vector<HeadingObservation> good, with_false;
+  const double small[] = {0.2, -0.4, 0.1, 0.3, -0.2, 0.5, -0.1, 0.05, 0.35, -0.3};  // degrees
+  int q = 0;
+  for (int i = 0; i < 5; ++i)
+    for (int k = i + 1; k < 5; ++k) good.push_back(HeadingObservation{i, k, small[q++] * deg, sigma});
+  with_false = good;
+  for (int k = 2; k < 5; ++k) with_false.push_back(HeadingObservation{0, k, -9.0 * deg, sigma});
+  PoseGraphOptions robust, gaussian;
+  gaussian.noise_outlier_fraction = 0.0;
+  const double clean = estimateOdometryNoise(rings, submaps, good, robust).value()[0];
+  const double robust_estimate = estimateOdometryNoise(rings, submaps, with_false, robust).value()[0];
+  const double gaussian_estimate = estimateOdometryNoise(rings, submaps, with_false, gaussian).value()[0];
+  // Headings that drift: each pair off by odometry's heading sigma under noise 0.01 over its span.
+  PoseGraphOptions unit = robust;
+  std::vector<HeadingObservation> drifting;
+  for (const HeadingObservation& h : good) {
+    const double span = 0.07 * (submaps[h.to].anchor_ring - submaps[h.from].anchor_ring);
+    drifting.push_back(HeadingObservation{h.from, h.to, (h.phi > 0 ? 1.0 : -1.0) * std::sqrt(0.01 * 0.07 * span), sigma});
+  }
+  const double drift_estimate = estimateOdometryNoise(rings, submaps, drifting, unit).value()[0];
+  std::printf("[ figures  ] noise estimated: %.2g from the good pairs, %.2g with three false ones (%.2g taken as Gaussian); %.2g "
+              "from pairs drifting as noise 0.01 does\n",
+              clean, robust_estimate, gaussian_estimate, drift_estimate);
+  EXPECT_LT(robust_estimate, PoseGraphOptions{}.check_below_noise);
+  EXPECT_LT(robust_estimate, 3.0 * clean + 1e-5);
+  EXPECT_GT(gaussian_estimate, 10.0 * robust_estimate);
+  EXPECT_GT(drift_estimate, 0.003);
+  EXPECT_LT(drift_estimate, 0.03);
+}
+
 // The whole correction on plant2, its tour driven there and back (so that places are seen
 // again): with drifting odometry (0.03) the poses come nearer the truth, in position and in
 // heading (the map's balanced accuracy is printed: on this run it does not follow); with exact

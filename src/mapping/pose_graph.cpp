@@ -228,14 +228,16 @@ std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<Son
     samples.push_back(Sample{wrapPi(h.phi - rel.phi), h.sigma_rad * h.sigma_rad, unit_cov(2, 2) - floor(2, 2), floor(2, 2)});
   }
   if (samples.size() < static_cast<size_t>(o.min_noise_samples)) return std::nullopt;
-  // The noise level of most likelihood, on a logarithmic grid.
+  // The noise level of most likelihood, on a logarithmic grid; each observation an outlier
+  // (uniform over the window it was searched in) with probability noise_outlier_fraction.
+  const double outlier = std::clamp(o.noise_outlier_fraction, 0.0, 0.5), window = 2.0 * std::max(o.direction_window_rad, 1e-3);
   double best_noise = o.odometry_noise[0], best = -1e300;
   for (double log_a = std::log(o.min_estimated_noise); log_a <= std::log(o.max_estimated_noise) + 1e-9; log_a += 0.1) {
     const double a = std::exp(log_a);
     double ll = 0.0;
     for (const Sample& s : samples) {
       const double c = s.own + s.floor + a * s.unit;
-      ll -= 0.5 * (s.r * s.r / c + std::log(c));
+      ll += std::log((1.0 - outlier) * std::exp(-0.5 * s.r * s.r / c) / std::sqrt(2.0 * M_PI * c) + outlier / window);
     }
     if (ll > best) {
       best = ll;

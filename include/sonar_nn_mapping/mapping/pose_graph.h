@@ -39,6 +39,9 @@ struct PoseGraphOptions {
   /// degrees off).
   double match_sigma_phi_rad = 1.6 * M_PI / 180.0;
   double min_estimated_noise = 1e-5, max_estimated_noise = 0.3;
+  /// ... each heading observation taken as a false pair (uniform over +-direction_window_rad)
+  /// with this probability, so that a few false pairs do not read as drift.
+  double noise_outlier_fraction = 0.1;
   int submap_rings = 45;          ///< rings per sub-map (fewer when the log ends)
   /// Fewer rings per sub-map where odometry drifts (submapLength()), down to this many (0: always
   /// submap_rings): with the odometry noise estimated (or given), the sub-maps are made again
