@@ -493,24 +493,25 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     EXPECT_GE(pg["odometry_noise"][0].get<double>(), PoseGraphOptions{}.check_below_noise);
     EXPECT_FALSE(pg["consistency_checked"].get<bool>());
     EXPECT_FALSE(pg["kept_odometry"].get<bool>());
+    const auto poseGraphSummary = [&](const std::string& name) {
+      return nlohmann::json::parse(readTextFile(run + "/" + name + "/summary.json"))["pose_graph"];
+    };
     ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/learned", "--correct-poses", "--pose-graph",
                         "--no-echo-directions"}), 0);
-    std::ifstream learned_in(run + "/learned/summary.json");
-    const nlohmann::json learned = nlohmann::json::parse(learned_in)["pose_graph"];
+    const nlohmann::json learned = poseGraphSummary("learned");
     EXPECT_FALSE(learned["echo_directions"].get<bool>());
     EXPECT_FALSE(learned["echo_planes"].get<bool>());
     EXPECT_EQ(learned["plane_matches"].get<int>(), 0);
-    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/no_planes", "--correct-poses", "--pose-graph",
-                        "--no-echo-planes"}), 0);
-    std::ifstream no_planes_in(run + "/no_planes/summary.json");
-    const nlohmann::json no_planes = nlohmann::json::parse(no_planes_in)["pose_graph"];
-    EXPECT_TRUE(no_planes["echo_directions"].get<bool>());
-    EXPECT_FALSE(no_planes["echo_planes"].get<bool>());
-    EXPECT_EQ(no_planes["plane_matches"].get<int>(), 0);
     EXPECT_NEAR(learned["direction_sigma_deg"].get<double>(), 1.2, 1e-9);
     EXPECT_TRUE(learned["consistency_checked"].get<bool>());
     EXPECT_EQ(learned["kept_odometry"].get<bool>(),
               !(learned["consistency_corrected"].get<double>() > learned["consistency_odometry"].get<double>()));
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/no_planes", "--correct-poses", "--pose-graph",
+                        "--no-echo-planes"}), 0);
+    const nlohmann::json no_planes = poseGraphSummary("no_planes");
+    EXPECT_TRUE(no_planes["echo_directions"].get<bool>());
+    EXPECT_FALSE(no_planes["echo_planes"].get<bool>());
+    EXPECT_EQ(no_planes["plane_matches"].get<int>(), 0);
     ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/unchecked", "--correct-poses", "--pose-graph",
                         "--no-consistency-check"}), 0);
     std::ifstream unchecked_in(run + "/unchecked/summary.json");

@@ -829,6 +829,17 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
       }
     }
   };
+  // Appends to `out` up to max_loop_candidates sub-maps before k, among those `eligible` admits,
+  // whose anchors lie within loop_radius_m of k's at the estimate, nearest first.
+  auto appendNearestBefore = [&](int k, const auto& eligible, std::vector<int>& out) {
+    std::vector<std::pair<double, int>> near;
+    for (int i = 0; i < k; ++i) {
+      const double d = std::hypot(estimate[i].x - estimate[k].x, estimate[i].y - estimate[k].y);
+      if (d < o.loop_radius_m && eligible(i)) near.emplace_back(d, i);
+    }
+    std::sort(near.begin(), near.end());
+    for (size_t q = 0; q < near.size() && static_cast<int>(q) < o.max_loop_candidates; ++q) out.push_back(near[q].second);
+  };
   makeSubmaps(o.submap_rings, o);
   result.submap_rings = o.submap_rings;
   bool noise_from_echo_directions = false;  // estimated from walls' directions that include the echoes' planes
@@ -885,13 +896,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     // The sub-maps just before (their matches carry the heading odometry loses) and older ones nearby.
     std::vector<int> candidates;
     for (int i = k - 1; i >= std::max(0, k - o.sequential_matches); --i) candidates.push_back(i);
-    std::vector<std::pair<double, int>> near;
-    for (int i = 0; i + std::max(2, o.sequential_matches) < k; ++i) {
-      const double d = std::hypot(estimate[i].x - estimate[k].x, estimate[i].y - estimate[k].y);
-      if (d < o.loop_radius_m) near.emplace_back(d, i);
-    }
-    std::sort(near.begin(), near.end());
-    for (size_t q = 0; q < near.size() && static_cast<int>(q) < o.max_loop_candidates; ++q) candidates.push_back(near[q].second);
+    appendNearestBefore(k, [&](int i) { return i + std::max(2, o.sequential_matches) < k; }, candidates);
     for (int i : candidates) {
       // Between sub-maps adjacent in time, odometry's covariance over the few rings between them
       // bounds how far off the guess may be, and the window widens to it. Over a loop it would
@@ -967,13 +972,8 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
       for (int k = 1; k < n_submaps; ++k) {
         std::vector<int> pairs;
         for (int gap = 1; k - gap >= 0; gap *= 2) pairs.push_back(k - gap);
-        std::vector<std::pair<double, int>> near;
-        for (int i = 0; i < k; ++i) {
-          const double d = std::hypot(estimate[i].x - estimate[k].x, estimate[i].y - estimate[k].y);
-          if (d < o.loop_radius_m && std::find(pairs.begin(), pairs.end(), i) == pairs.end()) near.emplace_back(d, i);
-        }
-        std::sort(near.begin(), near.end());
-        for (size_t q = 0; q < near.size() && static_cast<int>(q) < o.max_loop_candidates; ++q) pairs.push_back(near[q].second);
+        const std::vector<int> by_gap = pairs;
+        appendNearestBefore(k, [&](int i) { return std::find(by_gap.begin(), by_gap.end(), i) == by_gap.end(); }, pairs);
         for (int i : pairs) {
           const Pose2 rel = between(estimate[i], estimate[k]);
           const double cz = std::cos(rel.phi), sz = std::sin(rel.phi);
@@ -987,7 +987,9 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
             const Eigen::Vector3d g(cz * nx + sz * ny, -sz * nx + cz * ny, -nx * qy + ny * qx);
             const Eigen::Matrix3d information = g * g.transpose() / pm.variance;
             edges.push_back(GraphEdge{i, k, Pose2{rel.x - pm.offset * nx, rel.y - pm.offset * ny, rel.phi}, information});
-            match_edges.push_back(MatchEdge{edges.size() - 1, information, false, false, false, true});
+            MatchEdge plane{edges.size() - 1, information, false};
+            plane.plane = true;
+            match_edges.push_back(plane);
           }
         }
       }
