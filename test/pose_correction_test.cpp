@@ -674,6 +674,85 @@ TEST(PoseGraph, NoiseEstimateIsNotReadFromAFewFalsePairs) {
   EXPECT_LT(drift_estimate, 0.03);
 }
 
+// The graph optimiser on a small graph of every kind of edge it is given: full ones (odometry,
+// matches), heading-only ones (a sub-map's tie to its walls' frame, and a pair of frames) and a
+// rank-one one (an echo plane's offset). Edges made from the true poses bring poses started
+// off back to them; edges that disagree end at the weighted least squares' optimum, where the
+// cost's gradient vanishes and no nearby poses cost less; a node with headings alone keeps its
+// position.
+TEST(PoseGraph, OptimiserReachesTheWeightedLeastSquaresOptimum) {
+  const std::vector<Pose2> truth = {{0.0, 0.0, 0.0}, {1.0, 0.2, 0.3}, {1.8, 1.1, 1.2}, {1.1, 2.0, 2.4},
+                                    {0.0, 0.0, 0.35}, {0.0, 0.0, 1.25}};  // 4 and 5: frames of 1 and 2
+  auto full = [](double xy, double phi) { return Eigen::Vector3d(1 / (xy * xy), 1 / (xy * xy), 1 / (phi * phi)).asDiagonal().toDenseMatrix(); };
+  Eigen::Matrix3d heading = Eigen::Matrix3d::Zero();
+  heading(2, 2) = 1.0 / (0.01 * 0.01);
+  const Eigen::Vector3d g(0.6, 0.8, 0.3);  // an offset along a normal, with its lever arm
+  const Eigen::Matrix3d rank_one = g * g.transpose() / (0.005 * 0.005);
+  std::vector<GraphEdge> edges = {{0, 1, between(truth[0], truth[1]), full(0.05, 0.02)},
+                                  {1, 2, between(truth[1], truth[2]), full(0.05, 0.02)},
+                                  {2, 3, between(truth[2], truth[3]), full(0.05, 0.02)},
+                                  {0, 3, between(truth[0], truth[3]), full(0.03, 0.01)},
+                                  {1, 4, Pose2{0.0, 0.0, truth[4].phi - truth[1].phi}, heading},
+                                  {2, 5, Pose2{0.0, 0.0, truth[5].phi - truth[2].phi}, heading},
+                                  {4, 5, Pose2{0.0, 0.0, truth[5].phi - truth[4].phi}, heading},
+                                  {1, 3, between(truth[1], truth[3]), rank_one}};
+  std::vector<Pose2> poses = truth;
+  for (size_t k = 1; k < poses.size(); ++k) poses[k] = Pose2{poses[k].x + 0.07 * k, poses[k].y - 0.05, poses[k].phi + 0.04};
+  const Pose2 frame_start = poses[4];
+  optimisePoseGraph(edges, poses);
+  double worst = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    worst = std::max({worst, std::abs(poses[k].x - truth[k].x), std::abs(poses[k].y - truth[k].y),
+                      std::abs(wrapPi(poses[k].phi - truth[k].phi))});
+  }
+  const double frame_heading = std::abs(wrapPi(poses[4].phi - truth[4].phi));
+  const double frame_moved = std::hypot(poses[4].x - frame_start.x, poses[4].y - frame_start.y);
+
+  // Disagreeing edges: the loop edge and the plane's offset pull against the chain.
+  edges[3].mean = Pose2{edges[3].mean.x + 0.08, edges[3].mean.y - 0.05, edges[3].mean.phi + 0.03};
+  edges[7].mean = Pose2{edges[7].mean.x + 0.02, edges[7].mean.y, edges[7].mean.phi};
+  edges[6].mean.phi += 0.02;
+  auto cost = [&](const std::vector<Pose2>& p) {
+    double c = 0.0;
+    for (const GraphEdge& e : edges) {
+      const Eigen::Vector3d r = edgeResidual(e, p[e.from], p[e.to]);
+      c += r.dot(e.information * r);
+    }
+    return c;
+  };
+  std::vector<Pose2> optimum = truth;
+  optimisePoseGraph(edges, optimum);
+  const double at_optimum = cost(optimum);
+  // The gradient by central differences, relative to the cost's curvature: each coordinate of
+  // each free pose (the frames' headings only: their positions are in no residual).
+  double gradient = 0.0, lowest_nearby = 1e300;
+  for (int k = 1; k < 6; ++k) {
+    for (int axis = (k >= 4 ? 2 : 0); axis < 3; ++axis) {
+      const double h = 1e-6;
+      std::vector<Pose2> plus = optimum, minus = optimum;
+      double* cp = axis == 0 ? &plus[k].x : axis == 1 ? &plus[k].y : &plus[k].phi;
+      double* cm = axis == 0 ? &minus[k].x : axis == 1 ? &minus[k].y : &minus[k].phi;
+      *cp += h;
+      *cm -= h;
+      gradient = std::max(gradient, std::abs(cost(plus) - cost(minus)) / (2 * h));
+      *cp += 1e-3 - h;
+      *cm -= 1e-3 - h;
+      lowest_nearby = std::min({lowest_nearby, cost(plus), cost(minus)});
+    }
+  }
+  std::printf("[ figures  ] from poses started off: largest error %.2g (frame heading %.2g, its position moved %.2g m); with "
+              "disagreeing edges: cost %.6g at the optimum, largest gradient %.3g, lowest 1 mm or 1 mrad away %.6g\n",
+              worst, frame_heading, frame_moved, at_optimum, gradient, lowest_nearby);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_LT(frame_heading, 1e-6);
+  EXPECT_LT(frame_moved, 1e-9);
+  EXPECT_GT(at_optimum, 1.0);  // the edges do disagree
+  EXPECT_LT(gradient, 1e-3 * at_optimum);
+  EXPECT_GT(lowest_nearby, at_optimum);
+  EXPECT_NEAR(optimum[0].x, truth[0].x, 1e-12);  // the first pose holds
+  EXPECT_NEAR(optimum[0].phi, truth[0].phi, 1e-12);
+}
+
 // The whole correction on plant2, its tour driven there and back (so that places are seen
 // again): with drifting odometry (0.03) the poses come nearer the truth, in position and in
 // heading (the map's balanced accuracy is printed: on this run it does not follow); with exact

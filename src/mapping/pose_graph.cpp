@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <optional>
 #include <stdexcept>
@@ -154,13 +155,78 @@ Eigen::Vector3d edgeResidual(const GraphEdge& e, const Pose2& from, const Pose2&
 void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& poses, int max_iterations) {
   const int n = static_cast<int>(poses.size());
   if (n < 2) return;
-  // The normal equations' pattern is the edges', the same every iteration: ordered once.
+  std::vector<const GraphEdge*> used;
+  used.reserve(edges.size());
+  for (const GraphEdge& e : edges) {
+    if (e.from >= 0 && e.to >= 0 && e.from < n && e.to < n && e.from != e.to) used.push_back(&e);
+  }
+  // An edge that constrains the heading alone (the walls' directions) adds to the headings'
+  // entries alone: the frames' nodes then have no position coupled to anything, and the factor
+  // fills in over the headings only.
+  std::vector<char> heading_only(used.size());
+  for (size_t k = 0; k < used.size(); ++k) {
+    const Eigen::Matrix3d& w = used[k]->information;
+    heading_only[k] = w.topRows<2>().isZero(0.0) && w.leftCols<2>().isZero(0.0);
+  }
+  // The normal equations' pattern, the same every iteration: a 3 x 3 block on the diagonal and
+  // for each pair of poses an edge joins (their headings' entry for a heading-only edge). Built
+  // and ordered once; each iteration then adds the edges' blocks into its values in place.
+  Eigen::SparseMatrix<double> h(3 * n, 3 * n);
+  {
+    std::vector<Eigen::Triplet<double>> pattern;
+    pattern.reserve(9 * (static_cast<size_t>(n) + 2 * used.size()));
+    auto block = [&](int p, int q, bool heading) {
+      for (int u = heading ? 2 : 0; u < 3; ++u)
+        for (int v = heading ? 2 : 0; v < 3; ++v) pattern.emplace_back(3 * p + u, 3 * q + v, 0.0);
+    };
+    for (int k = 0; k < n; ++k) block(k, k, false);
+    for (size_t k = 0; k < used.size(); ++k) {
+      block(used[k]->from, used[k]->to, heading_only[k]);
+      block(used[k]->to, used[k]->from, heading_only[k]);
+    }
+    h.setFromTriplets(pattern.begin(), pattern.end());
+    h.makeCompressed();
+  }
+  // Where entry (row, col) is among the values; a block's rows follow each other in a column.
+  auto entry = [&](int row, int col) {
+    const int* first = h.innerIndexPtr() + h.outerIndexPtr()[col];
+    const int* last = h.innerIndexPtr() + h.outerIndexPtr()[col + 1];
+    return static_cast<int>(std::lower_bound(first, last, row) - h.innerIndexPtr());
+  };
+  // Per block (p, q): where column 3q + v's rows 3p .. 3p + 2 start (heading-only: [2], row 3p + 2).
+  auto blockAt = [&](int p, int q, bool heading) {
+    std::array<int, 3> at{-1, -1, -1};
+    if (heading) {
+      at[2] = entry(3 * p + 2, 3 * q + 2);
+    } else {
+      for (int v = 0; v < 3; ++v) at[v] = entry(3 * p, 3 * q + v);
+    }
+    return at;
+  };
+  std::vector<std::array<std::array<int, 3>, 4>> where(used.size());  // per edge: (i,i), (i,j), (j,i), (j,j)
+  for (size_t k = 0; k < used.size(); ++k) {
+    const int i = used[k]->from, j = used[k]->to;
+    const bool hd = heading_only[k];
+    where[k] = {blockAt(i, i, hd), blockAt(i, j, hd), blockAt(j, i, hd), blockAt(j, j, hd)};
+  }
+  std::vector<std::array<int, 3>> diagonal(n);
+  for (int k = 0; k < n; ++k) diagonal[k] = blockAt(k, k, false);
+  double* values = h.valuePtr();
+  auto add = [&](const std::array<int, 3>& at, const Eigen::Matrix3d& m, bool heading) {
+    if (heading) {  // the headings' entry alone (the rest of m is zero)
+      values[at[2]] += m(2, 2);
+      return;
+    }
+    for (int v = 0; v < 3; ++v)
+      for (int u = 0; u < 3; ++u) values[at[v] + u] += m(u, v);
+  };
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
+  solver.analyzePattern(h);
   for (int iteration = 0; iteration < max_iterations; ++iteration) {
-    std::vector<Eigen::Triplet<double>> triplets;
+    std::fill(values, values + h.nonZeros(), 0.0);
     Eigen::VectorXd b = Eigen::VectorXd::Zero(3 * n);
-    for (const GraphEdge& e : edges) {
-      if (e.from < 0 || e.to < 0 || e.from >= n || e.to >= n || e.from == e.to) continue;
+    for (size_t k = 0; k < used.size(); ++k) {
+      const GraphEdge& e = *used[k];
       const Pose2& xi = poses[e.from];
       const Pose2& xj = poses[e.to];
       const Eigen::Vector3d r = edgeResidual(e, xi, xj);
@@ -178,22 +244,18 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
       bj.topLeftCorner<2, 2>() = rz_t * ri_t;
       bj(2, 2) = 1.0;
       const Eigen::Matrix3d& w = e.information;
-      const int blocks[2] = {e.from, e.to};
-      const Eigen::Matrix3d* jac[2] = {&a, &bj};
-      for (int p = 0; p < 2; ++p) {
-        b.segment<3>(3 * blocks[p]) += jac[p]->transpose() * w * r;
-        for (int q = 0; q < 2; ++q) {
-          const Eigen::Matrix3d h = jac[p]->transpose() * w * *jac[q];
-          for (int u = 0; u < 3; ++u)
-            for (int v = 0; v < 3; ++v) triplets.emplace_back(3 * blocks[p] + u, 3 * blocks[q] + v, h(u, v));
-        }
-      }
+      const Eigen::Matrix3d wa = w * a, wb = w * bj;
+      b.segment<3>(3 * e.from) += wa.transpose() * r;
+      b.segment<3>(3 * e.to) += wb.transpose() * r;
+      add(where[k][0], a.transpose() * wa, heading_only[k]);
+      add(where[k][1], a.transpose() * wb, heading_only[k]);
+      add(where[k][2], bj.transpose() * wa, heading_only[k]);
+      add(where[k][3], bj.transpose() * wb, heading_only[k]);
     }
-    for (int u = 0; u < 3; ++u) triplets.emplace_back(u, u, 1e12);  // the first pose stays
-    for (int u = 0; u < 3 * n; ++u) triplets.emplace_back(u, u, 1e-9);  // a pose no edge reaches stays
-    Eigen::SparseMatrix<double> h(3 * n, 3 * n);
-    h.setFromTriplets(triplets.begin(), triplets.end());
-    if (iteration == 0) solver.analyzePattern(h);
+    for (int k = 0; k < n; ++k) {
+      // A pose no edge reaches stays, and so does the first.
+      add(diagonal[k], Eigen::Matrix3d::Identity() * (k == 0 ? 1e12 + 1e-9 : 1e-9), false);
+    }
     solver.factorize(h);
     if (solver.info() != Eigen::Success) return;
     const Eigen::VectorXd step = solver.solve(-b);
@@ -201,7 +263,8 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
     for (int k = 0; k < n; ++k) {
       poses[k] = Pose2{poses[k].x + step(3 * k), poses[k].y + step(3 * k + 1), wrapPi(poses[k].phi + step(3 * k + 2))};
     }
-    if (step.lpNorm<Eigen::Infinity>() < 1e-7) break;
+    // Converged: the step is far below what a sub-map's pose is known to (10 um, 0.0006 deg).
+    if (step.lpNorm<Eigen::Infinity>() < 1e-5) break;
   }
 }
 
