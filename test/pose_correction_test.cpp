@@ -708,7 +708,8 @@ TEST(PoseGraph, OptimiserReachesTheWeightedLeastSquaresOptimum) {
   const double frame_heading = std::abs(wrapPi(poses[4].phi - truth[4].phi));
   const double frame_moved = std::hypot(poses[4].x - frame_start.x, poses[4].y - frame_start.y);
 
-  // Disagreeing edges: the loop edge and the plane's offset pull against the chain.
+  // Disagreeing edges: the loop edge and the plane's offset pull against the chain, and the
+  // frames' pair against the sub-maps' ties to their frames.
   edges[3].mean = Pose2{edges[3].mean.x + 0.08, edges[3].mean.y - 0.05, edges[3].mean.phi + 0.03};
   edges[7].mean = Pose2{edges[7].mean.x + 0.02, edges[7].mean.y, edges[7].mean.phi};
   edges[6].mean.phi += 0.02;
@@ -723,8 +724,9 @@ TEST(PoseGraph, OptimiserReachesTheWeightedLeastSquaresOptimum) {
   std::vector<Pose2> optimum = truth;
   optimisePoseGraph(edges, optimum);
   const double at_optimum = cost(optimum);
-  // The gradient by central differences, relative to the cost's curvature: each coordinate of
-  // each free pose (the frames' headings only: their positions are in no residual).
+  // The gradient by central differences along each coordinate of each free pose (the frames'
+  // headings only: their positions are in no residual), against the cost itself; and the cost
+  // 1 mm or 1 mrad either side along each.
   double gradient = 0.0, lowest_nearby = 1e300;
   for (int k = 1; k < 6; ++k) {
     for (int axis = (k >= 4 ? 2 : 0); axis < 3; ++axis) {
