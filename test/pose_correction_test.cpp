@@ -657,13 +657,12 @@ TEST(PoseGraph, NoiseEstimateIsNotReadFromAFewFalsePairs) {
   const double robust_estimate = estimateOdometryNoise(rings, submaps, with_false, robust).value()[0];
   const double gaussian_estimate = estimateOdometryNoise(rings, submaps, with_false, gaussian).value()[0];
   // Headings that drift: each pair off by odometry's heading sigma under noise 0.01 over its span.
-  PoseGraphOptions unit = robust;
   std::vector<HeadingObservation> drifting;
   for (const HeadingObservation& h : good) {
     const double span = 0.07 * (submaps[h.to].anchor_ring - submaps[h.from].anchor_ring);
     drifting.push_back(HeadingObservation{h.from, h.to, (h.phi > 0 ? 1.0 : -1.0) * std::sqrt(0.01 * 0.07 * span), sigma});
   }
-  const double drift_estimate = estimateOdometryNoise(rings, submaps, drifting, unit).value()[0];
+  const double drift_estimate = estimateOdometryNoise(rings, submaps, drifting, robust).value()[0];
   std::printf("[ figures  ] noise estimated: %.2g from the good pairs, %.2g with three false ones (%.2g taken as Gaussian); %.2g "
               "from pairs drifting as noise 0.01 does\n",
               clean, robust_estimate, gaussian_estimate, drift_estimate);

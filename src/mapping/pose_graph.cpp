@@ -203,14 +203,13 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
     }
     return at;
   };
-  std::vector<std::array<std::array<int, 3>, 4>> where(used.size());  // per edge: (i,i), (i,j), (j,i), (j,j)
-  for (size_t k = 0; k < used.size(); ++k) {
-    const int i = used[k]->from, j = used[k]->to;
-    const bool hd = heading_only[k];
-    where[k] = {blockAt(i, i, hd), blockAt(i, j, hd), blockAt(j, i, hd), blockAt(j, j, hd)};
-  }
   std::vector<std::array<int, 3>> diagonal(n);
   for (int k = 0; k < n; ++k) diagonal[k] = blockAt(k, k, false);
+  std::vector<std::array<std::array<int, 3>, 2>> where(used.size());  // per edge: blocks (i, j) and (j, i)
+  for (size_t k = 0; k < used.size(); ++k) {
+    const int i = used[k]->from, j = used[k]->to;
+    where[k] = {blockAt(i, j, heading_only[k]), blockAt(j, i, heading_only[k])};
+  }
   double* values = h.valuePtr();
   auto add = [&](const std::array<int, 3>& at, const Eigen::Matrix3d& m, bool heading) {
     if (heading) {  // the headings' entry alone (the rest of m is zero)
@@ -219,6 +218,14 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
     }
     for (int v = 0; v < 3; ++v)
       for (int u = 0; u < 3; ++u) values[at[v] + u] += m(u, v);
+  };
+  // The diagonal blocks are full: a heading-only edge's entry there is row 3p + 2 of column 3p + 2.
+  auto addDiagonal = [&](int p, const Eigen::Matrix3d& m, bool heading) {
+    if (heading) {
+      values[diagonal[p][2] + 2] += m(2, 2);
+    } else {
+      add(diagonal[p], m, false);
+    }
   };
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;
   solver.analyzePattern(h);
@@ -247,14 +254,14 @@ void optimisePoseGraph(const std::vector<GraphEdge>& edges, std::vector<Pose2>& 
       const Eigen::Matrix3d wa = w * a, wb = w * bj;
       b.segment<3>(3 * e.from) += wa.transpose() * r;
       b.segment<3>(3 * e.to) += wb.transpose() * r;
-      add(where[k][0], a.transpose() * wa, heading_only[k]);
-      add(where[k][1], a.transpose() * wb, heading_only[k]);
-      add(where[k][2], bj.transpose() * wa, heading_only[k]);
-      add(where[k][3], bj.transpose() * wb, heading_only[k]);
+      addDiagonal(e.from, a.transpose() * wa, heading_only[k]);
+      add(where[k][0], a.transpose() * wb, heading_only[k]);
+      add(where[k][1], bj.transpose() * wa, heading_only[k]);
+      addDiagonal(e.to, bj.transpose() * wb, heading_only[k]);
     }
     for (int k = 0; k < n; ++k) {
       // A pose no edge reaches stays, and so does the first.
-      add(diagonal[k], Eigen::Matrix3d::Identity() * (k == 0 ? 1e12 + 1e-9 : 1e-9), false);
+      addDiagonal(k, Eigen::Matrix3d::Identity() * (k == 0 ? 1e12 + 1e-9 : 1e-9), false);
     }
     solver.factorize(h);
     if (solver.info() != Eigen::Success) return;
@@ -300,7 +307,15 @@ std::optional<std::array<double, 4>> estimateOdometryNoise(const std::vector<Son
     double ll = 0.0;
     for (const Sample& s : samples) {
       const double c = s.own + s.floor + a * s.unit;
-      ll += std::log((1.0 - outlier) * std::exp(-0.5 * s.r * s.r / c) / std::sqrt(2.0 * M_PI * c) + outlier / window);
+      // The mixture's logarithm from its parts' (no log of zero for a residual far beyond c, or
+      // with no outliers allowed).
+      const double inlier = std::log(1.0 - outlier) - 0.5 * (s.r * s.r / c + std::log(2.0 * M_PI * c));
+      if (outlier > 0.0) {
+        const double uniform = std::log(outlier / window), top = std::max(inlier, uniform);
+        ll += top + std::log1p(std::exp(std::min(inlier, uniform) - top));
+      } else {
+        ll += inlier;
+      }
     }
     if (ll > best) {
       best = ll;
