@@ -277,6 +277,8 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/ros/bag_play.test)
   add_rostest(test/ros/p3dx_launch.test)
   add_rostest(test/ros/pose_correction.test)
+  add_rostest(test/ros/pose_graph.test)
+  add_rostest(test/ros/pose_graph_replay.test)
   foreach(name ${SONAR_NN_TESTS})
     catkin_add_gtest(${name}_test test/${name}_test.cpp
       WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})

@@ -39,8 +39,8 @@ Eigen::Matrix3d motionCovariance(const Pose2& m, const PoseGraphOptions& o) {
   return Eigen::Vector3d(st2, st2, sr2).asDiagonal();
 }
 
-// Odometry's relative motion from ring `from` to ring `to` and its covariance under the
-// motion model, accumulated ring by ring.
+}  // namespace
+
 void odometryBetween(const std::vector<SonarRing>& rings, int from, int to, const PoseGraphOptions& o, Pose2& rel,
                      Eigen::Matrix3d& cov) {
   rel = Pose2{};
@@ -51,6 +51,8 @@ void odometryBetween(const std::vector<SonarRing>& rings, int from, int to, cons
     rel = compose(rel, m);
   }
 }
+
+namespace {
 
 // Fuses a sub-map's informative cells into square cells of side `cell`: the sum of their weights,
 // at their mean position.

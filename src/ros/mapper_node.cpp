@@ -15,8 +15,9 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <atomic>
-
+#include <chrono>
 #include <cstdio>
+#include <future>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -30,6 +31,7 @@
 #include "sonar_nn_mapping/common/params_path.h"
 #include "sonar_nn_mapping/io/map_files.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
+#include "sonar_nn_mapping/mapping/pose_graph.h"
 #include "sonar_nn_mapping/mapping/sensor_model_registry.h"
 #include "sonar_nn_mapping/mapping/sonar_grid_map.h"
 
@@ -63,6 +65,9 @@ struct MapperParams {
   double correction_weight = -1.0;       // < 0: the core's default
   int correction_window = 0;             // 0: the core's default
   int correction_lag = -1;               // < 0: the core's default
+  // with correct_odometry: the pose graph instead of the ring-by-ring matcher
+  bool pose_graph = false;
+  int graph_interval = 45;  // rings between two runs of the graph (one sub-map's worth)
   // replay
   std::string rawlog_file;
   double rate = 0.0;  // replay speed factor; 0 = as fast as possible
@@ -120,6 +125,8 @@ MapperParams readParams(ros::NodeHandle& pnh) {
   param(pnh, "correction_weight", p.correction_weight);
   param(pnh, "correction_window", p.correction_window);
   param(pnh, "correction_lag", p.correction_lag);
+  param(pnh, "pose_graph", p.pose_graph);
+  param(pnh, "graph_interval", p.graph_interval);
   param(pnh, "rawlog_file", p.rawlog_file);
   param(pnh, "rate", p.rate);
   param(pnh, "publish_replay", p.publish_replay);
@@ -200,8 +207,21 @@ class MapperNode {
     settings.footprint_clearing = p_.footprint_clearing < 0 ? -1 : p_.footprint_clearing;
     if (!std::isfinite(p_.explain_away)) throw InputError("~explain_away must be a number (0: off; negative: the model's default)");
     settings.explain_away = p_.explain_away;  // negative: the default
+    settings_ = settings;
     map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}, nullptr, settings));
-    if (p_.correct_odometry) {
+    if (p_.pose_graph && !p_.correct_odometry) throw InputError("~pose_graph corrects odometry: set ~correct_odometry:=true as well");
+    if (p_.correct_odometry && p_.pose_graph) {
+      if (p_.graph_interval < 1) throw InputError("~graph_interval must be >= 1 (rings between two runs of the pose graph)");
+      if (!(p_.transform_publish_period > 0)) throw InputError("~transform_publish_period must be > 0");
+      if (p_.map_frame.empty() || p_.map_frame == p_.odom_frame) throw InputError("~map_frame must be set and differ from ~odom_frame");
+      if (!p_.correction_noise.empty() || p_.correction_weight >= 0.0 || p_.correction_window > 0 || p_.correction_lag >= 0)
+        ROS_WARN("mapper_node: ~correction_noise, ~correction_weight, ~correction_window and ~correction_lag set the matcher; "
+                 "with ~pose_graph they are not used (the graph estimates the odometry noise from the run)");
+      // The map fused at odometry's poses (map_) takes the readings in; the published map is
+      // made at the graph's poses.
+      corrected_ = makeCorrectedMap();
+      map_->setRingObserver([this](const SonarRing& ring) { onGraphRing(ring); });
+    } else if (p_.correct_odometry) {
       PoseCorrectionOptions c;
       if (!p_.correction_noise.empty()) {
         if (p_.correction_noise.size() != 4) throw InputError("~correction_noise: give four numbers [a1, a2, a3, a4]");
@@ -231,7 +251,10 @@ class MapperNode {
     if (p_.publish_local_map) local_pub_ = pnh_.advertise<nav_msgs::OccupancyGrid>("local_map", 1);
     get_map_srv_ = nh_.advertiseService("dynamic_map", &MapperNode::onGetMap, this);
     save_map_srv_ = pnh_.advertiseService("save_map", &MapperNode::onSaveMap, this);
-    timer_ = nh_.createWallTimer(ros::WallDuration(p_.map_update_interval), [this](const ros::WallTimerEvent&) { publishMap(); });
+    timer_ = nh_.createWallTimer(ros::WallDuration(p_.map_update_interval), [this](const ros::WallTimerEvent&) {
+      if (corrected_) guarded("pose graph", [&] { pollGraph(); });  // a run may end while no ring comes
+      publishMap();
+    });
     if (p_.correct_odometry) {
       pose_pub_ = pnh_.advertise<geometry_msgs::PoseWithCovarianceStamped>("pose", 10);
       tf_timer_ = nh_.createTimer(ros::Duration(p_.transform_publish_period), [this](const ros::TimerEvent&) { publishMapToOdom(); });
@@ -262,6 +285,15 @@ class MapperNode {
     RawlogPlayer player(nh_, o);
     const std::string error = player.play(p_.rawlog_file, *map_);
     if (!error.empty()) ROS_ERROR("mapper_node: %s; the map holds what was read before it", error.c_str());
+    if (corrected_) {
+      // The graph once more over the whole log, and its map served.
+      if (graph_run_.valid()) adoptGraphRun();
+      if (rings_.size() > graph_rings_) {
+        startGraphRun();
+        adoptGraphRun();
+      }
+      publishCorrectedPoseIfNew();
+    }
     publishMap();
     ROS_INFO("mapper_node: replay done: %s; serving the map", describeStats(map_->stats()).c_str());
   }
@@ -310,7 +342,9 @@ class MapperNode {
       << "\n  publish_local_map: " << p_.publish_local_map << "\n  queue_size: " << p_.queue_size
       << "\n  tf_timeout: " << p_.tf_timeout << "\n  correct_odometry: " << p_.correct_odometry
       << (p_.correct_odometry ? "\n  map_frame: " + p_.map_frame + "\n  transform_publish_period: " + std::to_string(p_.transform_publish_period) +
-                                      "\n  correction_lag: " + std::to_string(map_->poseCorrector() ? map_->poseCorrector()->options().lag_rings : 0)
+                                      (p_.pose_graph ? "\n  pose_graph: true\n  graph_interval: " + std::to_string(p_.graph_interval)
+                                                     : "\n  pose_graph: false\n  correction_lag: " +
+                                                           std::to_string(map_->poseCorrector() ? map_->poseCorrector()->options().lag_rings : 0))
                                 : std::string())
       << "\n  rawlog_file: " << (p_.rawlog_file.empty() ? "(none: live mapping)" : p_.rawlog_file) << "\n  rate: " << p_.rate
       << "\n  publish_replay: " << p_.publish_replay << "\n  publish_clock: " << p_.publish_clock;
@@ -348,26 +382,150 @@ class MapperNode {
   // a lookup at "now" finds it between two broadcasts.
   void publishMapToOdom() {
     const PoseCorrector* c = map_->poseCorrector();
-    if (!c) return;
+    if (!c && !corrected_) return;
     const ros::Time stamp = ros::Time::now() + ros::Duration(p_.transform_publish_period);
-    tf_broadcaster_.sendTransform(planarTransform(p_.map_frame, p_.odom_frame, c->mapToOdom(), stamp));
+    tf_broadcaster_.sendTransform(planarTransform(p_.map_frame, p_.odom_frame, corrected_ ? map_to_odom_ : c->mapToOdom(), stamp));
+  }
+
+  // --- The pose graph (~pose_graph) -------------------------------------------------------
+  // Every ring is kept at odometry's pose. Every ~graph_interval rings the graph runs over all
+  // of them on a worker thread (the sub-maps, matches and optimisation of `sonar_nn map
+  // --pose-graph`, and the map made again at its poses); when it is done its map replaces the
+  // published one, the rings that came meanwhile are fused into it, and map -> odom becomes
+  // the last placed ring's correction. Between runs each ring is fused at map -> odom (+) its
+  // odometry pose, as gmapping does between its updates.
+  struct GraphRun {
+    PoseGraphResult result;
+    std::unique_ptr<SonarGridMap> map;
+    size_t rings = 0;  // it placed the first `rings` of rings_
+    double seconds = 0.0;
+  };
+
+  std::unique_ptr<SonarGridMap> makeCorrectedMap() const {
+    const double h = p_.map_size / 2;
+    auto m = std::make_unique<SonarGridMap>(-h, h, -h, h, static_cast<float>(p_.resolution));
+    m->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}, nullptr, settings_));
+    return m;
+  }
+
+  void onGraphRing(const SonarRing& ring) {
+    rings_.push_back(ring);
+    SonarRing corrected = ring;
+    corrected.pose = compose(map_to_odom_, ring.pose);
+    corrected_->insertRing(corrected);
+    last_corrected_ = corrected.pose;
+    last_ring_time_ = ring.time_s;
+    pollGraph();
+    publishCorrectedPoseIfNew();  // also while replaying a rawlog
+  }
+
+  // Adopts a finished run, and starts the next once ~graph_interval rings have come since the
+  // last began.
+  void pollGraph() {
+    if (graph_run_.valid() && graph_run_.wait_for(std::chrono::seconds(0)) == std::future_status::ready) adoptGraphRun();
+    if (!graph_run_.valid() && rings_.size() >= 2 && rings_.size() >= graph_started_at_ + static_cast<size_t>(p_.graph_interval))
+      startGraphRun();
+  }
+
+  void startGraphRun() {
+    // The worker has copies and inserters of its own: nothing it touches is the node's.
+    std::vector<SonarRing> rings = rings_;
+    // The sub-maps are the learned model's with its defaults (as `sonar_nn map --pose-graph`),
+    // the map the node's model.
+    std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot_, p_.nn_model, LocalMapGeometry{});
+    std::unique_ptr<SonarGridMap> map = makeCorrectedMap();
+    graph_started_at_ = rings.size();
+    graph_run_ = std::async(std::launch::async, [rings = std::move(rings), learned, map = std::move(map), robot = robot_,
+                                                 options = graph_options_]() mutable {
+      const auto start = std::chrono::steady_clock::now();
+      GraphRun run;
+      run.result = optimiseTrajectory(rings, *learned, robot, options);
+      insertRingsAt(rings, run.result.poses, *map);
+      run.map = std::move(map);
+      run.rings = rings.size();
+      run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      return run;
+    });
+  }
+
+  // Waits for the run in progress and makes its map and correction the node's.
+  void adoptGraphRun() {
+    GraphRun run;
+    try {
+      run = graph_run_.get();
+    } catch (const std::exception& e) {
+      ++callback_errors_;
+      ROS_ERROR("mapper_node: the pose graph failed: %s; the map and map -> odom stay as they were", e.what());
+      return;
+    }
+    const PoseGraphResult& r = run.result;
+    corrected_ = std::move(run.map);
+    graph_rings_ = run.rings;
+    graph_noise_ = r.odometry_noise;
+    map_to_odom_ = compose(r.poses.back(), inverse(rings_[run.rings - 1].pose));
+    last_corrected_ = r.poses.back();
+    for (size_t k = run.rings; k < rings_.size(); ++k) {
+      SonarRing ring = rings_[k];
+      ring.pose = compose(map_to_odom_, ring.pose);
+      corrected_->insertRing(ring);
+      last_corrected_ = ring.pose;
+    }
+    ROS_INFO("mapper_node: pose graph over %zu rings in %.2f s: %d sub-maps of %d rings, %d + %d matches, %d headings, %d planes, "
+             "odometry noise %.2g%s; map -> odom (%.3f m, %.3f m, %.2f deg)",
+             run.rings, run.seconds, r.submaps, r.submap_rings, r.sequential_matches, r.loop_matches, r.direction_matches,
+             r.plane_matches, r.odometry_noise[0], r.consistency.kept_odometry ? "; odometry's poses stand (consistency check)" : "",
+             map_to_odom_.x, map_to_odom_.y, map_to_odom_.phi * 180.0 / M_PI);
+    last_pose_ring_ = 0;  // the current pose moved: published anew
+    publishMapToOdom();
+  }
+
+  // The corrected pose's covariance: the graph's floor (a match's error; PoseGraphOptions::
+  // min_sigma_*) and odometry's since the last ring the graph placed, under the noise it used.
+  Eigen::Matrix3d graphPoseCovariance() const {
+    Eigen::Matrix3d cov = Eigen::Vector3d(graph_options_.min_sigma_xy_m * graph_options_.min_sigma_xy_m,
+                                          graph_options_.min_sigma_xy_m * graph_options_.min_sigma_xy_m,
+                                          graph_options_.min_sigma_phi_rad * graph_options_.min_sigma_phi_rad)
+                              .asDiagonal();
+    const size_t from = graph_rings_ > 0 ? graph_rings_ - 1 : 0;
+    if (rings_.size() > from + 1) {
+      PoseGraphOptions o = graph_options_;
+      o.odometry_noise = graph_noise_;
+      Pose2 rel;
+      Eigen::Matrix3d since;
+      odometryBetween(rings_, static_cast<int>(from), static_cast<int>(rings_.size() - 1), o, rel, since);
+      // From the frame of ring `from` to the map's.
+      const double phi = compose(map_to_odom_, rings_[from].pose).phi, c = std::cos(phi), s = std::sin(phi);
+      Eigen::Matrix3d j = Eigen::Matrix3d::Identity();
+      j.topLeftCorner<2, 2>() << c, -s, s, c;
+      cov += j * since * j.transpose();
+    }
+    return cov;
   }
 
   void publishCorrectedPoseIfNew() {
+    if (corrected_) {
+      if (rings_.empty() || rings_.size() == last_pose_ring_) return;
+      last_pose_ring_ = rings_.size();
+      publishPose(last_corrected_, graphPoseCovariance());
+      return;
+    }
     const PoseCorrector* c = map_->poseCorrector();
     if (!c || c->rings() == last_pose_ring_) return;
     last_pose_ring_ = c->rings();
-    const PoseCorrection& last = c->last();
+    publishPose(c->last().corrected, c->last().covariance);
+  }
+
+  void publishPose(const Pose2& pose, const Eigen::Matrix3d& covariance) {
     geometry_msgs::PoseWithCovarianceStamped msg;
     msg.header.frame_id = p_.map_frame;
     msg.header.stamp = ros::Time().fromSec(std::max(0.0, last_ring_time_));
-    const geometry_msgs::TransformStamped t = planarTransform(p_.map_frame, p_.odom_frame, last.corrected, msg.header.stamp);
+    const geometry_msgs::TransformStamped t = planarTransform(p_.map_frame, p_.odom_frame, pose, msg.header.stamp);
     msg.pose.pose.position.x = t.transform.translation.x;
     msg.pose.pose.position.y = t.transform.translation.y;
     msg.pose.pose.orientation = t.transform.rotation;
     const int index[3] = {0, 1, 5};  // x, y, yaw in ROS's 6 x 6 row-major covariance
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) msg.pose.covariance[index[a] * 6 + index[b]] = last.covariance(a, b);
+      for (int b = 0; b < 3; ++b) msg.pose.covariance[index[a] * 6 + index[b]] = covariance(a, b);
     pose_pub_.publish(msg);
     publishMapToOdom();
   }
@@ -431,8 +589,11 @@ class MapperNode {
     }
   }
 
+  // The map served: with the pose graph, the one made at its poses.
+  const SonarGridMap& shownMap() const { return corrected_ ? *corrected_ : *map_; }
+
   void fillMap(nav_msgs::OccupancyGrid& g) const {
-    toOccupancyGrid(*map_, mapFrame(), g);
+    toOccupancyGrid(shownMap(), mapFrame(), g);
     g.header.stamp = ros::Time::now();
     g.info.map_load_time = g.header.stamp;
   }
@@ -454,7 +615,7 @@ class MapperNode {
     const std::string dir = req.filename.data;
     try {
       makeDirectories(dir);
-      writeMapFiles(dir, *map_);
+      writeMapFiles(dir, shownMap());
       ROS_INFO("mapper_node: saved the map to %s/map.{yaml,pgm,png,gridmap.gz}", dir.c_str());
       return true;
     } catch (const std::exception& e) {
@@ -483,6 +644,17 @@ class MapperNode {
   size_t dropped_no_tf_ = 0;
   size_t callback_errors_ = 0;
   size_t last_local_ring_ = 0;
+  ModelSettings settings_;
+  // The pose graph (~pose_graph)
+  PoseGraphOptions graph_options_;
+  std::vector<SonarRing> rings_;          // every ring, at odometry's pose
+  std::unique_ptr<SonarGridMap> corrected_;  // the map at the graph's poses (null: no graph)
+  Pose2 map_to_odom_;                     // the last run's correction (identity before it)
+  Pose2 last_corrected_;                  // the last ring's pose in the map frame
+  size_t graph_rings_ = 0;                // rings the last adopted run placed
+  size_t graph_started_at_ = 0;           // rings when the last run began
+  std::array<double, 4> graph_noise_ = PoseGraphOptions{}.odometry_noise;  // the odometry noise it used
+  std::future<GraphRun> graph_run_;       // last: its worker uses nothing above
 };
 
 }  // namespace

@@ -1,6 +1,7 @@
 #!/usr/bin/python3
 """rostest: mapper_node with ~correct_odometry publishes /map in frame map, its corrected pose,
-and a map -> odom transform that, composed with odometry, gives that pose (REP 105)."""
+and a map -> odom transform that, composed with odometry, gives that pose (REP 105). With
+--graph (the node run with ~pose_graph) the transform also changes as the graph runs."""
 import math
 import os
 import sys
@@ -14,6 +15,10 @@ from nav_msgs.msg import OccupancyGrid
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import helpers  # noqa: E402
+
+GRAPH = "--graph" in sys.argv
+if GRAPH:
+    sys.argv.remove("--graph")
 
 
 def yaw(q):
@@ -36,6 +41,7 @@ class PoseCorrectionNode(unittest.TestCase):
         tf2_ros.TransformListener(buf)
         maps = []
         checks = []  # (position error m, heading error rad, |map -> odom| m)
+        corrections = set()  # the map -> odom transforms seen, to the millimetre
 
         def on_pose(msg):
             try:
@@ -44,6 +50,7 @@ class PoseCorrectionNode(unittest.TestCase):
             except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException):
                 return
             implied = compose(planar(map_odom), planar(odom_base))
+            corrections.add(tuple(round(v, 3) for v in planar(map_odom)))
             p = msg.pose.pose
             d = math.hypot(implied[0] - p.position.x, implied[1] - p.position.y)
             h = abs(math.atan2(math.sin(implied[2] - yaw(p.orientation)), math.cos(implied[2] - yaw(p.orientation))))
@@ -51,13 +58,15 @@ class PoseCorrectionNode(unittest.TestCase):
 
         rospy.Subscriber("/mapper_node/pose", PoseWithCovarianceStamped, on_pose)
         rospy.Subscriber("/map", OccupancyGrid, lambda m: maps.append(m))
-        helpers.wait_for(lambda: len(checks) >= 150, 90, "150 corrected poses with their transforms")
+        wanted = 300 if GRAPH else 150  # with the graph, several of its runs (one every 45 rings)
+        helpers.wait_for(lambda: len(checks) >= wanted, 90, "%d corrected poses with their transforms" % wanted)
         helpers.wait_for(lambda: maps, 10, "a /map")
         worst_d = sorted(c[0] for c in checks)[int(0.95 * len(checks))]
         worst_h = sorted(c[1] for c in checks)[int(0.95 * len(checks))]
         moved = max(c[2] for c in checks)
         print("[ figures  ] %d poses: 95th percentile |pose - map->odom (+) odom->base| %.4f m, %.3f deg; "
-              "largest map->odom offset %.3f m" % (len(checks), worst_d, math.degrees(worst_h), moved))
+              "largest map->odom offset %.3f m; %d distinct map->odom" % (len(checks), worst_d, math.degrees(worst_h), moved,
+                                                                          len(corrections)))
         self.assertEqual(maps[-1].header.frame_id, "map")
         self.assertTrue(all(c[3] == "map" for c in checks))
         self.assertTrue(all(c[4] > 0.0 for c in checks))  # a covariance is given
@@ -67,6 +76,11 @@ class PoseCorrectionNode(unittest.TestCase):
         self.assertLess(worst_h, math.radians(1.0))
         # With drifting odometry the correction is not the identity.
         self.assertGreater(moved, 0.005)
+        if GRAPH:
+            # The graph runs every 45 rings (about 3 s here): map -> odom changes at each run, and
+            # stands between runs.
+            self.assertGreaterEqual(len(corrections), 3)
+            self.assertLess(len(corrections), len(checks) / 4)
 
 
 if __name__ == "__main__":

@@ -280,6 +280,11 @@ struct PlaneMatch {
 /// normalised offset, and each target plane with one source plane at most (the surest).
 std::vector<PlaneMatch> matchPlanes(const Submap& target, const Submap& source, const Pose2& pose, const PoseGraphOptions& options);
 
+/// Odometry's relative motion from ring `from` to ring `to` of `rings` and its covariance under
+/// the motion model (options.odometry_noise), accumulated ring by ring.
+void odometryBetween(const std::vector<SonarRing>& rings, int from, int to, const PoseGraphOptions& options, Pose2& rel,
+                     Eigen::Matrix3d& cov);
+
 /// Builds a sub-map from rings [first, end) of `rings` (poses: odometry's).
 Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, const RingInserter& inserter,
                    const RobotConfig& robot, const PoseGraphOptions& options);
