@@ -1,5 +1,6 @@
 """Shared helpers for the rostests: running sonar_nn, scoring a saved map."""
 import json
+import math
 import os
 import subprocess
 import tempfile
@@ -63,3 +64,14 @@ def play_bag_and_save(bag, node, out_dir, rate=5.0):
     subprocess.run(["rosbag", "play", "--clock", "-q", "-r", str(rate), bag], check=True, timeout=120)
     time.sleep(2.0)
     rospy.ServiceProxy("/%s/save_map" % node, SaveMap)(String(data=out_dir))
+
+
+def yaw(q):
+    """The heading of a geometry_msgs quaternion (rad)."""
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def compose(a, b):
+    """Planar poses (x, y, phi): b in a's frame, in a's parent's."""
+    c, s = math.cos(a[2]), math.sin(a[2])
+    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2])

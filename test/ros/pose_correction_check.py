@@ -21,17 +21,8 @@ if GRAPH:
     sys.argv.remove("--graph")
 
 
-def yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def compose(a, b):
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2])
-
-
 def planar(t):
-    return (t.transform.translation.x, t.transform.translation.y, yaw(t.transform.rotation))
+    return (t.transform.translation.x, t.transform.translation.y, helpers.yaw(t.transform.rotation))
 
 
 class PoseCorrectionNode(unittest.TestCase):
@@ -49,11 +40,12 @@ class PoseCorrectionNode(unittest.TestCase):
                 map_odom = buf.lookup_transform("map", "odom", rospy.Time(0))
             except (tf2_ros.LookupException, tf2_ros.ExtrapolationException, tf2_ros.ConnectivityException):
                 return
-            implied = compose(planar(map_odom), planar(odom_base))
+            implied = helpers.compose(planar(map_odom), planar(odom_base))
             corrections.add(tuple(round(v, 3) for v in planar(map_odom)))
             p = msg.pose.pose
             d = math.hypot(implied[0] - p.position.x, implied[1] - p.position.y)
-            h = abs(math.atan2(math.sin(implied[2] - yaw(p.orientation)), math.cos(implied[2] - yaw(p.orientation))))
+            turn = implied[2] - helpers.yaw(p.orientation)
+            h = abs(math.atan2(math.sin(turn), math.cos(turn)))
             checks.append((d, h, math.hypot(*planar(map_odom)[:2]), msg.header.frame_id, msg.pose.covariance[0]))
 
         rospy.Subscriber("/mapper_node/pose", PoseWithCovarianceStamped, on_pose)

@@ -19,15 +19,6 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import helpers  # noqa: E402
 
 
-def yaw(q):
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
-def compose(a, b):
-    c, s = math.cos(a[2]), math.sin(a[2])
-    return (a[0] + c * b[0] - s * b[1], a[1] + s * b[0] + c * b[1], a[2] + b[2])
-
-
 def last_pose(trajectory):
     with open(trajectory) as f:
         rows = [l.split() for l in f if l.strip() and not l.startswith("#")]
@@ -67,14 +58,15 @@ class PoseGraphReplay(unittest.TestCase):
         runs = [l for l in lines if "pose graph over" in l]
         print("[ figures  ] %d runs of the graph; the last: %s" % (len(runs), runs[-1].strip() if runs else "none"))
         t = map_odom.transform
-        implied = compose((t.translation.x, t.translation.y, yaw(t.rotation)), last_pose(work + "/raw/trajectory.txt"))
+        correction = (t.translation.x, t.translation.y, helpers.yaw(t.rotation))
+        implied = helpers.compose(correction, last_pose(work + "/raw/trajectory.txt"))
         corrected = last_pose(work + "/graph/trajectory.txt")
         gap = math.hypot(implied[0] - corrected[0], implied[1] - corrected[1])
         turn = abs(math.atan2(math.sin(implied[2] - corrected[2]), math.cos(implied[2] - corrected[2])))
         print("[ figures  ] balanced accuracy: odometry %.4f, map --pose-graph %.4f, the node's %.4f; map -> odom "
               "(%.3f m, %.3f m, %.2f deg); its last pose %.4f m and %.3f deg from the command line's" %
               (raw["balanced_accuracy"], cli["balanced_accuracy"], served["balanced_accuracy"], t.translation.x,
-               t.translation.y, math.degrees(yaw(t.rotation)), gap, math.degrees(turn)))
+               t.translation.y, math.degrees(helpers.yaw(t.rotation)), gap, math.degrees(turn)))
         # The node's last run places every ring as the command line does (its map is larger,
         # centred on the odometry origin).
         self.assertLess(abs(served["balanced_accuracy"] - cli["balanced_accuracy"]), 0.005)
