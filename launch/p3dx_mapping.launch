@@ -15,6 +15,8 @@
   <arg name="odom_frame" default="odom"/>
   <arg name="map_size" default="40.0"/>
   <arg name="publish_local_map" default="false"/>
+  <arg name="correct_odometry" default="false" doc="correct odometry from the sonar and publish map -> odom (REP 105); the map then in frame map"/>
+  <arg name="pose_graph" default="false" doc="with correct_odometry: by the sub-map pose graph (map --pose-graph) instead of the ring-by-ring matcher"/>
   <arg name="use_sim_time" default="false" doc="true when the input is `rosbag play --clock FILE.bag`"/>
 
   <param name="use_sim_time" value="$(arg use_sim_time)"/>
@@ -31,5 +33,7 @@
     <param name="odom_frame" value="$(arg odom_frame)"/>
     <param name="map_size" value="$(arg map_size)"/>
     <param name="publish_local_map" value="$(arg publish_local_map)"/>
+    <param name="correct_odometry" value="$(arg correct_odometry)"/>
+    <param name="pose_graph" value="$(arg pose_graph)"/>
   </node>
 </launch>

@@ -1,4 +1,4 @@
-"""Shared helpers for the rostests: running sonar_nn, scoring a saved map."""
+"""Shared helpers for the rostests: running sonar_nn, scoring a saved map, planar poses."""
 import json
 import math
 import os
