@@ -54,14 +54,14 @@ roscore -p "$PORT" > "$OUT/roscore.log" 2>&1 &
 CORE=$!
 trap 'kill $CORE 2> /dev/null; wait $CORE 2> /dev/null || true' EXIT
 NODE="$ROOT/install/sonar_nn_mapping/lib/sonar_nn_mapping/mapper_node"
-/usr/bin/python3 - "$NODE" "$RATE" "$INTERVAL" "$OUT/live_pose_graph.md" $RUNS <<'PY'
-import bisect, math, os, re, statistics, subprocess, sys, time
+/usr/bin/python3 - "$NODE" "$SONAR_NN" "$RATE" "$INTERVAL" "$OUT/live_pose_graph.md" $RUNS <<'PY'
+import json, math, os, re, statistics, subprocess, sys, time
 import rosgraph
 import rospy
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from rosgraph_msgs.msg import Log
 
-node_exe, rate, interval, out_md, runs = sys.argv[1], float(sys.argv[2]), int(sys.argv[3]), sys.argv[4], sys.argv[5:]
+node_exe, sonar_nn, rate, interval, out_md, runs = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4]), sys.argv[5], sys.argv[6:]
 deadline = time.time() + 30
 while not rosgraph.is_master_online():
     if time.time() > deadline:
@@ -74,27 +74,25 @@ def yaw(q):
     return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
-def rows(path):
-    return [[float(v) for v in l.split()[:4]] for l in open(path) if l.strip() and not l.startswith("#")]
+def rings(path):
+    return sum(1 for l in open(path) if l.strip() and not l.startswith("#"))
 
 
-def rms(poses, truth):
-    """RMS position error of (t, x, y) poses against the true pose nearest in time."""
-    ts = [t[0] for t in truth]
-    sq = []
-    for t, x, y in poses:
-        j = min(bisect.bisect_left(ts, t - 1e-9), len(ts) - 1)
-        if j > 0 and abs(ts[j - 1] - t) < abs(ts[j] - t):
-            j -= 1
-        sq.append((x - truth[j][1]) ** 2 + (y - truth[j][2]) ** 2)
-    return math.sqrt(sum(sq) / len(sq))
+def rms(trajectory, d):
+    """sonar_nn eval's RMS position error of a trajectory file ('t x y phi') against the run's truth."""
+    truth = os.path.join(os.path.dirname(d), "plant-" + os.path.basename(d).split("-")[1], "truth.yaml")
+    done = subprocess.run([sonar_nn, "eval", "--map", d + "/raw/map.yaml", "--truth", truth, "--trajectory",
+                           d + "/run/truth_path.txt", "--estimated-trajectory", trajectory],
+                          stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, check=True)
+    return json.loads(done.stdout)["rms_position_error_m"]
 
 
 def live(rawlog):
     """The node's poses as published while it replays `rawlog` (stamps: the rings' times)."""
     poses, log = [], []
     subs = [rospy.Subscriber("/live_graph/pose", PoseWithCovarianceStamped,
-                             lambda m: poses.append((m.header.stamp.to_sec(), m.pose.pose.position.x, m.pose.pose.position.y))),
+                             lambda m: poses.append((m.header.stamp.to_sec(), m.pose.pose.position.x, m.pose.pose.position.y,
+                                                     yaw(m.pose.pose.orientation)))),
             rospy.Subscriber("/rosout", Log, lambda m: log.append(m.msg) if m.name.endswith("live_graph") else None)]
     time.sleep(1.0)
     node = subprocess.Popen([node_exe, "_rawlog_file:=" + rawlog, "_rate:=%g" % rate, "_publish_replay:=false",
@@ -119,18 +117,23 @@ table = ["| run | rings (poses heard) | graph runs | odometry | matcher (`map --
 means = {}
 for d in runs:
     name = os.path.basename(d)
-    truth = rows(d + "/run/truth_path.txt")
-    base = float(re.search(r"at ([0-9.]+)\)", open(d + "/raw/trajectory.txt").readline()).group(1))
-    poses, graph_runs = live(d + "/run/run.rawlog")
-    got = {k: rms([r[:3] for r in rows("%s/%s/trajectory.txt" % (d, k))], truth) for k in ("raw", "matched", "graph")}
-    got["live"] = rms([(t - base, x, y) for t, x, y in poses], truth)
-    n = len(rows(d + "/raw/trajectory.txt"))
+    head = open(d + "/raw/trajectory.txt").readline()
+    base = float(re.search(r"at ([0-9.]+)\)", head).group(1))
+    heard, graph_runs = live(d + "/run/run.rawlog")
+    # A ring's pose once, as first published (the node publishes it again after its last run).
+    poses = [p for k, p in enumerate(heard) if k == 0 or p[0] > heard[k - 1][0]]
+    os.makedirs(d + "/live", exist_ok=True)
+    with open(d + "/live/trajectory.txt", "w") as f:  # as sonar_nn map writes one: times from the first observation
+        f.write("# t x y phi: the pose mapper_node published for each ring (s from the first observation at %.6f)\n" % base)
+        f.writelines("%.6f %.6f %.6f %.6f\n" % (t - base, x, y, p) for t, x, y, p in poses)
+    got = {k: rms("%s/%s/trajectory.txt" % (d, k), d) for k in ("raw", "matched", "graph", "live")}
+    n = rings(d + "/raw/trajectory.txt")
     # The first few may go before this script's subscription has reached the node.
     if len(poses) < 0.9 * n:
         sys.exit("evaluate_live_pose_graph: %s: only %d poses heard for %d rings" % (name, len(poses), n))
     level = name.rsplit("-a", 1)[1]
     means.setdefault(level, []).append(got)
-    table.append("| %s | %d (%d) | %d | %.3f | %.3f | %.3f | %.3f |" % (name, n, len(poses), graph_runs, got["raw"], got["matched"], got["live"], got["graph"]))
+    table.append("| %s | %d (%d) | %d | %.3f | %.3f | %.3f | %.3f |" % (name, n, len(heard), graph_runs, got["raw"], got["matched"], got["live"], got["graph"]))
     print(table[-1], file=sys.stderr, flush=True)
 for level, rs in means.items():
     m = {k: statistics.mean(r[k] for r in rs) for k in rs[0]}

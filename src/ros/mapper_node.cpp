@@ -210,10 +210,12 @@ class MapperNode {
     settings_ = settings;
     map_->configure(robot_, makeInserter(p_.model, robot_, p_.nn_model, LocalMapGeometry{}, nullptr, settings));
     if (p_.pose_graph && !p_.correct_odometry) throw InputError("~pose_graph corrects odometry: set ~correct_odometry:=true as well");
-    if (p_.correct_odometry && p_.pose_graph) {
-      if (p_.graph_interval < 1) throw InputError("~graph_interval must be >= 1 (rings between two runs of the pose graph)");
+    if (p_.correct_odometry) {
       if (!(p_.transform_publish_period > 0)) throw InputError("~transform_publish_period must be > 0");
       if (p_.map_frame.empty() || p_.map_frame == p_.odom_frame) throw InputError("~map_frame must be set and differ from ~odom_frame");
+    }
+    if (p_.correct_odometry && p_.pose_graph) {
+      if (p_.graph_interval < 1) throw InputError("~graph_interval must be >= 1 (rings between two runs of the pose graph)");
       if (!p_.correction_noise.empty() || p_.correction_weight >= 0.0 || p_.correction_window > 0 || p_.correction_lag >= 0)
         ROS_WARN("mapper_node: ~correction_noise, ~correction_weight, ~correction_window and ~correction_lag set the matcher; "
                  "with ~pose_graph they are not used (the graph estimates the odometry noise from the run)");
@@ -233,8 +235,6 @@ class MapperNode {
       if (p_.correction_weight >= 0.0) c.score_weight = p_.correction_weight;
       if (p_.correction_window > 0) c.window_rings = p_.correction_window;
       if (p_.correction_lag >= 0) c.lag_rings = p_.correction_lag;
-      if (!(p_.transform_publish_period > 0)) throw InputError("~transform_publish_period must be > 0");
-      if (p_.map_frame.empty() || p_.map_frame == p_.odom_frame) throw InputError("~map_frame must be set and differ from ~odom_frame");
       map_->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot_, p_.nn_model), c));
       map_->setRingObserver([this](const SonarRing& ring) { last_ring_time_ = ring.time_s; });
     }
@@ -413,7 +413,6 @@ class MapperNode {
     SonarRing corrected = ring;
     corrected.pose = compose(map_to_odom_, ring.pose);
     corrected_->insertRing(corrected);
-    last_corrected_ = corrected.pose;
     last_ring_time_ = ring.time_s;
     pollGraph();
     publishCorrectedPoseIfNew();  // also while replaying a rawlog
@@ -463,12 +462,10 @@ class MapperNode {
     graph_rings_ = run.rings;
     graph_noise_ = r.odometry_noise;
     map_to_odom_ = compose(r.poses.back(), inverse(rings_[run.rings - 1].pose));
-    last_corrected_ = r.poses.back();
     for (size_t k = run.rings; k < rings_.size(); ++k) {
       SonarRing ring = rings_[k];
       ring.pose = compose(map_to_odom_, ring.pose);
       corrected_->insertRing(ring);
-      last_corrected_ = ring.pose;
     }
     ROS_INFO("mapper_node: pose graph over %zu rings in %.2f s: %d sub-maps of %d rings, %d + %d matches, %d headings, %d planes, "
              "odometry noise %.2g%s; map -> odom (%.3f m, %.3f m, %.2f deg)",
@@ -506,7 +503,7 @@ class MapperNode {
     if (corrected_) {
       if (rings_.empty() || rings_.size() == last_pose_ring_) return;
       last_pose_ring_ = rings_.size();
-      publishPose(last_corrected_, graphPoseCovariance());
+      publishPose(compose(map_to_odom_, rings_.back().pose), graphPoseCovariance());  // as the last ring was fused
       return;
     }
     const PoseCorrector* c = map_->poseCorrector();
@@ -650,7 +647,6 @@ class MapperNode {
   std::vector<SonarRing> rings_;          // every ring, at odometry's pose
   std::unique_ptr<SonarGridMap> corrected_;  // the map at the graph's poses (null: no graph)
   Pose2 map_to_odom_;                     // the last run's correction (identity before it)
-  Pose2 last_corrected_;                  // the last ring's pose in the map frame
   size_t graph_rings_ = 0;                // rings the last adopted run placed
   size_t graph_started_at_ = 0;           // rings when the last run began
   std::array<double, 4> graph_noise_ = PoseGraphOptions{}.odometry_noise;  // the odometry noise it used
