@@ -21,6 +21,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "cli.h"
@@ -521,6 +522,55 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     const auto unchecked_j = evalJson({"eval", "--map", run + "/unchecked/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory",
                                        run + "/truth_path.txt", "--estimated-trajectory", run + "/unchecked/trajectory.txt"});
     EXPECT_NE(unchecked_j["rms_position_error_m"].get<double>(), rms[1]);  // the graph's poses, not odometry's
+    EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
+  }
+
+  // --poses: each ring at the pose a file gives at the ring's time. At the true path the
+  // drifting run maps about as well as the exact one, and trajectory.txt is the true path; at
+  // the pose graph's own trajectory.txt, the graph's map comes out again. A file that is not a
+  // trajectory, or that leaves rings without a pose, is refused before anything is written.
+  {
+    const std::string run = dir + "/run1";
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/at_truth", "--poses", run + "/truth_path.txt"}), 0);
+    const auto score = [&](const std::string& name) {
+      return evalJson({"eval", "--map", name + "/map.yaml", "--truth", dir + "/plant/truth.yaml", "--trajectory", run + "/truth_path.txt",
+                       "--estimated-trajectory", name + "/trajectory.txt"});
+    };
+    const auto at_truth = score(run + "/at_truth"), raw = score(run + "/map"), exact = score(dir + "/run0/map");
+    const auto graph = score(run + "/graph");
+    std::printf("[ figures  ] odometry noise 0.03, balanced accuracy at odometry's poses %.4f, at the true path (--poses) %.4f, "
+                "exact odometry's run %.4f\n",
+                raw["balanced_accuracy"].get<double>(), at_truth["balanced_accuracy"].get<double>(), exact["balanced_accuracy"].get<double>());
+    EXPECT_LT(at_truth["rms_position_error_m"].get<double>(), 1e-4);
+    EXPECT_LT(at_truth["rms_heading_error_deg"].get<double>(), 1e-3);
+    EXPECT_GT(at_truth["balanced_accuracy"].get<double>(), raw["balanced_accuracy"].get<double>() + 0.05);
+    EXPECT_NEAR(at_truth["balanced_accuracy"].get<double>(), exact["balanced_accuracy"].get<double>(), 0.01);
+    EXPECT_EQ(at_truth["trajectory_poses"], raw["trajectory_poses"]);  // every ring, once
+    EXPECT_NE(firstLine(run + "/at_truth/trajectory.txt").find("given by"), std::string::npos);
+    const nlohmann::json summary = nlohmann::json::parse(readTextFile(run + "/at_truth/summary.json"));
+    EXPECT_EQ(summary["poses_file"].get<std::string>(), run + "/truth_path.txt");
+    EXPECT_EQ(summary["readings_used"], nlohmann::json::parse(readTextFile(run + "/map/summary.json"))["readings_used"]);
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/at_graph", "--poses", run + "/graph/trajectory.txt"}), 0);
+    const auto at_graph = score(run + "/at_graph");
+    EXPECT_NEAR(at_graph["balanced_accuracy"].get<double>(), graph["balanced_accuracy"].get<double>(), 1e-4);
+    EXPECT_NEAR(at_graph["rms_position_error_m"].get<double>(), graph["rms_position_error_m"].get<double>(), 1e-5);
+    // Refused: no such file, a line that is not 't x y phi', time going backwards, rings beyond
+    // the file's times, and --poses with --correct-poses.
+    const auto truth = loadTimedTrajectory(run + "/truth_path.txt");
+    const std::string bad_dir = test::scratchDir("bad_poses");
+    auto write = [&](const std::string& name, const std::string& text) {
+      std::ofstream(bad_dir + "/" + name) << text;
+      return bad_dir + "/" + name;
+    };
+    std::ostringstream first_half;
+    for (size_t k = 0; k < truth.size() / 2; ++k)
+      first_half << truth[k].t << " " << truth[k].pose.x << " " << truth[k].pose.y << " " << truth[k].pose.phi << "\n";
+    for (const std::string& file : {bad_dir + "/missing.txt", write("three.txt", "0 1 2\n"), write("word.txt", "0 1 2 north\n"),
+                                    write("backwards.txt", "1 0 0 0\n0.5 0 0 0\n"), write("half.txt", first_half.str())}) {
+      EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--poses", file}), 0) << file;
+      EXPECT_FALSE(std::filesystem::exists(run + "/bad")) << file;
+    }
+    EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--poses", run + "/truth_path.txt"}), 0);
     EXPECT_FALSE(std::filesystem::exists(run + "/bad"));
   }
 

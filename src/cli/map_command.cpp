@@ -20,6 +20,7 @@
 #include "sonar_nn_mapping/common/error.h"
 #include "sonar_nn_mapping/common/files.h"
 #include "sonar_nn_mapping/common/params_path.h"
+#include "sonar_nn_mapping/eval/map_score.h"
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/io/map_files.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
@@ -73,6 +74,7 @@ struct MapOptions {
   bool no_echo_planes = false;
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
+  std::string poses;              ///< --poses: fuse each ring at the pose this file gives at its time
   std::string out;
 };
 
@@ -97,10 +99,11 @@ struct FirstPass {
 // grow with the log) and copied beside the map at the end.
 class TrajectoryWriter {
  public:
-  TrajectoryWriter(double start_s, bool corrected) : start_s_(start_s), file_(std::tmpfile()) {
+  /// `frame`: where the poses come from, for the header line.
+  TrajectoryWriter(double start_s, const std::string& frame) : start_s_(start_s), file_(std::tmpfile()) {
     if (!file_) throw std::runtime_error("cannot open a temporary file for trajectory.txt");
     std::fprintf(file_, "# t x y phi: the pose each ring was inserted at (%s; s from the first observation at %.6f)\n",
-                 corrected ? "corrected from the sonar, map frame" : "odometry frame", start_s);
+                 frame.c_str(), start_s);
   }
   ~TrajectoryWriter() { std::fclose(file_); }
   void add(const SonarRing& ring) {
@@ -262,6 +265,9 @@ void runMap(const MapOptions& o) {
   // Two streaming passes: the odometry's extent sizes the map, then the replay. Neither keeps
   // the observations, so memory follows the mapped area, not the log's length.
   if (o.rawlog.empty() == o.bag.files.empty()) throw InputError("map: give --rawlog or --bag (one of them)");
+  // --poses: read (and checked) before the recording, so that a bad file costs no replay.
+  std::optional<std::vector<TimedPose>> given_poses;
+  if (!o.poses.empty()) given_poses = loadTimedTrajectory(o.poses);
   std::cout << "map: reading " << inputName(o) << std::endl;
   const FirstPass first = scanRecording(o, robot);
   // The map, sized to an extent (a pose graph's second pass sizes it to the corrected poses).
@@ -326,12 +332,14 @@ void runMap(const MapOptions& o) {
       map->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, o.nn_model), c));
     }
   }
-  TrajectoryWriter trajectory(first.start_s.value_or(0.0), o.correct_poses);
+  TrajectoryWriter trajectory(first.start_s.value_or(0.0), o.correct_poses ? "corrected from the sonar, map frame"
+                                                         : given_poses  ? "given by " + o.poses
+                                                                        : "odometry frame");
   // With the pose graph or the particle filter: every ring at odometry's pose, for the second
-  // pass or the consistency check.
+  // pass or the consistency check; with --poses, for the second pass at the given poses.
   std::vector<SonarRing> rings;
   const bool filtered = o.correct_poses && o.particles > 0;
-  if (graph || filtered) {
+  if (graph || filtered || given_poses) {
     map->setRingObserver([&rings](const SonarRing& ring) { rings.push_back(ring); });
   } else {
     map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
@@ -343,6 +351,42 @@ void runMap(const MapOptions& o) {
   map->finishInsertions();
   const InsertionStats stats = map->stats();
   nlohmann::json graph_summary;
+  // The map again, with every ring at its pose in `poses`, sized to take them in as well.
+  auto mapAgainAt = [&](const std::vector<Pose2>& poses) {
+    PoseExtent e = first.extent;
+    for (const Pose2& p : poses) {
+      e.lo = e.lo.cwiseMin(Vec2(p.x - o.margin_m, p.y - o.margin_m));
+      e.hi = e.hi.cwiseMax(Vec2(p.x + o.margin_m, p.y + o.margin_m));
+    }
+    map = makeMap(e);
+    map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
+    map->setPipelined(true);
+    insertRingsAt(rings, poses, *map);
+  };
+  if (given_poses) {
+    // t counts from the first observation, as in trajectory.txt (written to the microsecond,
+    // hence the millisecond allowed at either end).
+    const double start = first.start_s.value_or(0.0), slack = 1e-3;
+    const double t0 = given_poses->front().t, t1 = given_poses->back().t;
+    std::vector<Pose2> poses;
+    poses.reserve(rings.size());
+    size_t hint = 0;
+    for (const SonarRing& ring : rings) {
+      double t = ring.time_s - start;
+      if (t < t0 && t >= t0 - slack) t = t0;
+      if (t > t1 && t <= t1 + slack) t = t1;
+      const std::optional<Pose2> p = poseAtTime(*given_poses, t, hint);
+      if (!p) {
+        std::ostringstream m;
+        m << o.poses << ": no pose for the ring at " << std::fixed << std::setprecision(3) << ring.time_s - start
+          << " s (from the recording's first observation); the file's poses span " << t0 << " to " << t1 << " s";
+        throw InputError(m.str());
+      }
+      poses.push_back(*p);
+    }
+    std::cout << "map: mapping again at the " << poses.size() << " poses " << o.poses << " gives at the rings' times" << std::endl;
+    mapAgainAt(poses);
+  }
   if (graph) {
     PoseGraphOptions g;
     if (given_noise) {
@@ -407,15 +451,7 @@ void runMap(const MapOptions& o) {
     if (result.consistency.kept_odometry) {
       for (const SonarRing& ring : rings) trajectory.add(ring);  // the first pass's map stands as it is
     } else {
-      PoseExtent e = first.extent;  // the corrected poses may reach beyond odometry's extent
-      for (const Pose2& p : result.poses) {
-        e.lo = e.lo.cwiseMin(Vec2(p.x - o.margin_m, p.y - o.margin_m));
-        e.hi = e.hi.cwiseMax(Vec2(p.x + o.margin_m, p.y + o.margin_m));
-      }
-      map = makeMap(e);
-      map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
-      map->setPipelined(true);
-      insertRingsAt(rings, result.poses, *map);
+      mapAgainAt(result.poses);  // the corrected poses may reach beyond odometry's extent
     }
   }
   nlohmann::json filter_summary;
@@ -459,6 +495,7 @@ void runMap(const MapOptions& o) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   nlohmann::json summary = summaryOf(o, robot, first, stats, *map, seconds);
   if (graph) summary["pose_graph"] = graph_summary;
+  if (given_poses) summary["poses_file"] = o.poses;
   if (!filter_summary.is_null()) {
     summary["particles"] = filter_summary["particles"];
     summary["resamplings"] = filter_summary["resamplings"];
@@ -503,9 +540,16 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--plant", o->plant, "Plant file: required by --model oracle (ideal ranges ray-cast in its geometry)");
   cmd->add_option("--resolution", o->resolution_m, "Grid resolution in metres")->capture_default_str();
   cmd->add_option("--margin", o->margin_m, "Map margin around the odometry's extent, metres")->capture_default_str();
-  cmd->add_flag("--correct-poses", o->correct_poses,
+  CLI::Option* correct = cmd->add_flag("--correct-poses", o->correct_poses,
                 "Correct odometry drift from the sonar: each ring's learned local map is matched against the map around\n"
                 "the odometry prediction before it is fused (trajectory.txt then holds the corrected poses)");
+  cmd->add_option("--poses", o->poses,
+                  "Fuse each ring at the pose this file gives at the ring's time instead of odometry's: 't x y phi' per line\n"
+                  "('#' comments), t in seconds from the recording's first observation, as map's own trajectory.txt and\n"
+                  "simulate's truth_path.txt count it; linear between the file's poses. For poses from another localiser,\n"
+                  "a sonar map at a corrected trajectory.txt with another model, or at the true path. Every ring must fall\n"
+                  "within the file's times")
+      ->excludes(correct);
   cmd->add_option("--correction-noise", o->correction_noise,
                   "With --correct-poses: the odometry error assumed between rings, a1,a2,a3,a4 as in simulate's\n"
                   "--odometry-noise (default 0.003 each; with --particles, the noise each particle draws, default 0.001 each;\n"

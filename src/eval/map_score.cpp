@@ -168,21 +168,27 @@ std::vector<TimedPose> loadTimedTrajectory(const std::string& path) {
   return poses;
 }
 
+std::optional<Pose2> poseAtTime(const std::vector<TimedPose>& trajectory, double t, size_t& hint) {
+  if (trajectory.empty() || !(t >= trajectory.front().t && t <= trajectory.back().t)) return std::nullopt;
+  if (hint >= trajectory.size() || trajectory[hint].t > t) hint = 0;
+  while (hint + 1 < trajectory.size() && trajectory[hint + 1].t < t) ++hint;
+  const TimedPose& a = trajectory[hint];
+  const TimedPose& b = trajectory[std::min(hint + 1, trajectory.size() - 1)];
+  const double f = b.t > a.t ? (t - a.t) / (b.t - a.t) : 0.0;
+  return Pose2{a.pose.x + f * (b.pose.x - a.pose.x), a.pose.y + f * (b.pose.y - a.pose.y), wrapPi(a.pose.phi + f * wrapPi(b.pose.phi - a.pose.phi))};
+}
+
 TrajectoryError trajectoryError(const std::vector<TimedPose>& estimated, const std::vector<TimedPose>& truth) {
   TrajectoryError e;
   double sum_d2 = 0.0, sum_h2 = 0.0;
   std::vector<Vec2> at, true_at;  // the estimated positions and the true ones at their times
   size_t k = 0;
   for (const TimedPose& est : estimated) {
-    if (truth.empty() || est.t < truth.front().t || est.t > truth.back().t) continue;
-    while (k + 1 < truth.size() && truth[k + 1].t < est.t) ++k;
-    const TimedPose& a = truth[k];
-    const TimedPose& b = truth[std::min(k + 1, truth.size() - 1)];
-    const double f = b.t > a.t ? (est.t - a.t) / (b.t - a.t) : 0.0;
-    const Vec2 p(a.pose.x + f * (b.pose.x - a.pose.x), a.pose.y + f * (b.pose.y - a.pose.y));
-    const double phi = a.pose.phi + f * wrapPi(b.pose.phi - a.pose.phi);
+    const std::optional<Pose2> at_t = poseAtTime(truth, est.t, k);
+    if (!at_t) continue;
+    const Vec2 p(at_t->x, at_t->y);
     const double d = (Vec2(est.pose.x, est.pose.y) - p).norm();
-    const double h = wrapPi(est.pose.phi - phi) * 180.0 / M_PI;
+    const double h = wrapPi(est.pose.phi - at_t->phi) * 180.0 / M_PI;
     sum_d2 += d * d;
     sum_h2 += h * h;
     at.emplace_back(est.pose.x, est.pose.y);

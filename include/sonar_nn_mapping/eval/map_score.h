@@ -1,6 +1,7 @@
 // Scoring an occupancy map against a plant's exact ground truth.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,10 @@ struct TimedPose {
   Pose2 pose;
 };
 std::vector<TimedPose> loadTimedTrajectory(const std::string& path);
+/// The pose of `trajectory` (times not decreasing) at time t, linear between its poses (the
+/// heading along the shorter way round); none outside its time span. `hint`, an index into the
+/// trajectory kept between calls, makes a run of increasing times linear overall.
+std::optional<Pose2> poseAtTime(const std::vector<TimedPose>& trajectory, double t, size_t& hint);
 
 /// How far an estimated trajectory is from the true one: each estimated pose against the true
 /// pose at its time (linear between the true path's poses; estimated poses outside the true

@@ -1,0 +1,118 @@
+#!/usr/bin/env bash
+# How far the pose graph is from what its frame allows: drifting validation runs mapped at
+# odometry's poses, at the pose graph's, and (map --poses) at the true path itself and at the
+# true path moved rigidly into the frame the graph keeps (odometry's pose at its first
+# sub-map's anchor, which it holds fixed) or into that of odometry's pose when the robot first
+# moves. A graph that got every pose right relative to the others would score as the second;
+# odometry's drift before that anchor turns and shifts the whole map, and the sonar alone cannot
+# see it (the map frame is the first ring's pose).
+set -eo pipefail
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+usage() {
+  cat <<EOF
+Usage: scripts/pose_graph_floor.sh [OUT_DIR]
+Simulates the B21 on validation plants (random seeds 500-517, never an evaluation seed) with
+odometry noise a = 0.01 and 0.03 on all four parameters, noise seeds 1 and 2, and maps each run
+five ways: at odometry's poses, with map --correct-poses --pose-graph, and with map --poses at
+(1) the true path, (2) the true path in the graph's frame: moved by the rigid motion that takes
+the true pose of the graph's first sub-map's anchor ring onto odometry's (the graph holds that
+pose fixed), and (3) the true path moved the same way at the first ring where the robot has
+moved 2 cm (the end of a first turn in place). Prints the mean balanced accuracy and RMS position
+error of each (Markdown) and writes OUT_DIR/pose_graph_floor.md.
+  OUT_DIR  where the runs go (default: out/pose_graph_floor); runs already there are reused
+Takes about 6 minutes on 2 cores.
+EOF
+}
+case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "pose_graph_floor.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
+[ $# -le 1 ] || { echo "pose_graph_floor.sh: at most one argument" >&2; usage >&2; exit 2; }
+OUT="${1:-$ROOT/out/pose_graph_floor}"
+[ -f "$ROOT/install/setup.bash" ] || { echo "pose_graph_floor.sh: not built yet; run scripts/setup.sh first" >&2; exit 2; }
+SONAR_NN="$ROOT/scripts/sonar_nn"
+mkdir -p "$OUT"
+SURFACES=(smooth rough mixed)
+# score MAP_DIR RUN_DIR TRUTH: eval's JSON of the map, with its trajectory's error, to MAP_DIR/score.json.
+score() {
+  "$SONAR_NN" eval --map "$1/map.yaml" --truth "$3" --trajectory "$2/truth_path.txt" \
+    --estimated-trajectory "$1/trajectory.txt" > "$1/score.json.tmp" 2> /dev/null
+  mv "$1/score.json.tmp" "$1/score.json"
+}
+# The true path at the rings' times, moved rigidly so that ring K's true pose lands on its
+# odometry pose (K: the graph's first anchor, or the first ring 2 cm from the start).
+frames() {
+  /usr/bin/python3 - "$@" <<'PY'
+import json, math, sys
+d = sys.argv[1]
+def load(path):
+    rows = []
+    for line in open(path):
+        line = line.split("#")[0].split()
+        if line: rows.append([float(v) for v in line[:4]])
+    return rows
+def wrap(a): return math.atan2(math.sin(a), math.cos(a))
+truth, odometry = load(d + "/run/truth_path.txt"), load(d + "/raw/trajectory.txt")
+def true_at(t):
+    lo, hi = 0, len(truth) - 1
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        lo, hi = (mid, hi) if truth[mid][0] <= t else (lo, mid)
+    a, b = truth[lo], truth[hi]
+    f = 0.0 if b[0] == a[0] else min(1.0, max(0.0, (t - a[0]) / (b[0] - a[0])))
+    return [a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]), a[3] + f * wrap(b[3] - a[3])]
+at = [true_at(p[0]) for p in odometry]
+rings = json.load(open(d + "/graph/summary.json"))["pose_graph"]["submap_rings"]
+anchor = (rings - 1) // 2  # the first sub-map's middle ring (buildSubmap())
+moved = next((k for k, q in enumerate(at) if math.hypot(q[0] - at[0][0], q[1] - at[0][1]) > 0.02), 0)
+for name, k in (("graph_frame", anchor), ("moved_frame", moved)):
+    o, q = odometry[k][1:4], at[k]
+    turn = wrap(o[2] - q[2]); c, s = math.cos(turn), math.sin(turn)
+    with open(d + "/" + name + "_poses.txt", "w") as f:
+        f.write("# the true path moved so that ring %d's true pose is its odometry pose\n" % k)
+        for p, r in zip(odometry, at):
+            dx, dy = r[0] - q[0], r[1] - q[1]
+            f.write("%.6f %.6f %.6f %.6f\n" % (p[0], o[0] + c * dx - s * dy, o[1] + s * dx + c * dy, wrap(r[2] + turn)))
+PY
+}
+RUNS=""
+for seed in $(seq 500 517); do
+  case $seed in 500|503) surface=smooth ;; 501|504) surface=rough ;; 502|505) surface=mixed ;; *) surface=${SURFACES[$((seed % 3))]} ;; esac
+  p="$OUT/plant-$seed"
+  [ -f "$p/truth.yaml" ] || "$SONAR_NN" plant --random "$seed" --surface "$surface" --out "$p" > /dev/null
+  for a in 0.01 0.03; do
+    for s in 1 2; do
+      d="$OUT/$seed/a$a-s$s"
+      RUNS="$RUNS $d"
+      [ -f "$d/run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$p/plant.yaml" --seed "$s" --odometry-noise "$a,$a,$a,$a" \
+        --out "$d/run" > /dev/null
+      [ -f "$d/raw/score.json" ] || { "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --out "$d/raw" > /dev/null; score "$d/raw" "$d/run" "$p/truth.yaml"; }
+      [ -f "$d/graph/score.json" ] || { "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --correct-poses --pose-graph --out "$d/graph" > /dev/null
+                                        score "$d/graph" "$d/run" "$p/truth.yaml"; }
+      [ -f "$d/graph_frame_poses.txt" ] || frames "$d"
+      for arm in truth graph_frame moved_frame; do
+        [ -f "$d/$arm/score.json" ] && continue
+        poses="$d/${arm}_poses.txt"
+        [ "$arm" = truth ] && poses="$d/run/truth_path.txt"
+        "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --poses "$poses" --out "$d/$arm" > /dev/null
+        score "$d/$arm" "$d/run" "$p/truth.yaml"
+      done
+    done
+  done
+  echo "pose_graph_floor: plant $seed" >&2
+done
+/usr/bin/python3 - $RUNS <<'PY' | tee "$OUT/pose_graph_floor.md"
+import json, statistics, sys
+runs = sys.argv[1:]
+arms = [("raw", "odometry's poses"), ("graph", "the pose graph (`--correct-poses --pose-graph`)"),
+        ("truth", "the true path (`--poses`)"),
+        ("graph_frame", "the true path in the graph's frame (odometry's pose at its first anchor)"),
+        ("moved_frame", "the true path in the frame of odometry's pose 2 cm from the start")]
+print("| drifting, validation seeds 500-517, noise seeds 1-2: mapped at | a = 0.01: BA, worst BA, RMS position (m), whole-path turn (deg) | a = 0.03: BA, worst BA, RMS position (m), whole-path turn (deg) |")
+print("|---|---|---|")
+for arm, name in arms:
+    cells = []
+    for a in ("0.01", "0.03"):
+        r = [json.load(open("%s/%s/score.json" % (d, arm))) for d in runs if "/a%s-" % a in d]
+        ba = [x["balanced_accuracy"] for x in r]
+        cells.append("%.4f, %.3f, %.3f, %.2f" % (statistics.mean(ba), min(ba), statistics.mean(x["rms_position_error_m"] for x in r),
+                                                statistics.mean(abs(x["alignment_turn_deg"]) for x in r)))
+    print("| %s | %s |" % (name, " | ".join(cells)))
+PY
