@@ -5,12 +5,13 @@
 # sub-map's anchor, which it holds fixed) or into that of odometry's pose when the robot first
 # moves. A graph that got every pose right relative to the others would score as the second;
 # odometry's drift before that anchor turns and shifts the whole map, and the sonar alone cannot
-# see it (the map frame is the first ring's pose).
+# see it (the map frame is the first ring's pose). --held-out measures the same on the held-out
+# runs of evaluate_pose_correction.sh, for the acceptance figures only.
 set -eo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 usage() {
   cat <<EOF
-Usage: scripts/pose_graph_floor.sh [OUT_DIR]
+Usage: scripts/pose_graph_floor.sh [--held-out] [OUT_DIR]
 Simulates the B21 on validation plants (random seeds 500-517, never an evaluation seed) with
 odometry noise a = 0.01 and 0.03 on all four parameters, noise seeds 1 and 2, and maps each run
 five ways: at odometry's poses, with map --correct-poses --pose-graph, and with map --poses at
@@ -19,13 +20,19 @@ the true pose of the graph's first sub-map's anchor ring onto odometry's (the gr
 pose fixed), and (3) the true path moved the same way at the first ring where the robot has
 moved 2 cm (the end of a first turn in place). Prints the mean balanced accuracy and RMS position
 error of each (Markdown) and writes OUT_DIR/pose_graph_floor.md.
-  OUT_DIR  where the runs go (default: out/pose_graph_floor); runs already there are reused
+  --held-out  the runs of scripts/evaluate_pose_correction.sh instead (plant2, corridor2 and
+              random evaluation plants 1000-1004, noise seeds 1-3): a measurement only, for the
+              acceptance figures; nothing is to be chosen on it
+  OUT_DIR     where the runs go (default: out/pose_graph_floor, or out/pose_graph_floor_held_out);
+              runs already there are reused
 Takes about 6 minutes on 2 cores.
 EOF
 }
+HELD_OUT=""
+[ "${1:-}" = "--held-out" ] && { HELD_OUT=1; shift; }
 case "${1:-}" in -h|--help) usage; exit 0 ;; -*) echo "pose_graph_floor.sh: unknown option '$1'" >&2; usage >&2; exit 2 ;; esac
 [ $# -le 1 ] || { echo "pose_graph_floor.sh: at most one argument" >&2; usage >&2; exit 2; }
-OUT="${1:-$ROOT/out/pose_graph_floor}"
+OUT="${1:-$ROOT/out/pose_graph_floor${HELD_OUT:+_held_out}}"
 [ -f "$ROOT/install/setup.bash" ] || { echo "pose_graph_floor.sh: not built yet; run scripts/setup.sh first" >&2; exit 2; }
 SONAR_NN="$ROOT/scripts/sonar_nn"
 mkdir -p "$OUT"
@@ -72,40 +79,60 @@ for name, k in (("graph_frame", anchor), ("moved_frame", moved)):
             f.write("%.6f %.6f %.6f %.6f\n" % (p[0], o[0] + c * dx - s * dy, o[1] + s * dx + c * dy, wrap(r[2] + turn)))
 PY
 }
+
+# run PLANT_DIR RUN_DIR NOISE_SEED A: simulates the run and maps it the five ways.
 RUNS=""
-for seed in $(seq 500 517); do
-  case $seed in 500|503) surface=smooth ;; 501|504) surface=rough ;; 502|505) surface=mixed ;; *) surface=${SURFACES[$((seed % 3))]} ;; esac
-  p="$OUT/plant-$seed"
-  [ -f "$p/truth.yaml" ] || "$SONAR_NN" plant --random "$seed" --surface "$surface" --out "$p" > /dev/null
-  for a in 0.01 0.03; do
-    for s in 1 2; do
-      d="$OUT/$seed/a$a-s$s"
-      RUNS="$RUNS $d"
-      [ -f "$d/run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$p/plant.yaml" --seed "$s" --odometry-noise "$a,$a,$a,$a" \
-        --out "$d/run" > /dev/null
-      [ -f "$d/raw/score.json" ] || { "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --out "$d/raw" > /dev/null; score "$d/raw" "$d/run" "$p/truth.yaml"; }
-      [ -f "$d/graph/score.json" ] || { "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --correct-poses --pose-graph --out "$d/graph" > /dev/null
-                                        score "$d/graph" "$d/run" "$p/truth.yaml"; }
-      [ -f "$d/graph_frame_poses.txt" ] || frames "$d"
-      for arm in truth graph_frame moved_frame; do
-        [ -f "$d/$arm/score.json" ] && continue
-        poses="$d/${arm}_poses.txt"
-        [ "$arm" = truth ] && poses="$d/run/truth_path.txt"
-        "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --poses "$poses" --out "$d/$arm" > /dev/null
-        score "$d/$arm" "$d/run" "$p/truth.yaml"
-      done
-    done
+run() {
+  local p=$1 d=$2 s=$3 a=$4
+  RUNS="$RUNS $d"
+  [ -f "$d/run/run.rawlog" ] || "$SONAR_NN" simulate --plant "$p/plant.yaml" --seed "$s" --odometry-noise "$a,$a,$a,$a" \
+    --out "$d/run" > /dev/null
+  [ -f "$d/raw/score.json" ] || { "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --out "$d/raw" > /dev/null; score "$d/raw" "$d/run" "$p/truth.yaml"; }
+  [ -f "$d/graph/score.json" ] || { "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --correct-poses --pose-graph --out "$d/graph" > /dev/null
+                                    score "$d/graph" "$d/run" "$p/truth.yaml"; }
+  [ -f "$d/graph_frame_poses.txt" ] || frames "$d"
+  local arm poses
+  for arm in truth graph_frame moved_frame; do
+    [ -f "$d/$arm/score.json" ] && continue
+    poses="$d/${arm}_poses.txt"
+    [ "$arm" = truth ] && poses="$d/run/truth_path.txt"
+    "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --poses "$poses" --out "$d/$arm" > /dev/null
+    score "$d/$arm" "$d/run" "$p/truth.yaml"
   done
-  echo "pose_graph_floor: plant $seed" >&2
-done
-/usr/bin/python3 - $RUNS <<'PY' | tee "$OUT/pose_graph_floor.md"
+}
+if [ -n "$HELD_OUT" ]; then
+  SET="held-out plant2, corridor2, random 1000-1004, noise seeds 1-3"
+  HELD=(plant2:preset corridor2:preset 1000:smooth 1001:rough 1002:mixed 1003:smooth 1004:rough)
+  for entry in "${HELD[@]}"; do
+    name=${entry%%:*}; kind=${entry##*:}
+    p="$OUT/plant-$name"
+    if [ "$kind" = preset ]; then
+      [ -f "$p/truth.yaml" ] || "$SONAR_NN" plant --preset "$name" --out "$p" > /dev/null
+    else
+      [ -f "$p/truth.yaml" ] || "$SONAR_NN" plant --random "$name" --surface "$kind" --out "$p" > /dev/null
+    fi
+    for a in 0.01 0.03; do for s in 1 2 3; do run "$p" "$OUT/$name/a$a-s$s" "$s" "$a"; done; done
+    echo "pose_graph_floor: plant $name" >&2
+  done
+else
+  SET="validation seeds 500-517, noise seeds 1-2"
+  for seed in $(seq 500 517); do
+    case $seed in 500|503) surface=smooth ;; 501|504) surface=rough ;; 502|505) surface=mixed ;; *) surface=${SURFACES[$((seed % 3))]} ;; esac
+    p="$OUT/plant-$seed"
+    [ -f "$p/truth.yaml" ] || "$SONAR_NN" plant --random "$seed" --surface "$surface" --out "$p" > /dev/null
+    for a in 0.01 0.03; do for s in 1 2; do run "$p" "$OUT/$seed/a$a-s$s" "$s" "$a"; done; done
+    echo "pose_graph_floor: plant $seed" >&2
+  done
+fi
+# shellcheck disable=SC2086
+/usr/bin/python3 - "$SET" $RUNS <<'PY' | tee "$OUT/pose_graph_floor.md"
 import json, statistics, sys
-runs = sys.argv[1:]
+label, runs = sys.argv[1], sys.argv[2:]
 arms = [("raw", "odometry's poses"), ("graph", "the pose graph (`--correct-poses --pose-graph`)"),
         ("truth", "the true path (`--poses`)"),
         ("graph_frame", "the true path in the graph's frame (odometry's pose at its first anchor)"),
         ("moved_frame", "the true path in the frame of odometry's pose 2 cm from the start")]
-print("| drifting, validation seeds 500-517, noise seeds 1-2: mapped at | a = 0.01: BA, worst BA, RMS position (m), whole-path turn (deg) | a = 0.03: BA, worst BA, RMS position (m), whole-path turn (deg) |")
+print("| drifting, " + label + ": mapped at | a = 0.01: BA, worst BA, RMS position (m), whole-path turn (deg) | a = 0.03: BA, worst BA, RMS position (m), whole-path turn (deg) |")
 print("|---|---|---|")
 for arm, name in arms:
     cells = []
