@@ -14,12 +14,14 @@ usage() {
 Usage: scripts/pose_graph_floor.sh [--held-out] [OUT_DIR]
 Simulates the B21 on validation plants (random seeds 500-517, never an evaluation seed) with
 odometry noise a = 0.01 and 0.03 on all four parameters, noise seeds 1 and 2, and maps each run
-five ways: at odometry's poses, with map --correct-poses --pose-graph, and with map --poses at
+six ways: at odometry's poses, with map --correct-poses --pose-graph, and with map --poses at
 (1) the true path, (2) the true path in the graph's frame: moved by the rigid motion that takes
 the true pose of the graph's first sub-map's anchor ring onto odometry's (the graph holds that
 pose fixed), and (3) the true path moved the same way at the first ring where the robot has
-moved 2 cm (the end of a first turn in place). Prints the mean balanced accuracy and RMS position
-error of each (Markdown) and writes OUT_DIR/pose_graph_floor.md.
+moved 2 cm (the end of a first turn in place); and (4) at the graph's poses moved by the turn and
+shift that best fit them onto the true path (the graph's map as it would score in a frame that
+agreed with the truth's). Prints the mean balanced accuracy and RMS position error of each
+(Markdown) and writes OUT_DIR/pose_graph_floor.md.
   --held-out  the runs of scripts/evaluate_pose_correction.sh instead (plant2, corridor2 and
               random evaluation plants 1000-1004, noise seeds 1-3): a measurement only, for the
               acceptance figures; nothing is to be chosen on it
@@ -77,6 +79,21 @@ for name, k in (("graph_frame", anchor), ("moved_frame", moved)):
         for p, r in zip(odometry, at):
             dx, dy = r[0] - q[0], r[1] - q[1]
             f.write("%.6f %.6f %.6f %.6f\n" % (p[0], o[0] + c * dx - s * dy, o[1] + s * dx + c * dy, wrap(r[2] + turn)))
+# The graph's poses moved by the turn and shift that best fit them onto the true path (least
+# squares over the positions, as eval's rms_position_error_aligned_m).
+graph = load(d + "/graph/trajectory.txt")
+gt = [true_at(p[0]) for p in graph]
+n = len(graph)
+mg = [sum(p[1] for p in graph) / n, sum(p[2] for p in graph) / n]
+mt = [sum(q[0] for q in gt) / n, sum(q[1] for q in gt) / n]
+cross = sum((p[1] - mg[0]) * (q[1] - mt[1]) - (p[2] - mg[1]) * (q[0] - mt[0]) for p, q in zip(graph, gt))
+dot = sum((p[1] - mg[0]) * (q[0] - mt[0]) + (p[2] - mg[1]) * (q[1] - mt[1]) for p, q in zip(graph, gt))
+turn = math.atan2(cross, dot); c, s = math.cos(turn), math.sin(turn)
+with open(d + "/graph_aligned_poses.txt", "w") as f:
+    f.write("# the pose graph's poses turned by %.4f deg and shifted onto the true path\n" % math.degrees(turn))
+    for p in graph:
+        dx, dy = p[1] - mg[0], p[2] - mg[1]
+        f.write("%.6f %.6f %.6f %.6f\n" % (p[0], mt[0] + c * dx - s * dy, mt[1] + s * dx + c * dy, wrap(p[3] + turn)))
 PY
 }
 
@@ -90,9 +107,9 @@ run() {
   [ -f "$d/raw/score.json" ] || { "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --out "$d/raw" > /dev/null; score "$d/raw" "$d/run" "$p/truth.yaml"; }
   [ -f "$d/graph/score.json" ] || { "$SONAR_NN" map --rawlog "$d/run/run.rawlog" --correct-poses --pose-graph --out "$d/graph" > /dev/null
                                     score "$d/graph" "$d/run" "$p/truth.yaml"; }
-  [ -f "$d/graph_frame_poses.txt" ] || frames "$d"
+  [ -f "$d/graph_aligned_poses.txt" ] || frames "$d"
   local arm poses
-  for arm in truth graph_frame moved_frame; do
+  for arm in truth graph_frame moved_frame graph_aligned; do
     [ -f "$d/$arm/score.json" ] && continue
     poses="$d/${arm}_poses.txt"
     [ "$arm" = truth ] && poses="$d/run/truth_path.txt"
@@ -131,7 +148,8 @@ label, runs = sys.argv[1], sys.argv[2:]
 arms = [("raw", "odometry's poses"), ("graph", "the pose graph (`--correct-poses --pose-graph`)"),
         ("truth", "the true path (`--poses`)"),
         ("graph_frame", "the true path in the graph's frame (odometry's pose at its first anchor)"),
-        ("moved_frame", "the true path in the frame of odometry's pose 2 cm from the start")]
+        ("moved_frame", "the true path in the frame of odometry's pose 2 cm from the start"),
+        ("graph_aligned", "the pose graph's poses moved by the turn and shift that best fit them onto the true path")]
 print("| drifting, " + label + ": mapped at | a = 0.01: BA, worst BA, RMS position (m), whole-path turn (deg) | a = 0.03: BA, worst BA, RMS position (m), whole-path turn (deg) |")
 print("|---|---|---|")
 for arm, name in arms:
