@@ -68,6 +68,15 @@ TEST(Bags, EveryDriversBagMapsAsTheRawlogOfTheSameRun) {
     ASSERT_EQ(cli::run({"map", "--rawlog", sim + "/run.rawlog", "--out", sim + "/map_rawlog"}), 0);
     ASSERT_EQ(cli::run({"map", "--bag", bag, "--out", sim + "/map_bag"}), 0);
     expectSameMap(r, sim, sim + "/map_rawlog", sim + "/map_bag", driver + " bag vs rawlog");
+    // --poses counts time from the bag's first message as trajectory.txt does: the bag mapped
+    // at its own trajectory is the same map, as close as the converted rawlog's below
+    // (trajectory.txt's poses are rounded to the micrometre and microradian: on this exact run
+    // the maps differ by a few 1e-4 of P on average, on a drifting run they came out identical).
+    ASSERT_EQ(cli::run({"map", "--bag", bag, "--poses", sim + "/map_bag/trajectory.txt", "--out", sim + "/map_bag_at_poses"}), 0);
+    const MapAgreement at_poses = r.agreement(sim + "/map_bag", sim + "/map_bag_at_poses");
+    std::printf("[ figures  ] %s bag at its own trajectory.txt (--poses): mean |dP| %.6f over %zu cells\n", driver.c_str(),
+                at_poses.mean_abs_dp, at_poses.cells_known);
+    EXPECT_LT(at_poses.mean_abs_dp, 0.002) << driver;
     // convert, then map the rawlog MRPT's tools would read: the bag's map again.
     ASSERT_EQ(cli::run({"convert", "--bag", bag, "--out", sim + "/converted.rawlog"}), 0);
     ASSERT_EQ(cli::run({"map", "--rawlog", sim + "/converted.rawlog", "--out", sim + "/map_converted"}), 0);
