@@ -19,6 +19,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <map>
 #include <set>
 #include <sstream>
@@ -550,6 +551,20 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
     const nlohmann::json summary = nlohmann::json::parse(readTextFile(run + "/at_truth/summary.json"));
     EXPECT_EQ(summary["poses_file"].get<std::string>(), run + "/truth_path.txt");
     EXPECT_EQ(summary["readings_used"], nlohmann::json::parse(readTextFile(run + "/map/summary.json"))["readings_used"]);
+    // The same path with stamps as ROS writes them (seconds since 1970): the same poses.
+    {
+      const std::string header = firstLine(run + "/map/trajectory.txt");
+      const double start = std::stod(header.substr(header.rfind(" at ") + 4));
+      ASSERT_GT(start, 1e8) << header;
+      std::ofstream stamped(run + "/truth_stamped.txt");
+      stamped << std::fixed << std::setprecision(6);
+      for (const TimedPose& p : loadTimedTrajectory(run + "/truth_path.txt"))
+        stamped << start + p.t << " " << p.pose.x << " " << p.pose.y << " " << p.pose.phi << "\n";
+    }
+    ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/at_stamps", "--poses", run + "/truth_stamped.txt"}), 0);
+    const auto at_stamps = score(run + "/at_stamps");
+    EXPECT_LT(at_stamps["rms_position_error_m"].get<double>(), 1e-4);
+    EXPECT_NEAR(at_stamps["balanced_accuracy"].get<double>(), at_truth["balanced_accuracy"].get<double>(), 1e-4);
     ASSERT_EQ(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/at_graph", "--poses", run + "/graph/trajectory.txt"}), 0);
     const auto at_graph = score(run + "/at_graph");
     EXPECT_NEAR(at_graph["balanced_accuracy"].get<double>(), graph["balanced_accuracy"].get<double>(), 1e-4);

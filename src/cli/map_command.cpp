@@ -94,6 +94,10 @@ struct FirstPass {
   }
 };
 
+// --poses: a file's times from this on are stamps (seconds since 1970, as ROS writes them), not
+// seconds from the recording's first observation (3 years of recording).
+constexpr double kAbsoluteStampS = 1e8;
+
 // trajectory.txt: `t x y phi` per ring, the pose each ring was inserted at, t from the
 // recording's first observation. Streamed to a temporary file while mapping (memory does not
 // grow with the log) and copied beside the map at the end.
@@ -365,8 +369,11 @@ void runMap(const MapOptions& o) {
   };
   if (given_poses) {
     // t counts from the first observation, as in trajectory.txt (written to the microsecond,
-    // hence the millisecond allowed at either end).
-    const double start = first.start_s.value_or(0.0), slack = 1e-3;
+    // hence the millisecond allowed at either end), or, from 1e8 s on, is a stamp as ROS
+    // writes them (seconds since 1970).
+    const double first_s = first.start_s.value_or(0.0), slack = 1e-3;
+    const bool absolute = given_poses->front().t >= kAbsoluteStampS;
+    const double start = absolute ? 0.0 : first_s;
     const double t0 = given_poses->front().t, t1 = given_poses->back().t;
     std::vector<Pose2> poses;
     poses.reserve(rings.size());
@@ -379,7 +386,8 @@ void runMap(const MapOptions& o) {
       if (!p) {
         std::ostringstream m;
         m << o.poses << ": no pose for the ring at " << std::fixed << std::setprecision(3) << ring.time_s - start
-          << " s (from the recording's first observation); the file's poses span " << t0 << " to " << t1 << " s";
+          << (absolute ? " s (its stamp)" : " s (from the recording's first observation)") << "; the file's poses span " << t0
+          << " to " << t1 << " s";
         throw InputError(m.str());
       }
       poses.push_back(*p);
@@ -546,7 +554,8 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_option("--poses", o->poses,
                   "Fuse each ring at the pose this file gives at the ring's time instead of odometry's: 't x y phi' per line\n"
                   "('#' comments), t in seconds from the recording's first observation, as map's own trajectory.txt and\n"
-                  "simulate's truth_path.txt count it; linear between the file's poses. For poses from another localiser,\n"
+                  "simulate's truth_path.txt count it, or stamps (seconds since 1970, as ROS writes them: times from 1e8 s on);\n"
+                  "linear between the file's poses. For poses from another localiser,\n"
                   "a sonar map at a corrected trajectory.txt with another model, or at the true path. Every ring must fall\n"
                   "within the file's times")
       ->excludes(correct);
