@@ -371,10 +371,9 @@ void runMap(const MapOptions& o) {
     // t counts from the first observation, as in trajectory.txt (written to the microsecond,
     // hence the millisecond allowed at either end), or, from 1e8 s on, is a stamp as ROS
     // writes them (seconds since 1970).
-    const double first_s = first.start_s.value_or(0.0), slack = 1e-3;
-    const bool absolute = given_poses->front().t >= kAbsoluteStampS;
-    const double start = absolute ? 0.0 : first_s;
-    const double t0 = given_poses->front().t, t1 = given_poses->back().t;
+    const double t0 = given_poses->front().t, t1 = given_poses->back().t, slack = 1e-3;
+    const bool absolute = t0 >= kAbsoluteStampS;
+    const double start = absolute ? 0.0 : first.start_s.value_or(0.0);
     std::vector<Pose2> poses;
     poses.reserve(rings.size());
     size_t hint = 0;
