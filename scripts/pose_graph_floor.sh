@@ -68,8 +68,7 @@ def true_at(t):
     f = 0.0 if b[0] == a[0] else min(1.0, max(0.0, (t - a[0]) / (b[0] - a[0])))
     return [a[1] + f * (b[1] - a[1]), a[2] + f * (b[2] - a[2]), a[3] + f * wrap(b[3] - a[3])]
 at = [true_at(p[0]) for p in odometry]
-rings = json.load(open(d + "/graph/summary.json"))["pose_graph"]["submap_rings"]
-anchor = (rings - 1) // 2  # the first sub-map's middle ring (buildSubmap())
+anchor = json.load(open(d + "/graph/summary.json"))["pose_graph"]["first_anchor_ring"]
 moved = next((k for k, q in enumerate(at) if math.hypot(q[0] - at[0][0], q[1] - at[0][1]) > 0.02), 0)
 for name, k in (("graph_frame", anchor), ("moved_frame", moved)):
     o, q = odometry[k][1:4], at[k]
@@ -79,16 +78,14 @@ for name, k in (("graph_frame", anchor), ("moved_frame", moved)):
         for p, r in zip(odometry, at):
             dx, dy = r[0] - q[0], r[1] - q[1]
             f.write("%.6f %.6f %.6f %.6f\n" % (p[0], o[0] + c * dx - s * dy, o[1] + s * dx + c * dy, wrap(r[2] + turn)))
-# The graph's poses moved by the turn and shift that best fit them onto the true path (least
-# squares over the positions, as eval's rms_position_error_aligned_m).
+# The graph's poses moved by the turn and shift that best fit them onto the true path: eval's
+# turn (alignment_turn_deg, the least-squares fit over the positions), about the centroids.
 graph = load(d + "/graph/trajectory.txt")
 gt = [true_at(p[0]) for p in graph]
 n = len(graph)
 mg = [sum(p[1] for p in graph) / n, sum(p[2] for p in graph) / n]
 mt = [sum(q[0] for q in gt) / n, sum(q[1] for q in gt) / n]
-cross = sum((p[1] - mg[0]) * (q[1] - mt[1]) - (p[2] - mg[1]) * (q[0] - mt[0]) for p, q in zip(graph, gt))
-dot = sum((p[1] - mg[0]) * (q[0] - mt[0]) + (p[2] - mg[1]) * (q[1] - mt[1]) for p, q in zip(graph, gt))
-turn = math.atan2(cross, dot); c, s = math.cos(turn), math.sin(turn)
+turn = math.radians(json.load(open(d + "/graph/score.json"))["alignment_turn_deg"]); c, s = math.cos(turn), math.sin(turn)
 with open(d + "/graph_aligned_poses.txt", "w") as f:
     f.write("# the pose graph's poses turned by %.4f deg and shifted onto the true path\n" % math.degrees(turn))
     for p in graph:
@@ -97,7 +94,7 @@ with open(d + "/graph_aligned_poses.txt", "w") as f:
 PY
 }
 
-# run PLANT_DIR RUN_DIR NOISE_SEED A: simulates the run and maps it the five ways.
+# run PLANT_DIR RUN_DIR NOISE_SEED A: simulates the run and maps it the six ways.
 RUNS=""
 run() {
   local p=$1 d=$2 s=$3 a=$4

@@ -437,6 +437,7 @@ void runMap(const MapOptions& o) {
     }
     graph_summary = {{"submaps", result.submaps},
                      {"submap_rings", result.submap_rings},
+                     {"first_anchor_ring", result.first_anchor_ring},
                      {"odometry_noise", result.odometry_noise},
                      {"odometry_noise_estimated", result.noise_estimated},
                      {"sequential_matches", result.sequential_matches},
@@ -554,9 +555,8 @@ void addMapCommand(CLI::App& app, Action& action) {
                   "Fuse each ring at the pose this file gives at the ring's time instead of odometry's: 't x y phi' per line\n"
                   "('#' comments), t in seconds from the recording's first observation, as map's own trajectory.txt and\n"
                   "simulate's truth_path.txt count it, or stamps (seconds since 1970, as ROS writes them: times from 1e8 s on);\n"
-                  "linear between the file's poses. For poses from another localiser,\n"
-                  "a sonar map at a corrected trajectory.txt with another model, or at the true path. Every ring must fall\n"
-                  "within the file's times")
+                  "linear between the file's poses. For poses from another localiser, a sonar map at a corrected\n"
+                  "trajectory.txt with another model, or at the true path. Every ring must fall within the file's times")
       ->excludes(correct);
   cmd->add_option("--correction-noise", o->correction_noise,
                   "With --correct-poses: the odometry error assumed between rings, a1,a2,a3,a4 as in simulate's\n"

@@ -1005,6 +1005,7 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     if (loop_added || k % 10 == 0) optimise(1);
   }
   result.submaps = static_cast<int>(submaps.size());
+  result.first_anchor_ring = submaps[0].anchor_ring;
   // Heading from the walls' directions: each sub-map against those 1, 2, 4, 8, ... before it,
   // from the graph's estimate so far (odometry's heading drifts without bound over a long run;
   // the walls of one building keep their directions, seen together or not). A sub-map's

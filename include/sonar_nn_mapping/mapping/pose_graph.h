@@ -189,6 +189,7 @@ struct PoseGraphResult {
   std::vector<Pose2> poses;  ///< per ring given, the corrected pose (map frame: odometry's at the first ring)
   int submaps = 0;
   int submap_rings = 0;        ///< rings per sub-map used (PoseGraphOptions::min_submap_rings)
+  int first_anchor_ring = 0;   ///< the first sub-map's anchor, held at its odometry pose: the map frame's ring
   int sequential_matches = 0;  ///< match constraints between sub-maps adjacent in time (1 or 2 apart)
   int loop_matches = 0;        ///< match constraints between sub-maps further apart in time
   int rejected_matches = 0;    ///< matches tried and not used (too little overlap or agreement, or dropped as outliers)
