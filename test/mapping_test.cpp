@@ -26,6 +26,8 @@
 #include "sonar_nn_mapping/io/rawlog.h"
 #include "sonar_nn_mapping/mapping/map_raster.h"
 #include "sonar_nn_mapping/mapping/mlp_model.h"
+#include "sonar_nn_mapping/mapping/pose_correction.h"
+#include "sonar_nn_mapping/mapping/pose_graph.h"
 #include "sonar_nn_mapping/nn/sensor_net.h"
 #include "sonar_nn_mapping/mapping/replay.h"
 #include "sonar_nn_mapping/mapping/resample.h"
@@ -614,6 +616,61 @@ TEST(Mapping, PipelinedInsertionMakesTheSameMap) {
     EXPECT_GT(known, 10000);
     EXPECT_EQ(differing, 0);
   }
+}
+
+// Collecting only (map --poses and the pose graph's first pass): the rings are counted and
+// observed but the grid stays unknown; fused afterwards at their own poses, they make the map
+// a direct replay makes.
+TEST(Mapping, CollectingOnlyLeavesTheGridUnknownAndTheRingsFuseLater) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  SimulationOptions sim;
+  sim.seed = 4;
+  const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+  auto fresh = [&]() {
+    auto map = std::make_unique<SonarGridMap>(-3, 10, -3, 8, 0.05f);
+    map->configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
+    return map;
+  };
+  auto replay = [&](SonarGridMap& map) {
+    for (const auto& f : run.firings)
+      for (const auto& r : f.readings) map.addReading(r.sonar_index, r.range_m, f.odometry, f.t);
+    map.finishInsertions();
+  };
+  const auto direct = fresh();
+  replay(*direct);
+  const auto collecting = fresh();
+  std::vector<SonarRing> rings;
+  collecting->setRingObserver([&rings](const SonarRing& ring) { rings.push_back(ring); });
+  collecting->setCollectOnly(true);
+  replay(*collecting);
+  EXPECT_EQ(collecting->stats().rings, direct->stats().rings);
+  EXPECT_EQ(collecting->stats().readings_used, direct->stats().readings_used);
+  EXPECT_EQ(rings.size(), direct->stats().rings);
+  int known = 0;
+  for (unsigned iy = 0; iy < collecting->getSizeY(); ++iy)
+    for (unsigned ix = 0; ix < collecting->getSizeX(); ++ix) known += collecting->occupancyLogOdds(ix, iy) != 0.0;
+  EXPECT_EQ(known, 0);
+
+  const auto later = fresh();
+  std::vector<Pose2> poses;
+  for (const SonarRing& r : rings) poses.push_back(r.pose);
+  insertRingsAt(rings, poses, *later);
+  int differing = 0, direct_known = 0;
+  for (unsigned iy = 0; iy < direct->getSizeY(); ++iy)
+    for (unsigned ix = 0; ix < direct->getSizeX(); ++ix) {
+      differing += direct->occupancyLogOdds(ix, iy) != later->occupancyLogOdds(ix, iy);
+      differing += direct->getCell(ix, iy) != later->getCell(ix, iy);
+      direct_known += direct->occupancyLogOdds(ix, iy) != 0.0;
+    }
+  std::printf("[ figures  ] %zu rings collected, then fused: %d cells known, %d differing from the direct replay\n", rings.size(),
+              direct_known, differing);
+  EXPECT_GT(direct_known, 10000);
+  EXPECT_EQ(differing, 0);
+
+  // A pose corrector fuses as it corrects: not while collecting only.
+  collecting->setPoseCorrector(std::make_unique<PoseCorrector>(makeLearnedModel(robot, "")));
+  EXPECT_THROW(collecting->insertRing(rings.front()), std::logic_error);
 }
 
 TEST(Mapping, HeadingDoesNotChangeTheGlobalMap) {

@@ -345,6 +345,8 @@ void runMap(const MapOptions& o) {
   const bool filtered = o.correct_poses && o.particles > 0;
   if (graph || filtered || given_poses) {
     map->setRingObserver([&rings](const SonarRing& ring) { rings.push_back(ring); });
+    // The graph and --poses fuse every ring in a second pass: this one only collects them.
+    map->setCollectOnly(graph || given_poses);
   } else {
     map->setRingObserver([&trajectory](const SonarRing& ring) { trajectory.add(ring); });
   }
@@ -456,11 +458,9 @@ void runMap(const MapOptions& o) {
                      {"consistency_odometry", result.consistency.odometry},
                      {"consistency_corrected", result.consistency.corrected},
                      {"kept_odometry", result.consistency.kept_odometry}};
-    if (result.consistency.kept_odometry) {
-      for (const SonarRing& ring : rings) trajectory.add(ring);  // the first pass's map stands as it is
-    } else {
-      mapAgainAt(result.poses);  // the corrected poses may reach beyond odometry's extent
-    }
+    // The corrected poses may reach beyond odometry's extent; where the check kept odometry's,
+    // `result.poses` are those.
+    mapAgainAt(result.poses);
   }
   nlohmann::json filter_summary;
   if (const ParticleFilter* filter = map->particleFilter()) {

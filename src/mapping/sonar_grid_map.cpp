@@ -670,6 +670,12 @@ void SonarGridMap::setParticleFilter(std::unique_ptr<ParticleFilter> filter) {
 
 void SonarGridMap::insertRing(const SonarRing& ring) {
   requireConfigured();
+  if (collect_only_) {
+    if (filter_ || corrector_) throw std::logic_error("SonarGridMap: collecting rings only, with a pose corrector or particle filter set");
+    ++stats_.rings;
+    if (ring_observer_) ring_observer_(ring);
+    return;
+  }
   if (filter_) {
     filter_->insertRing(ring);
     ++stats_.rings;

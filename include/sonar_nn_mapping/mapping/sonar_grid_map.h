@@ -254,6 +254,12 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   /// filter, odometry's, the filter's poses being known only at the end), e.g. to write the
   /// trajectory; empty: none.
   void setRingObserver(std::function<void(const SonarRing&)> observer) { ring_observer_ = std::move(observer); }
+  /// Collecting only: every ring is still assembled, counted and passed to the ring observer,
+  /// but not fused (the grid stays unknown): for a replay whose rings are fused afterwards at
+  /// other poses (`map --poses`, the pose graph's second pass). Not with a pose corrector or a
+  /// particle filter (insertRing() throws). A copy fuses again (it has no ring observer either).
+  void setCollectOnly(bool on) { collect_only_ = on; }
+  bool collectOnly() const { return collect_only_; }
 
   /// Bayes-fuses P(occupied) into a cell through the exact log-odds layer.
   void fuseOccupancy(int ix, int iy, double p_occ);
@@ -300,6 +306,7 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   void requireConfigured() const;
   RobotConfig robot_;
   std::function<void(const SonarRing&)> ring_observer_;
+  bool collect_only_ = false;  ///< setCollectOnly(); not copied
   bool configured_from_options_ = false;  ///< so a copy through serialization can rebuild it
   std::shared_ptr<RingInserter> inserter_;
   std::unique_ptr<PoseCorrector> corrector_;
