@@ -580,14 +580,33 @@ TEST(Mapping, OccupiedSideDeadZoneInTheModelFile) {
   std::filesystem::remove_all(dir);
 }
 
+// The B21 driven through plant2 with exact odometry, readings seeded by `seed`.
+SimulatedRun plant2Run(const RobotConfig& robot, uint64_t seed) {
+  const Plant plant = makePreset("plant2");
+  SimulationOptions sim;
+  sim.seed = seed;
+  return simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+}
+
+// Cells whose exact log-odds or MRPT cell differ between two maps of one size (each counts once
+// per layer); `known`: cells of `a` with log-odds other than 0.
+int differingCells(const SonarGridMap& a, const SonarGridMap& b, int& known) {
+  int differing = 0;
+  known = 0;
+  for (unsigned iy = 0; iy < a.getSizeY(); ++iy)
+    for (unsigned ix = 0; ix < a.getSizeX(); ++ix) {
+      differing += a.occupancyLogOdds(ix, iy) != b.occupancyLogOdds(ix, iy);
+      differing += a.getCell(ix, iy) != b.getCell(ix, iy);
+      known += a.occupancyLogOdds(ix, iy) != 0.0;
+    }
+  return differing;
+}
+
 // Offline replay's pipeline (local maps and Eq. 4 on worker threads, evidence applied in ring
 // order) makes the same map as inserting ring by ring.
 TEST(Mapping, PipelinedInsertionMakesTheSameMap) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
-  const Plant plant = makePreset("plant2");
-  SimulationOptions sim;
-  sim.seed = 3;
-  const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+  const SimulatedRun run = plant2Run(robot, 3);
   // With occlusion (the default) the pipeline must still see the grid as each ring's turn
   // finds it; without, the workers compute everything ahead.
   for (const double occlusion : {-1.0, 0.0}) {
@@ -603,13 +622,8 @@ TEST(Mapping, PipelinedInsertionMakesTheSameMap) {
       map->finishInsertions();
       maps.push_back(std::move(map));
     }
-    int differing = 0, known = 0;
-    for (unsigned iy = 0; iy < maps[0]->getSizeY(); ++iy)
-      for (unsigned ix = 0; ix < maps[0]->getSizeX(); ++ix) {
-        differing += maps[0]->occupancyLogOdds(ix, iy) != maps[1]->occupancyLogOdds(ix, iy);
-        differing += maps[0]->getCell(ix, iy) != maps[1]->getCell(ix, iy);
-        known += maps[0]->occupancyLogOdds(ix, iy) != 0.0;
-      }
+    int known = 0;
+    const int differing = differingCells(*maps[0], *maps[1], known);
     std::printf("[ figures  ] pipelined vs ring by ring (occlusion %s): %llu rings, %d cells known, %d differing\n",
                 occlusion < 0 ? "default" : "off", static_cast<unsigned long long>(maps[1]->stats().rings), known, differing);
     EXPECT_EQ(maps[0]->stats().rings, maps[1]->stats().rings);
@@ -623,10 +637,7 @@ TEST(Mapping, PipelinedInsertionMakesTheSameMap) {
 // a direct replay makes.
 TEST(Mapping, CollectingOnlyLeavesTheGridUnknownAndTheRingsFuseLater) {
   const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
-  const Plant plant = makePreset("plant2");
-  SimulationOptions sim;
-  sim.seed = 4;
-  const SimulatedRun run = simulateRun(plant, robot, planAutoTrajectory(plant, robot), sim);
+  const SimulatedRun run = plant2Run(robot, 4);
   auto fresh = [&]() {
     auto map = std::make_unique<SonarGridMap>(-3, 10, -3, 8, 0.05f);
     map->configure(robot, makeInserter("mlp", robot, "", LocalMapGeometry{}));
@@ -648,21 +659,15 @@ TEST(Mapping, CollectingOnlyLeavesTheGridUnknownAndTheRingsFuseLater) {
   EXPECT_EQ(collecting->stats().readings_used, direct->stats().readings_used);
   EXPECT_EQ(rings.size(), direct->stats().rings);
   int known = 0;
-  for (unsigned iy = 0; iy < collecting->getSizeY(); ++iy)
-    for (unsigned ix = 0; ix < collecting->getSizeX(); ++ix) known += collecting->occupancyLogOdds(ix, iy) != 0.0;
+  differingCells(*collecting, *direct, known);
   EXPECT_EQ(known, 0);
 
   const auto later = fresh();
   std::vector<Pose2> poses;
   for (const SonarRing& r : rings) poses.push_back(r.pose);
   insertRingsAt(rings, poses, *later);
-  int differing = 0, direct_known = 0;
-  for (unsigned iy = 0; iy < direct->getSizeY(); ++iy)
-    for (unsigned ix = 0; ix < direct->getSizeX(); ++ix) {
-      differing += direct->occupancyLogOdds(ix, iy) != later->occupancyLogOdds(ix, iy);
-      differing += direct->getCell(ix, iy) != later->getCell(ix, iy);
-      direct_known += direct->occupancyLogOdds(ix, iy) != 0.0;
-    }
+  int direct_known = 0;
+  const int differing = differingCells(*direct, *later, direct_known);
   std::printf("[ figures  ] %zu rings collected, then fused: %d cells known, %d differing from the direct replay\n", rings.size(),
               direct_known, differing);
   EXPECT_GT(direct_known, 10000);
