@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -445,6 +446,57 @@ TEST(Commands, MapWritesItsTrajectoryAndEvalMeasuresItsError) {
       EXPECT_DOUBLE_EQ(j["rms_position_error_m"].get<double>(), rms[1]);
     } else {
       EXPECT_NE(j["rms_position_error_m"].get<double>(), rms[1]);
+    }
+    // pose_graph.g2o: a vertex per sub-map and per frame of its walls, the first fixed, and every
+    // constraint the summary counts as used, besides odometry's between consecutive sub-maps and
+    // each frame's tie to its sub-map. A sub-map's vertex is its middle ring's corrected pose.
+    {
+      std::ifstream g2o(run + "/graph/pose_graph.g2o");
+      ASSERT_TRUE(g2o.good());
+      std::map<int, Pose2> vertices;
+      std::map<int, int> anchor_ring;  // sub-map -> its middle ring
+      int edges = 0, fixed = -1, submap = -1;
+      for (std::string line; std::getline(g2o, line);) {
+        std::istringstream in(line);
+        std::string tag;
+        in >> tag;
+        if (tag == "VERTEX_SE2") {
+          int id = 0;
+          Pose2 p;
+          ASSERT_TRUE(static_cast<bool>(in >> id >> p.x >> p.y >> p.phi)) << line;
+          vertices[id] = p;
+        } else if (tag == "EDGE_SE2") {
+          int from = 0, to = 0;
+          double v[9];
+          ASSERT_TRUE(static_cast<bool>(in >> from >> to >> v[0] >> v[1] >> v[2] >> v[3] >> v[4] >> v[5] >> v[6] >> v[7] >> v[8])) << line;
+          EXPECT_TRUE(vertices.count(from) && vertices.count(to)) << line;
+          EXPECT_GT(v[3] + v[6] + v[8], 0.0) << line;  // information on some axis
+          ++edges;
+        } else if (tag == "FIX") {
+          in >> fixed;
+        } else if (line.rfind("# sub-map ", 0) == 0 && std::sscanf(line.c_str(), "# sub-map %d: rings around ring", &submap) == 1) {
+          anchor_ring[submap] = std::stoi(line.substr(line.rfind(' ') + 1));
+        }
+      }
+      const nlohmann::json& pg = summary["pose_graph"];
+      const int submaps = pg["submaps"].get<int>(), frames = static_cast<int>(vertices.size()) - submaps;
+      EXPECT_EQ(fixed, 0);
+      EXPECT_EQ(static_cast<int>(anchor_ring.size()), submaps);
+      EXPECT_GT(frames, 0);
+      EXPECT_EQ(edges, (submaps - 1) + frames + pg["sequential_matches"].get<int>() + pg["loop_matches"].get<int>() +
+                           pg["direction_matches"].get<int>() + pg["plane_matches"].get<int>());
+      EXPECT_EQ(anchor_ring.at(0), pg["first_anchor_ring"].get<int>());
+      if (!pg["kept_odometry"].get<bool>()) {
+        for (const auto& [k, ring] : anchor_ring) {
+          ASSERT_LT(static_cast<size_t>(ring), poses.size());
+          const Pose2& a = poses[ring].pose;
+          const Pose2& v = vertices.at(k);
+          EXPECT_NEAR(a.x, v.x, 2e-6) << "sub-map " << k;
+          EXPECT_NEAR(a.y, v.y, 2e-6) << "sub-map " << k;
+          EXPECT_NEAR(std::remainder(a.phi - v.phi, 2 * M_PI), 0.0, 2e-6) << "sub-map " << k;
+        }
+      }
+      std::printf("[ figures  ] pose_graph.g2o: %d sub-maps, %d frames, %d constraints\n", submaps, frames, edges);
     }
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--pose-graph"}), 0);
     EXPECT_NE(cli::run({"map", "--rawlog", run + "/run.rawlog", "--out", run + "/bad", "--correct-poses", "--pose-graph", "--particles", "20"}), 0);

@@ -357,6 +357,7 @@ void runMap(const MapOptions& o) {
   map->finishInsertions();
   const InsertionStats stats = map->stats();
   nlohmann::json graph_summary;
+  std::string graph_g2o;  // with the pose graph: the graph as optimised (pose_graph.g2o)
   // The map again, with every ring at its pose in `poses`, sized to take them in as well.
   auto mapAgainAt = [&](const std::vector<Pose2>& poses) {
     PoseExtent e = first.extent;
@@ -420,6 +421,9 @@ void runMap(const MapOptions& o) {
     // The sub-maps are the learned model's with its defaults, whichever model fills the map.
     const std::shared_ptr<RingInserter> learned = makeInserter("mlp", robot, o.nn_model, LocalMapGeometry{});
     const PoseGraphResult result = optimiseTrajectory(rings, *learned, robot, g);
+    std::ostringstream g2o;
+    writeG2o(result.graph, g2o);
+    graph_g2o = g2o.str();
     std::cout << "map: " << result.submaps << " sub-maps of " << result.submap_rings << " rings, " << result.sequential_matches << " sequential and " << result.loop_matches
               << " loop-closing matches (" << result.rejected_matches << " rejected), " << result.direction_matches
               << " headings from the walls' directions (" << result.rejected_directions << " rejected), "
@@ -513,10 +517,11 @@ void runMap(const MapOptions& o) {
   makeDirectories(o.out);
   writeMapFiles(o.out, *map);
   trajectory.writeTo(o.out + "/trajectory.txt");
+  if (graph) writeFileAtomically(o.out + "/pose_graph.g2o", graph_g2o);
   writeFileAtomically(o.out + "/summary.json", summary.dump(2) + "\n");
   std::cout << "map: " << describeStats(stats) << "\nmap: " << std::fixed << std::setprecision(2) << seconds
             << " s, peak memory " << std::setprecision(1) << summary["peak_memory_mib"].get<double>() << " MiB; wrote " << o.out
-            << "/map.png, map.yaml, map.pgm, map.gridmap.gz, trajectory.txt, summary.json\n";
+            << "/map.png, map.yaml, map.pgm, map.gridmap.gz, trajectory.txt, " << (graph ? "pose_graph.g2o, " : "") << "summary.json\n";
 }
 
 }  // namespace
@@ -660,7 +665,7 @@ void addMapCommand(CLI::App& app, Action& action) {
   cmd->add_flag("--keep-partial", o->keep_partial,
                 "On a truncated or corrupt recording, map what was read (summary.json says partial) instead of failing");
   cmd->add_option("--out", o->out,
-                  "Output directory: map.png, map.yaml + map.pgm, map.gridmap.gz, trajectory.txt (the pose of each ring), summary.json")
+                  "Output directory: map.png, map.yaml + map.pgm, map.gridmap.gz, trajectory.txt (the pose of each ring), summary.json; with --pose-graph also pose_graph.g2o (the graph as optimised, in g2o's format)")
       ->required();
   cmd->callback([&action, o] { action = [o] { runMap(*o); }; });
 }

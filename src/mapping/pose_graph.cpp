@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iomanip>
 #include <optional>
 #include <stdexcept>
 
@@ -1100,6 +1101,29 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
            : m.loop    ? result.loop_matches
                        : result.sequential_matches);
     }
+    // The graph as optimised, each match with its own information (the kernel's weights are
+    // the optimiser's business).
+    using Kind = PoseGraphExport::Kind;
+    PoseGraphExport& g = result.graph;
+    g.vertices = estimate;
+    for (const Submap& s : submaps) g.anchor_rings.push_back(s.anchor_ring);
+    std::vector<int> match_of(edges.size(), -1);
+    for (size_t q = 0; q < match_edges.size(); ++q) match_of[match_edges[q].edge] = static_cast<int>(q);
+    for (size_t e = 0; e < edges.size(); ++e) {
+      GraphEdge edge = edges[e];
+      Kind kind = edge.to >= n_submaps ? Kind::kFrame : Kind::kOdometry;
+      if (const int q = match_of[e]; q >= 0) {
+        const MatchEdge& m = match_edges[q];
+        if (m.dropped) {
+          ++g.dropped;
+          continue;
+        }
+        edge.information = m.information;
+        kind = m.direction ? Kind::kDirection : m.plane ? Kind::kPlane : m.loop ? Kind::kLoop : Kind::kMatch;
+      }
+      g.edges.push_back(edge);
+      g.kinds.push_back(kind);
+    }
   }
 
   // Per ring: its odometry pose moved by the corrections of the anchors around it, blended.
@@ -1126,6 +1150,49 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     }
   }
   return result;
+}
+
+void writeG2o(const PoseGraphExport& graph, std::ostream& out) {
+  using Kind = PoseGraphExport::Kind;
+  auto name = [](Kind k) {
+    switch (k) {
+      case Kind::kOdometry: return "odometry between consecutive sub-maps' middles";
+      case Kind::kMatch: return "a correlative match between sub-maps close in time";
+      case Kind::kLoop: return "a correlative match closing a loop";
+      case Kind::kDirection: return "the walls' directions: a heading between two frame vertices";
+      case Kind::kPlane: return "an echo plane both sub-maps share: an offset along its normal";
+      case Kind::kFrame: return "a sub-map to the frame of its walls (its own error in their directions)";
+    }
+    return "";
+  };
+  const auto flags = out.flags();
+  const auto precision = out.precision();
+  out << std::setprecision(10);
+  if (graph.vertices.empty()) {
+    out << "# sonar_nn_mapping pose graph: none (fewer than two sub-maps)\n";
+    out.flags(flags);
+    out.precision(precision);
+    return;
+  }
+  out << "# sonar_nn_mapping pose graph: " << graph.anchor_rings.size() << " sub-maps (vertices 0-"
+      << static_cast<int>(graph.anchor_rings.size()) - 1 << ", each its middle ring's pose in the map frame), "
+      << graph.vertices.size() - graph.anchor_rings.size() << " frames of their walls (heading only), " << graph.edges.size()
+      << " constraints with their own information (" << graph.dropped << " dropped as outliers, not written)\n";
+  for (size_t v = 0; v < graph.vertices.size(); ++v) {
+    if (v < graph.anchor_rings.size()) out << "# sub-map " << v << ": rings around ring " << graph.anchor_rings[v] << "\n";
+    const Pose2& p = graph.vertices[v];
+    out << "VERTEX_SE2 " << v << ' ' << p.x << ' ' << p.y << ' ' << p.phi << "\n";
+  }
+  if (!graph.vertices.empty()) out << "FIX 0\n";
+  for (size_t e = 0; e < graph.edges.size(); ++e) {
+    if (e == 0 || graph.kinds[e] != graph.kinds[e - 1]) out << "# " << name(graph.kinds[e]) << "\n";
+    const GraphEdge& g = graph.edges[e];
+    const Eigen::Matrix3d& w = g.information;
+    out << "EDGE_SE2 " << g.from << ' ' << g.to << ' ' << g.mean.x << ' ' << g.mean.y << ' ' << g.mean.phi << ' ' << w(0, 0) << ' '
+        << w(0, 1) << ' ' << w(0, 2) << ' ' << w(1, 1) << ' ' << w(1, 2) << ' ' << w(2, 2) << "\n";
+  }
+  out.flags(flags);
+  out.precision(precision);
 }
 
 void insertRingsAt(const std::vector<SonarRing>& rings, const std::vector<Pose2>& poses, SonarGridMap& map) {

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <ostream>
 #include <vector>
 
 #include "sonar_nn_mapping/sensor/robot_config.h"
@@ -184,6 +185,30 @@ struct ConsistencyVerdict {
   bool kept_odometry = false;  ///< the corrected poses agreed no better: odometry's stand
 };
 
+/// A constraint between two poses: `mean` is the pose of `to` in the frame of `from`.
+struct GraphEdge {
+  int from = 0, to = 0;
+  Pose2 mean;
+  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
+};
+
+/// The optimised graph, as a SLAM back end would read it (writeG2o()): one vertex per sub-map
+/// (its middle ring's pose) and one per sub-map whose walls' directions were paired (the frame
+/// its walls give: heading only), and the constraints used, each with its own information
+/// (before the robust kernel's reweighting); those dropped as outliers are left out.
+struct PoseGraphExport {
+  enum class Kind : char { kOdometry = 'o', kMatch = 'm', kLoop = 'l', kDirection = 'd', kPlane = 'p', kFrame = 'f' };
+  std::vector<Pose2> vertices;   ///< map frame; the first is held fixed
+  std::vector<int> anchor_rings; ///< per sub-map vertex (the first submaps vertices), its middle ring
+  std::vector<GraphEdge> edges;
+  std::vector<Kind> kinds;       ///< per edge
+  int dropped = 0;               ///< match, direction and plane constraints dropped as outliers
+};
+
+/// Writes `graph` in g2o's text format (VERTEX_SE2, EDGE_SE2 with the upper triangle of the
+/// information, FIX for the first vertex), each edge preceded by a comment naming its kind.
+void writeG2o(const PoseGraphExport& graph, std::ostream& out);
+
 /// What the pose graph did.
 struct PoseGraphResult {
   std::vector<Pose2> poses;  ///< per ring given, the corrected pose (map frame: odometry's at the first ring)
@@ -201,6 +226,7 @@ struct PoseGraphResult {
   std::array<double, 4> odometry_noise{};  ///< the odometry noise the graph used
   bool noise_estimated = false;  ///< it was estimated from the run (else: PoseGraphOptions::odometry_noise)
   ConsistencyVerdict consistency;  ///< the check (kept_odometry: `poses` are odometry's)
+  PoseGraphExport graph;           ///< the graph as optimised (empty with fewer than two sub-maps)
 };
 
 /// One correlative match: the pose of the source (points in its own frame) in the target's
@@ -296,12 +322,6 @@ Submap buildSubmap(const std::vector<SonarRing>& rings, int first, int end, cons
 SubmapMatch matchSubmaps(const Submap& target, const Submap& source, const Pose2& guess, const PoseGraphOptions& options,
                          const Eigen::Matrix3d* guess_covariance = nullptr);
 
-/// A constraint between two poses: `mean` is the pose of `to` in the frame of `from`.
-struct GraphEdge {
-  int from = 0, to = 0;
-  Pose2 mean;
-  Eigen::Matrix3d information = Eigen::Matrix3d::Identity();
-};
 /// between(mean, between(from, to)) as (x, y, phi): zero where the poses agree with the edge.
 Eigen::Vector3d edgeResidual(const GraphEdge& edge, const Pose2& from, const Pose2& to);
 /// Moves `poses` (the first held fixed) to the least-squares fit of the edges, weighed by their
