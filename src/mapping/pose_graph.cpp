@@ -1183,7 +1183,7 @@ void writeG2o(const PoseGraphExport& graph, std::ostream& out) {
     const Pose2& p = graph.vertices[v];
     out << "VERTEX_SE2 " << v << ' ' << p.x << ' ' << p.y << ' ' << p.phi << "\n";
   }
-  if (!graph.vertices.empty()) out << "FIX 0\n";
+  out << "FIX 0\n";
   for (size_t e = 0; e < graph.edges.size(); ++e) {
     if (e == 0 || graph.kinds[e] != graph.kinds[e - 1]) out << "# " << name(graph.kinds[e]) << "\n";
     const GraphEdge& g = graph.edges[e];

@@ -198,8 +198,8 @@ struct GraphEdge {
 /// (before the robust kernel's reweighting); those dropped as outliers are left out.
 struct PoseGraphExport {
   enum class Kind : char { kOdometry = 'o', kMatch = 'm', kLoop = 'l', kDirection = 'd', kPlane = 'p', kFrame = 'f' };
-  std::vector<Pose2> vertices;   ///< map frame; the first is held fixed
-  std::vector<int> anchor_rings; ///< per sub-map vertex (the first submaps vertices), its middle ring
+  std::vector<Pose2> vertices;   ///< map frame, the first held fixed; a frame's position is 0 (its heading alone counts)
+  std::vector<int> anchor_rings; ///< per sub-map (vertices 0 to anchor_rings.size() - 1; the frames follow), its middle ring
   std::vector<GraphEdge> edges;
   std::vector<Kind> kinds;       ///< per edge
   int dropped = 0;               ///< match, direction and plane constraints dropped as outliers
