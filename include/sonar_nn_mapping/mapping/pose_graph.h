@@ -206,7 +206,8 @@ struct PoseGraphExport {
 };
 
 /// Writes `graph` in g2o's text format (VERTEX_SE2, EDGE_SE2 with the upper triangle of the
-/// information, FIX for the first vertex), each edge preceded by a comment naming its kind.
+/// information, FIX for the first vertex), each run of edges of one kind under a comment naming
+/// it, and each sub-map's vertex under one naming its middle ring.
 void writeG2o(const PoseGraphExport& graph, std::ostream& out);
 
 /// What the pose graph did.
