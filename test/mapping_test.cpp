@@ -589,17 +589,23 @@ SimulatedRun plant2Run(const RobotConfig& robot, uint64_t seed) {
 }
 
 // Cells whose exact log-odds or MRPT cell differ between two maps of one size (each counts once
-// per layer); `known`: cells of `a` with log-odds other than 0.
-int differingCells(const SonarGridMap& a, const SonarGridMap& b, int& known) {
+// per layer).
+int differingCells(const SonarGridMap& a, const SonarGridMap& b) {
   int differing = 0;
-  known = 0;
   for (unsigned iy = 0; iy < a.getSizeY(); ++iy)
     for (unsigned ix = 0; ix < a.getSizeX(); ++ix) {
       differing += a.occupancyLogOdds(ix, iy) != b.occupancyLogOdds(ix, iy);
       differing += a.getCell(ix, iy) != b.getCell(ix, iy);
-      known += a.occupancyLogOdds(ix, iy) != 0.0;
     }
   return differing;
+}
+
+// Cells of `map` whose exact log-odds is not 0 (evidence has reached them).
+int knownCells(const SonarGridMap& map) {
+  int known = 0;
+  for (unsigned iy = 0; iy < map.getSizeY(); ++iy)
+    for (unsigned ix = 0; ix < map.getSizeX(); ++ix) known += map.occupancyLogOdds(ix, iy) != 0.0;
+  return known;
 }
 
 // Offline replay's pipeline (local maps and Eq. 4 on worker threads, evidence applied in ring
@@ -622,8 +628,7 @@ TEST(Mapping, PipelinedInsertionMakesTheSameMap) {
       map->finishInsertions();
       maps.push_back(std::move(map));
     }
-    int known = 0;
-    const int differing = differingCells(*maps[0], *maps[1], known);
+    const int differing = differingCells(*maps[0], *maps[1]), known = knownCells(*maps[0]);
     std::printf("[ figures  ] pipelined vs ring by ring (occlusion %s): %llu rings, %d cells known, %d differing\n",
                 occlusion < 0 ? "default" : "off", static_cast<unsigned long long>(maps[1]->stats().rings), known, differing);
     EXPECT_EQ(maps[0]->stats().rings, maps[1]->stats().rings);
@@ -658,16 +663,13 @@ TEST(Mapping, CollectingOnlyLeavesTheGridUnknownAndTheRingsFuseLater) {
   EXPECT_EQ(collecting->stats().rings, direct->stats().rings);
   EXPECT_EQ(collecting->stats().readings_used, direct->stats().readings_used);
   EXPECT_EQ(rings.size(), direct->stats().rings);
-  int known = 0;
-  differingCells(*collecting, *direct, known);
-  EXPECT_EQ(known, 0);
+  EXPECT_EQ(knownCells(*collecting), 0);
 
   const auto later = fresh();
   std::vector<Pose2> poses;
   for (const SonarRing& r : rings) poses.push_back(r.pose);
   insertRingsAt(rings, poses, *later);
-  int direct_known = 0;
-  const int differing = differingCells(*direct, *later, direct_known);
+  const int differing = differingCells(*direct, *later), direct_known = knownCells(*direct);
   std::printf("[ figures  ] %zu rings collected, then fused: %d cells known, %d differing from the direct replay\n", rings.size(),
               direct_known, differing);
   EXPECT_GT(direct_known, 10000);

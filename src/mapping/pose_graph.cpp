@@ -7,6 +7,7 @@
 #include <cmath>
 #include <iomanip>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #include "sonar_nn_mapping/mapping/kernels.h"
@@ -1165,34 +1166,32 @@ void writeG2o(const PoseGraphExport& graph, std::ostream& out) {
     }
     return "";
   };
-  const auto flags = out.flags();
-  const auto precision = out.precision();
-  out << std::setprecision(10);
+  // Written through a stream of its own: the caller's keeps its formatting.
+  std::ostringstream text;
+  text << std::setprecision(10);
   if (graph.vertices.empty()) {
-    out << "# sonar_nn_mapping pose graph: none (fewer than two sub-maps)\n";
-    out.flags(flags);
-    out.precision(precision);
+    text << "# sonar_nn_mapping pose graph: none (fewer than two sub-maps)\n";
+    out << text.str();
     return;
   }
-  out << "# sonar_nn_mapping pose graph: " << graph.anchor_rings.size() << " sub-maps (vertices 0-"
-      << static_cast<int>(graph.anchor_rings.size()) - 1 << ", each its middle ring's pose in the map frame), "
-      << graph.vertices.size() - graph.anchor_rings.size() << " frames of their walls (heading only), " << graph.edges.size()
-      << " constraints with their own information (" << graph.dropped << " dropped as outliers, not written)\n";
+  text << "# sonar_nn_mapping pose graph: " << graph.anchor_rings.size() << " sub-maps (vertices 0-"
+       << static_cast<int>(graph.anchor_rings.size()) - 1 << ", each its middle ring's pose in the map frame), "
+       << graph.vertices.size() - graph.anchor_rings.size() << " frames of their walls (heading only), " << graph.edges.size()
+       << " constraints with their own information (" << graph.dropped << " dropped as outliers, not written)\n";
   for (size_t v = 0; v < graph.vertices.size(); ++v) {
-    if (v < graph.anchor_rings.size()) out << "# sub-map " << v << ": rings around ring " << graph.anchor_rings[v] << "\n";
+    if (v < graph.anchor_rings.size()) text << "# sub-map " << v << ": rings around ring " << graph.anchor_rings[v] << "\n";
     const Pose2& p = graph.vertices[v];
-    out << "VERTEX_SE2 " << v << ' ' << p.x << ' ' << p.y << ' ' << p.phi << "\n";
+    text << "VERTEX_SE2 " << v << ' ' << p.x << ' ' << p.y << ' ' << p.phi << "\n";
   }
-  out << "FIX 0\n";
+  text << "FIX 0\n";
   for (size_t e = 0; e < graph.edges.size(); ++e) {
-    if (e == 0 || graph.kinds[e] != graph.kinds[e - 1]) out << "# " << name(graph.kinds[e]) << "\n";
+    if (e == 0 || graph.kinds[e] != graph.kinds[e - 1]) text << "# " << name(graph.kinds[e]) << "\n";
     const GraphEdge& g = graph.edges[e];
     const Eigen::Matrix3d& w = g.information;
-    out << "EDGE_SE2 " << g.from << ' ' << g.to << ' ' << g.mean.x << ' ' << g.mean.y << ' ' << g.mean.phi << ' ' << w(0, 0) << ' '
-        << w(0, 1) << ' ' << w(0, 2) << ' ' << w(1, 1) << ' ' << w(1, 2) << ' ' << w(2, 2) << "\n";
+    text << "EDGE_SE2 " << g.from << ' ' << g.to << ' ' << g.mean.x << ' ' << g.mean.y << ' ' << g.mean.phi << ' ' << w(0, 0) << ' '
+         << w(0, 1) << ' ' << w(0, 2) << ' ' << w(1, 1) << ' ' << w(1, 2) << ' ' << w(2, 2) << "\n";
   }
-  out.flags(flags);
-  out.precision(precision);
+  out << text.str();
 }
 
 void insertRingsAt(const std::vector<SonarRing>& rings, const std::vector<Pose2>& poses, SonarGridMap& map) {

@@ -259,7 +259,6 @@ class SonarGridMap : public mrpt::maps::COccupancyGridMap2D {
   /// other poses (`map --poses`, the pose graph's second pass). Not with a pose corrector or a
   /// particle filter (insertRing() throws). A copy fuses again (it has no ring observer either).
   void setCollectOnly(bool on) { collect_only_ = on; }
-  bool collectOnly() const { return collect_only_; }
 
   /// Bayes-fuses P(occupied) into a cell through the exact log-odds layer.
   void fuseOccupancy(int ix, int iy, double p_occ);
