@@ -167,6 +167,36 @@ TEST(Simulator, DeterministicPerSeedAndOdometryNoiseIsSeparate) {
   EXPECT_EQ(r3.firings.back().true_pose.x, r1.firings.back().true_pose.x);
 }
 
+TEST(Simulator, OdometryBiasIsSystematic) {
+  const Plant plant = makePreset("plant1");
+  const RobotConfig robot = b21();
+  // Out 2.4 m along x, a turn of 90 degrees to the left, 1.2 m along y.
+  Trajectory t{{Vec2(1.2, 1.2), Vec2(3.6, 1.2), Vec2(3.6, 2.4)}, 0.0};
+  SimulationOptions o;
+  o.odometry_bias.rotation_scale = 0.02;
+  o.odometry_bias.translation_scale = -0.01;
+  o.odometry_bias.drift_rad_per_m = 0.5 * M_PI / 180.0;
+  const SimulatedRun biased = simulateRun(plant, robot, t, o);
+  // The last firing of the first leg, and the end.
+  size_t k = 0;
+  while (k + 1 < biased.firings.size() && biased.firings[k + 1].true_pose.x < 3.6 - 1e-9) ++k;
+  const double driven = biased.firings[k].true_pose.x - 1.2;
+  ASSERT_GT(driven, 2.2);
+  const Pose2 leg = biased.firings[k].odometry;
+  EXPECT_NEAR(std::hypot(leg.x - 1.2, leg.y - 1.2), 0.99 * driven, 1e-3) << "distance 1% short";
+  EXPECT_NEAR(leg.phi * 180.0 / M_PI, 0.5 * driven, 1e-3) << "half a degree gained per metre";
+  EXPECT_GT(leg.y, 1.2 + 0.01) << "the drift curves the leg to the left";
+  const Pose2 end = biased.firings.back().odometry;
+  EXPECT_NEAR(end.phi * 180.0 / M_PI, 0.5 * 3.6 + 1.02 * 90.0, 0.05) << "the turn 2% long, 3.6 m of drift";
+  // Only odometry changes, and the same way for every seed.
+  SimulationOptions other = o;
+  other.seed = o.seed + 1;
+  const SimulatedRun again = simulateRun(plant, robot, t, other);
+  ASSERT_EQ(again.firings.size(), biased.firings.size());
+  EXPECT_DOUBLE_EQ(again.firings.back().odometry.phi, end.phi);
+  EXPECT_EQ(biased.firings.back().true_pose.x, simulateRun(plant, robot, t, SimulationOptions{}).firings.back().true_pose.x);
+}
+
 TEST(SimulateCli, WritesRunFilesAndScans) {
   const std::string dir = test::scratchDir("simcli");
   ASSERT_EQ(cli::run({"plant", "--preset", "corridor1", "--out", dir + "/c1"}), 0);
@@ -200,6 +230,8 @@ TEST(SimulateCli, BadInputExitsTwoAndWritesNothing) {
       {"simulate", "--plant", plant, "--trajectory", dir + "/garbage_path.txt", "--out", dir + "/o5"},
       {"simulate", "--plant", plant, "--odometry-noise", "0.1,0.1", "--out", dir + "/o6"},
       {"simulate", "--plant", plant, "--scan", "--out", dir + "/o7"},
+      {"simulate", "--plant", plant, "--odometry-bias", "0.01,0.01", "--out", dir + "/o8"},
+      {"simulate", "--plant", plant, "--odometry-bias", "-1,0,0", "--out", dir + "/o9"},
   };
   int k = 1;
   for (const auto& args : bad) {

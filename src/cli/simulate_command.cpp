@@ -28,6 +28,7 @@ struct SimulateOptions {
   std::string trajectory = "auto";
   std::uint64_t seed = kDefaultSimulationSeed;
   std::string odometry_noise = "0,0,0,0";
+  std::string odometry_bias = "0,0,0";
   double rate_hz = 0.0;
   bool scan = false;
   std::string pose;
@@ -113,11 +114,16 @@ void runSimulate(const SimulateOptions& o) {
   for (double a : noise) {
     if (a < 0.0) throw InputError("--odometry-noise: values must be >= 0");
   }
+  const auto bias = parseNumbers(o.odometry_bias, 3, "--odometry-bias");
+  if (!(bias[0] > -1.0) || !(bias[1] > -1.0)) throw InputError("--odometry-bias: the scale errors must be > -1 (a fraction: 0.02 is 2%)");
   const Trajectory trajectory =
       o.trajectory == "auto" ? planAutoTrajectory(plant, robot) : loadWaypointTrajectory(o.trajectory, plant, robot);
   SimulationOptions sim;
   sim.seed = o.seed;
   std::copy(noise.begin(), noise.end(), sim.odometry_noise.begin());
+  sim.odometry_bias.rotation_scale = bias[0];
+  sim.odometry_bias.translation_scale = bias[1];
+  sim.odometry_bias.drift_rad_per_m = bias[2] * M_PI / 180.0;
   const double duration = trajectory.duration(robot.motion);
   std::cout << "simulate: " << plant.name << " with " << robot.name << " (" << robot.sonars.size() << " sonars), "
             << std::fixed << std::setprecision(1) << duration << " s of driving, "
@@ -167,6 +173,11 @@ void addSimulateCommand(CLI::App& app, Action& action) {
   cmd->add_option("--seed", opts->seed, "Random seed for range noise and odometry noise")->capture_default_str();
   cmd->add_option("--odometry-noise", opts->odometry_noise,
                   "a1,a2,a3,a4 of the odometry motion model (rot/rot, rot/trans, trans/trans, trans/rot)")
+      ->capture_default_str();
+  cmd->add_option("--odometry-bias", opts->odometry_bias,
+                  "Systematic odometry error, after a differential drive's calibration (UMBmark), before the noise:\n"
+                  "rotation scale, distance scale (fractions: 0.02 = odometry reads 2% more) and heading drift\n"
+                  "(degrees per metre driven, left positive)")
       ->capture_default_str();
   cmd->add_option("--rate", opts->rate_hz, "Ring firing rate in Hz (default: the robot config's)");
   cmd->add_flag("--scan", opts->scan, "Rotating single transducer at --pose, 1 degree steps: scan.csv and scan.png");

@@ -34,6 +34,7 @@ struct SimParams {
   std::string range_topic = "sonar";
   std::string truth_path_file;   // if set, the true path is written here at start
   std::vector<double> odometry_noise{0, 0, 0, 0};  // a1..a4, as sonar_nn simulate --odometry-noise
+  std::vector<double> odometry_bias{0, 0, 0};      // as sonar_nn simulate --odometry-bias
 };
 
 class SimNode {
@@ -50,11 +51,17 @@ class SimNode {
     pnh.param("range_topic", p_.range_topic, p_.range_topic);
     pnh.param("truth_path_file", p_.truth_path_file, p_.truth_path_file);
     pnh.param("odometry_noise", p_.odometry_noise, p_.odometry_noise);
+    pnh.param("odometry_bias", p_.odometry_bias, p_.odometry_bias);
     if (!(p_.rate > 0)) throw InputError("~rate: must be > 0 (time acceleration factor)");
     if (p_.odometry_noise.size() != 4) throw InputError("~odometry_noise: give four numbers [a1, a2, a3, a4]");
     for (double a : p_.odometry_noise) {
       if (!(a >= 0.0)) throw InputError("~odometry_noise: each of a1..a4 must be >= 0");
     }
+    if (p_.odometry_bias.size() != 3) throw InputError("~odometry_bias: give three numbers [rotation scale, distance scale, drift deg/m]");
+    for (double b : p_.odometry_bias) {
+      if (!std::isfinite(b)) throw InputError("~odometry_bias: the numbers must be finite");
+    }
+    if (!(p_.odometry_bias[0] > -1.0) || !(p_.odometry_bias[1] > -1.0)) throw InputError("~odometry_bias: the scale errors must be > -1");
     const bool is_file = p_.plant.find('/') != std::string::npos ||
                          (p_.plant.size() > 5 && p_.plant.substr(p_.plant.size() - 5) == ".yaml");
     plant_ = is_file ? loadPlant(p_.plant) : makePreset(p_.plant);
@@ -63,6 +70,9 @@ class SimNode {
     SimulationOptions sim;
     sim.seed = static_cast<std::uint64_t>(p_.seed);
     std::copy(p_.odometry_noise.begin(), p_.odometry_noise.end(), sim.odometry_noise.begin());
+    sim.odometry_bias.rotation_scale = p_.odometry_bias[0];
+    sim.odometry_bias.translation_scale = p_.odometry_bias[1];
+    sim.odometry_bias.drift_rad_per_m = p_.odometry_bias[2] * M_PI / 180.0;
     run_ = simulateRun(plant_, robot_, t, sim);
     if (!p_.truth_path_file.empty()) writeTruthPath(p_.truth_path_file, run_);
     std::ostringstream s;
@@ -70,7 +80,8 @@ class SimNode {
       << "\n  trajectory: " << p_.trajectory << "\n  rate: " << p_.rate << "\n  seed: " << p_.seed << "\n  loop: " << p_.loop
       << "\n  base_frame: " << p_.base_frame << "\n  odom_frame: " << p_.odom_frame << "\n  range_topic: " << p_.range_topic
       << "\n  odometry_noise: [" << p_.odometry_noise[0] << ", " << p_.odometry_noise[1] << ", " << p_.odometry_noise[2] << ", "
-      << p_.odometry_noise[3] << "]\n  truth_path_file: " << (p_.truth_path_file.empty() ? "(none)" : p_.truth_path_file) << "\nsim_node: "
+      << p_.odometry_noise[3] << "]\n  odometry_bias: [" << p_.odometry_bias[0] << ", " << p_.odometry_bias[1] << ", "
+      << p_.odometry_bias[2] << "]\n  truth_path_file: " << (p_.truth_path_file.empty() ? "(none)" : p_.truth_path_file) << "\nsim_node: "
       << run_.firings.size() << " firings, " << run_.rings << " rings, "
       << (run_.firings.empty() ? 0.0 : run_.firings.back().t) << " s of simulated time";
     ROS_INFO("%s", s.str().c_str());

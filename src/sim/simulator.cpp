@@ -22,6 +22,15 @@ Pose2 noisyOdometryStep(const Pose2& odom, const Pose2& a, const Pose2& b, const
   return Pose2{odom.x + tr * std::cos(odom.phi + r1), odom.y + tr * std::sin(odom.phi + r1), wrapPi(odom.phi + r1 + r2)};
 }
 
+// The true motion from a to b as odometry with `bias` measures it: the increment in a's frame,
+// its rotation scaled and its distance driven scaled and turned by the drift.
+Pose2 biasedTarget(const Pose2& a, const Pose2& b, const SimulationOptions::Bias& bias) {
+  const Pose2 d = between(a, b);
+  const double dist = std::hypot(d.x, d.y);
+  const double s = 1.0 + bias.translation_scale;
+  return compose(a, Pose2{s * d.x, s * d.y, (1.0 + bias.rotation_scale) * d.phi + bias.drift_rad_per_m * dist});
+}
+
 }  // namespace
 
 SimulatedRun simulateRun(const Plant& plant, const RobotConfig& robot, const Trajectory& trajectory,
@@ -29,7 +38,7 @@ SimulatedRun simulateRun(const Plant& plant, const RobotConfig& robot, const Tra
   const SonarModel model(plant, robot.beam, robot.range);
   std::mt19937_64 rng(options.seed);
   std::mt19937_64 odometry_rng(options.seed ^ 0x0D0AE7E5ULL);
-  const bool noisy_odometry = options.odometry_noise != std::array<double, 4>{0, 0, 0, 0};
+  const bool noisy_odometry = options.odometry_noise != std::array<double, 4>{0, 0, 0, 0} || options.odometry_bias.any();
 
   SimulatedRun run;
   const double duration = trajectory.duration(robot.motion);
@@ -44,8 +53,13 @@ SimulatedRun simulateRun(const Plant& plant, const RobotConfig& robot, const Tra
       Firing f;
       f.t = ring * period + bank * period / banks;
       f.true_pose = trajectory.poseAt(f.t, robot.motion);
-      odom = noisy_odometry ? noisyOdometryStep(odom, previous_true, f.true_pose, options.odometry_noise, odometry_rng)
-                            : f.true_pose;
+      if (noisy_odometry) {
+        // (Without a bias the true pose itself: the runs noise alone makes stay as they were.)
+        const Pose2 measured = options.odometry_bias.any() ? biasedTarget(previous_true, f.true_pose, options.odometry_bias) : f.true_pose;
+        odom = noisyOdometryStep(odom, previous_true, measured, options.odometry_noise, odometry_rng);
+      } else {
+        odom = f.true_pose;
+      }
       previous_true = f.true_pose;
       f.odometry = odom;
       for (int index : robot.firing.banks[bank]) {

@@ -40,6 +40,15 @@ struct SimulationOptions {
   /// from rotation, a2 rotation from translation, a3 translation from translation,
   /// a4 translation from rotation. Zero: odometry is exact.
   std::array<double, 4> odometry_noise{0.0, 0.0, 0.0, 0.0};
+  /// Systematic odometry error, as a differential drive's calibration leaves it (Borenstein
+  /// and Feng's UMBmark): the same on every step, applied to each true increment (in the
+  /// robot's frame) before the random noise above.
+  struct Bias {
+    double rotation_scale = 0.0;     ///< odometry turns (1 + this) times the true rotation (wheelbase error)
+    double translation_scale = 0.0;  ///< ... and drives (1 + this) times the true distance (wheel size)
+    double drift_rad_per_m = 0.0;    ///< heading gained per metre driven (unequal wheels), left positive
+    bool any() const { return rotation_scale != 0.0 || translation_scale != 0.0 || drift_rad_per_m != 0.0; }
+  } odometry_bias;
 };
 
 /// Runs the trajectory from start to end, firing bank after bank at the config's rate.
