@@ -859,6 +859,84 @@ TEST(PoseGraph, CorrectsDriftAndStaysNearExactOdometry) {
   EXPECT_TRUE(optimiseTrajectory({}, *inserter, robot).poses.empty());
 }
 
+// Odometry with a differential drive's systematic error (every turn 3% long, half a degree
+// gained per metre): the graph alone takes much of the drift for noise; fitted to the graph and
+// corrected, odometry's error comes out near what was put in, and the graph run again from the
+// corrected odometry places the rings closer to the truth. With exact odometry the fit finds
+// nothing significant and nothing is run again.
+TEST(PoseGraph, FitsAndCorrectsOdometrysSystematicError) {
+  const RobotConfig robot = loadRobotConfig(kParams + "b21.yaml");
+  const Plant plant = makePreset("plant2");
+  const auto inserter = makeInserter("mlp", robot, "", LocalMapGeometry{});
+  const Trajectory there_and_back = thereAndBack(plant, robot);
+  SimulationOptions biased;
+  biased.seed = 7;
+  biased.odometry_bias.rotation_scale = 0.03;
+  biased.odometry_bias.drift_rad_per_m = 0.5 * M_PI / 180.0;
+  const SimulatedRun run = simulateRun(plant, robot, there_and_back, biased);
+  const std::vector<SonarRing> rings = odometryRings(robot, run);
+
+  // Corrected for the bias it has, odometry turns as the true path does from the first ring on
+  // (whose pose it keeps: the banks fired before the first ring was complete already turned it
+  // by the bias), to the ring steps' second order (the simulator biases every bank's step, the
+  // correction every ring's).
+  OdometryBias known;
+  known.rotation_scale = biased.odometry_bias.rotation_scale;
+  known.drift_rad_per_m = biased.odometry_bias.drift_rad_per_m;
+  std::vector<Pose2> odometry;
+  for (const SonarRing& r : rings) odometry.push_back(r.pose);
+  const std::vector<SonarRing> undone = correctOdometryBias(rings, known);
+  std::map<double, Pose2> truth;
+  for (const auto& f : run.firings) truth[f.t] = f.true_pose;
+  const double first = wrapPi(undone[0].pose.phi - truth.at(undone[0].time_s).phi);
+  double turn_error = 0.0, position_error = 0.0;
+  for (const SonarRing& r : undone) {
+    const Pose2& t = truth.at(r.time_s);
+    turn_error = std::max(turn_error, std::abs(wrapPi(r.pose.phi - t.phi - first)));
+    position_error = std::max(position_error, std::hypot(r.pose.x - t.x, r.pose.y - t.y));
+  }
+  const auto raw = poseErrors(rings, odometry, run);
+  std::printf("[ figures  ] odometry corrected for the bias put in: turns within %.3f deg of the truth's, positions within %.3f m "
+              "(raw: %.2f deg, %.3f m rms)\n",
+              turn_error * 180.0 / M_PI, position_error, raw.second, raw.first);
+  EXPECT_LT(turn_error, 0.1 * M_PI / 180.0);
+  EXPECT_LT(position_error, 0.05);
+  EXPECT_GT(raw.second, 3.0) << "the bias turns odometry by several degrees";
+
+  PoseGraphOptions once;
+  once.bias_rounds = 0;
+  const PoseGraphResult plain = optimiseTrajectory(rings, *inserter, robot, once);
+  const PoseGraphResult result = optimiseTrajectory(rings, *inserter, robot);
+  const auto plain_errors = poseErrors(rings, plain.poses, run), errors = poseErrors(rings, result.poses, run);
+  std::printf("[ figures  ] plant2 there and back, odometry 3%% long on turns and 0.5 deg/m: rms heading error %.2f deg raw, "
+              "%.2f with the graph alone, %.2f with the bias fitted (%d rounds: %.2f%%, %.2f deg/m; last fit %.2f%% +- %.2f, "
+              "%.2f +- %.2f deg/m over %d intervals); rms position %.3f, %.3f, %.3f m\n",
+              raw.second, plain_errors.second, errors.second, result.bias_rounds, 100.0 * result.bias_applied.rotation_scale,
+              result.bias_applied.drift_rad_per_m * 180.0 / M_PI, 100.0 * result.bias_fit.rotation_scale,
+              100.0 * result.bias_fit.rotation_scale_sd, result.bias_fit.drift_rad_per_m * 180.0 / M_PI,
+              result.bias_fit.drift_sd * 180.0 / M_PI, result.bias_fit.intervals, raw.first, plain_errors.first, errors.first);
+  EXPECT_EQ(plain.bias_rounds, 0);
+  EXPECT_GE(result.bias_rounds, 1);
+  EXPECT_NEAR(result.bias_applied.rotation_scale, 0.03, 0.012);
+  EXPECT_LT(errors.second, 0.8 * plain_errors.second);
+  EXPECT_LT(errors.first, plain_errors.first);
+
+  SimulationOptions exact = biased;
+  exact.odometry_bias = {};
+  const std::vector<SonarRing> exact_rings = odometryRings(robot, simulateRun(plant, robot, there_and_back, exact));
+  const PoseGraphResult exact_result = optimiseTrajectory(exact_rings, *inserter, robot);
+  std::printf("[ figures  ] exact odometry: the fit %.3f%% +- %.3f, %.3f +- %.3f deg/m\n", 100.0 * exact_result.bias_fit.rotation_scale,
+              100.0 * exact_result.bias_fit.rotation_scale_sd, exact_result.bias_fit.drift_rad_per_m * 180.0 / M_PI,
+              exact_result.bias_fit.drift_sd * 180.0 / M_PI);
+  EXPECT_EQ(exact_result.bias_rounds, 0);
+  EXPECT_LT(std::abs(exact_result.bias_fit.rotation_scale), 0.005);
+  // Too few sub-maps to fit: nothing.
+  EXPECT_EQ(estimateOdometryBias(rings, PoseGraphExport{}).intervals, 0);
+  OdometryBias impossible;
+  impossible.rotation_scale = -1.0;
+  EXPECT_THROW(correctOdometryBias(rings, impossible), std::invalid_argument);
+}
+
 // The halves' agreement: highest at the true poses; lower with the second half turned 5 degrees
 // about its first ring (a bent trajectory, the walls it saw again doubled); 0 where the halves
 // do not meet.

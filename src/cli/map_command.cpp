@@ -72,6 +72,7 @@ struct MapOptions {
   bool no_consistency_check = false;
   bool no_echo_directions = false;
   bool no_echo_planes = false;
+  int bias_rounds = -1;  ///< < 0: PoseGraphOptions' default
   int particles = 0;              ///< with correct_poses: > 0 runs the particle filter
   double particle_weight = -1.0;
   std::string poses;              ///< --poses: fuse each ring at the pose this file gives at its time
@@ -408,6 +409,7 @@ void runMap(const MapOptions& o) {
     if (o.submap_window >= 0.0) g.window_sigmas = o.submap_window;
     if (o.no_echo_directions) g.learnedDirectionsOnly();  // and their error model
     if (o.no_echo_planes) g.echo_planes = false;
+    if (o.bias_rounds >= 0) g.bias_rounds = o.bias_rounds;
     if (o.direction_sigma_deg >= 0.0) g.direction_sigma_rad = o.direction_sigma_deg * M_PI / 180.0;
     g.check_consistency = !o.no_consistency_check;
     std::cout << "map: pose graph over " << rings.size() << " rings" << std::endl;
@@ -431,6 +433,17 @@ void runMap(const MapOptions& o) {
               << std::setprecision(2) << result.odometry_noise[0] << std::setprecision(6)
               << (result.noise_estimated ? " (estimated)" : g.estimate_odometry_noise ? " (too few directions or matches to estimate it)" : "")
               << std::endl;
+    if (result.bias_rounds > 0) {
+      const OdometryBias& b = result.bias_applied;
+      std::ostringstream what;
+      what << std::setprecision(3);
+      if (b.rotation_scale != 0.0) what << "every turn " << 100.0 * b.rotation_scale << "% long";
+      if (b.rotation_scale != 0.0 && b.drift_rad_per_m != 0.0) what << ", ";
+      if (b.drift_rad_per_m != 0.0) what << b.drift_rad_per_m * 180.0 / M_PI << " degrees gained per metre driven";
+      std::cout << "map: odometry's systematic error, fitted to the graph: " << what.str()
+                << "; the graph ran again from odometry corrected for it (" << result.bias_rounds
+                << (result.bias_rounds == 1 ? " round)" : " rounds)") << std::endl;
+    }
     if (result.consistency.checked) {
       std::cout << "map: the run's halves agree " << std::setprecision(4) << result.consistency.corrected << " at the corrected poses, "
                 << result.consistency.odometry << " at odometry's" << std::setprecision(6)
@@ -461,7 +474,17 @@ void runMap(const MapOptions& o) {
                      {"rejected_planes", result.rejected_planes},
                      {"consistency_odometry", result.consistency.odometry},
                      {"consistency_corrected", result.consistency.corrected},
-                     {"kept_odometry", result.consistency.kept_odometry}};
+                     {"kept_odometry", result.consistency.kept_odometry},
+                     {"odometry_bias",
+                      {{"rounds", result.bias_rounds},
+                       {"rotation_scale", result.bias_applied.rotation_scale},
+                       {"drift_deg_per_m", result.bias_applied.drift_rad_per_m * 180.0 / M_PI},
+                       {"last_fit",
+                        {{"intervals", result.bias_fit.intervals},
+                         {"rotation_scale", result.bias_fit.rotation_scale},
+                         {"rotation_scale_sd", result.bias_fit.rotation_scale_sd},
+                         {"drift_deg_per_m", result.bias_fit.drift_rad_per_m * 180.0 / M_PI},
+                         {"drift_sd_deg_per_m", result.bias_fit.drift_sd * 180.0 / M_PI}}}}}};
     // The corrected poses may reach beyond odometry's extent; where the check kept odometry's,
     // `result.poses` are those.
     mapAgainAt(result.poses);
@@ -654,6 +677,16 @@ void addMapCommand(CLI::App& app, Action& action) {
                 "With --pose-graph: no offsets from the echoes' planes (a wall two sub-maps' runs both fit places them along "
                 "its normal to the range noise); the walls' directions still use the echoes")
       ->needs(pose_graph);
+  {
+    std::ostringstream d;
+    d << "With --pose-graph: odometry's systematic error (every turn a few per cent long or short, a heading gained "
+         "per metre: a differential drive's calibration) is fitted to the graph's headings between consecutive "
+         "sub-maps; where it is beyond "
+      << PoseGraphOptions{}.bias_min_z << " standard errors, odometry is corrected for it and the graph run again, up to "
+         "this many times; 0: never (default "
+      << PoseGraphOptions{}.bias_rounds << ")";
+    cmd->add_option("--odometry-bias-rounds", o->bias_rounds, d.str())->check(CLI::Range(0, 10))->needs(pose_graph);
+  }
   {
     std::ostringstream d;
     d << "With --pose-graph or --particles: keep the corrected poses even when the maps of the run's two halves agree no "

@@ -840,8 +840,10 @@ int submapLength(const std::vector<SonarRing>& rings, const std::array<double, 4
   return std::clamp(static_cast<int>(std::lround(std::min(length, 1e6))), std::min(o.min_submap_rings, o.submap_rings), o.submap_rings);
 }
 
-PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
-                                   const PoseGraphOptions& options) {
+namespace {
+// One graph from the rings' odometry (optimiseTrajectory() without the bias's rounds).
+PoseGraphResult optimiseOnce(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
+                             const PoseGraphOptions& options) {
   const PoseGraphOptions& o = options;
   if (o.submap_rings < 2) throw std::invalid_argument("optimiseTrajectory: submap_rings must be >= 2");
   PoseGraphResult result;
@@ -1149,6 +1151,122 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     if (result.consistency.kept_odometry) {
       for (size_t r = 0; r < rings.size(); ++r) result.poses[r] = rings[r].pose;
     }
+  }
+  return result;
+}
+
+// Least squares of y on the columns of x in `use`, with a Cauchy kernel; the unused parameters 0.
+struct BiasFit {
+  Eigen::Vector2d p = Eigen::Vector2d::Zero(), sd = Eigen::Vector2d::Zero();
+};
+BiasFit fitBias(const std::vector<Eigen::Vector2d>& x, const std::vector<double>& y, const std::array<bool, 2>& use) {
+  BiasFit f;
+  const int n = static_cast<int>(y.size()), k = int(use[0]) + int(use[1]);
+  if (k == 0 || n <= k) return f;
+  std::vector<double> w(n, 1.0);
+  Eigen::Matrix2d a;
+  for (int round = 0; round < 6; ++round) {
+    a = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d b = Eigen::Vector2d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d xi(use[0] ? x[i](0) : 0.0, use[1] ? x[i](1) : 0.0);
+      a += w[i] * xi * xi.transpose();
+      b += w[i] * y[i] * xi;
+    }
+    for (int j = 0; j < 2; ++j) {
+      if (!use[j]) a(j, j) = 1.0;
+    }
+    f.p = a.ldlt().solve(b);
+    // The kernel's scale from the residuals' median absolute value (at least 0.05 degrees).
+    std::vector<double> r(n);
+    for (int i = 0; i < n; ++i) r[i] = std::abs(y[i] - x[i].dot(f.p));
+    std::vector<double> sorted = r;
+    std::nth_element(sorted.begin(), sorted.begin() + n / 2, sorted.end());
+    const double c = 2.385 * std::max(1.4826 * sorted[n / 2], 0.05 * M_PI / 180.0);
+    for (int i = 0; i < n; ++i) w[i] = 1.0 / (1.0 + (r[i] / c) * (r[i] / c));
+  }
+  double chi2 = 0.0, weight = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const double r = y[i] - x[i].dot(f.p);
+    chi2 += w[i] * r * r;
+    weight += w[i];
+  }
+  const Eigen::Matrix2d cov = chi2 / std::max(1.0, weight - k) * a.inverse();
+  for (int j = 0; j < 2; ++j) f.sd(j) = use[j] ? std::sqrt(std::max(0.0, cov(j, j))) : 0.0;
+  return f;
+}
+}  // namespace
+
+OdometryBias estimateOdometryBias(const std::vector<SonarRing>& rings, const PoseGraphExport& graph) {
+  OdometryBias bias;
+  const std::vector<int>& anchors = graph.anchor_rings;
+  if (anchors.size() < 3 || graph.vertices.size() < anchors.size()) return bias;
+  std::vector<Eigen::Vector2d> x;  // the graph's turn, the distance driven
+  std::vector<double> y;           // odometry's turn less the graph's
+  double turned = 0.0, driven = 0.0;
+  for (size_t i = 0; i + 1 < anchors.size(); ++i) {
+    const int from = anchors[i], to = anchors[i + 1];
+    if (from < 0 || to >= static_cast<int>(rings.size()) || to <= from) continue;
+    double turn = 0.0, distance = 0.0;
+    for (int r = from; r < to; ++r) {
+      const Pose2 d = between(rings[r].pose, rings[r + 1].pose);
+      turn += d.phi;
+      distance += std::hypot(d.x, d.y);
+    }
+    const double graph_turn = turn + wrapPi(graph.vertices[i + 1].phi - graph.vertices[i].phi - turn);
+    x.emplace_back(graph_turn, distance);
+    y.push_back(turn - graph_turn);
+    turned += std::abs(graph_turn);
+    driven += distance;
+  }
+  bias.intervals = static_cast<int>(y.size());
+  // Each parameter only where the run turns (a full turn in all) or drives (two metres) enough.
+  const std::array<bool, 2> use{turned >= 2.0 * M_PI, driven >= 2.0};
+  const BiasFit f = fitBias(x, y, use);
+  bias.rotation_scale = f.p(0);
+  bias.drift_rad_per_m = f.p(1);
+  bias.rotation_scale_sd = f.sd(0);
+  bias.drift_sd = f.sd(1);
+  return bias;
+}
+
+std::vector<SonarRing> correctOdometryBias(const std::vector<SonarRing>& rings, const OdometryBias& bias) {
+  if (!(1.0 + bias.rotation_scale > 0.0)) throw std::invalid_argument("correctOdometryBias: rotation_scale must be > -1");
+  std::vector<SonarRing> out = rings;
+  for (size_t r = 1; r < rings.size(); ++r) {
+    Pose2 d = between(rings[r - 1].pose, rings[r].pose);
+    d.phi = (d.phi - bias.drift_rad_per_m * std::hypot(d.x, d.y)) / (1.0 + bias.rotation_scale);
+    out[r].pose = compose(out[r - 1].pose, d);
+  }
+  return out;
+}
+
+PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const RingInserter& inserter, const RobotConfig& robot,
+                                   const PoseGraphOptions& options) {
+  PoseGraphResult result = optimiseOnce(rings, inserter, robot, options);
+  // Odometry's systematic error: fitted to the graph, corrected where significant, the graph
+  // run again from the corrected odometry; each round's fit is of what the last left.
+  OdometryBias total;
+  std::vector<SonarRing> corrected;
+  for (int round = 0; round < options.bias_rounds; ++round) {
+    const OdometryBias fit = estimateOdometryBias(round == 0 ? rings : corrected, result.graph);
+    result.bias_fit = fit;
+    OdometryBias step;
+    if (fit.rotation_scale_sd > 0.0 && std::abs(fit.rotation_scale) >= options.bias_min_z * fit.rotation_scale_sd)
+      step.rotation_scale = fit.rotation_scale;
+    if (fit.drift_sd > 0.0 && std::abs(fit.drift_rad_per_m) >= options.bias_min_z * fit.drift_sd) step.drift_rad_per_m = fit.drift_rad_per_m;
+    if (fit.intervals < options.bias_min_intervals || (step.rotation_scale == 0.0 && step.drift_rad_per_m == 0.0)) break;
+    // Odometry's turn (1 + s_t)(1 + s) times the truth's, its drift d_t + (1 + s_t) d per metre.
+    OdometryBias next;
+    next.rotation_scale = (1.0 + total.rotation_scale) * (1.0 + step.rotation_scale) - 1.0;
+    next.drift_rad_per_m = total.drift_rad_per_m + (1.0 + total.rotation_scale) * step.drift_rad_per_m;
+    if (!(1.0 + next.rotation_scale > 0.5)) break;  // not a calibration error: leave it
+    total = next;
+    corrected = correctOdometryBias(rings, total);
+    result = optimiseOnce(corrected, inserter, robot, options);
+    result.bias_fit = fit;
+    result.bias_applied = total;
+    result.bias_rounds = round + 1;
   }
   return result;
 }

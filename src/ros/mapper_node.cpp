@@ -467,10 +467,15 @@ class MapperNode {
       ring.pose = compose(map_to_odom_, ring.pose);
       corrected_->insertRing(ring);
     }
+    char bias[160] = "";
+    if (r.bias_rounds > 0) {
+      std::snprintf(bias, sizeof bias, "; odometry's systematic error fitted (turns %.2f%% long, %.2f deg/m) and corrected",
+                    100.0 * r.bias_applied.rotation_scale, r.bias_applied.drift_rad_per_m * 180.0 / M_PI);
+    }
     ROS_INFO("mapper_node: pose graph over %zu rings in %.2f s: %d sub-maps of %d rings, %d + %d matches, %d headings, %d planes, "
-             "odometry noise %.2g%s; map -> odom (%.3f m, %.3f m, %.2f deg)",
+             "odometry noise %.2g%s%s; map -> odom (%.3f m, %.3f m, %.2f deg)",
              run.rings, run.seconds, r.submaps, r.submap_rings, r.sequential_matches, r.loop_matches, r.direction_matches,
-             r.plane_matches, r.odometry_noise[0], r.consistency.kept_odometry ? "; odometry's poses stand (consistency check)" : "",
+             r.plane_matches, r.odometry_noise[0], bias, r.consistency.kept_odometry ? "; odometry's poses stand (consistency check)" : "",
              map_to_odom_.x, map_to_odom_.y, map_to_odom_.phi * 180.0 / M_PI);
     last_pose_ring_ = 0;  // the current pose moved: published anew
     publishMapToOdom();

@@ -166,6 +166,18 @@ struct PoseGraphOptions {
   double plane_max_gap_m = 0.5;
   double plane_sigma_m = 0.015;
 
+  /// Odometry's systematic heading error (a differential drive's wheelbase and wheel sizes:
+  /// every turn a few per cent too long or short, a heading gained per metre driven), which a
+  /// noise model takes for drift: after the graph, estimateOdometryBias() fits it to the
+  /// graph's relative headings between consecutive sub-maps against odometry's, and where it is
+  /// significant (a parameter beyond bias_min_z standard errors) the rings' odometry is
+  /// corrected for it (correctOdometryBias()) and the graph run again from that, up to
+  /// bias_rounds times; the sub-maps, which hold odometry's relative poses, are then made from
+  /// the corrected odometry too. 0 rounds: off.
+  int bias_rounds = 2;
+  double bias_min_z = 4.0;
+  int bias_min_intervals = 6;  ///< consecutive sub-map pairs needed for a fit
+
   /// The walls' directions from the learned maps alone (echo_directions off), with their own
   /// error model as measured (each sub-map's own 1.8 degrees, each pair's 1.2). The consistency
   /// check then runs on every run (check_below_noise).
@@ -210,6 +222,25 @@ struct PoseGraphExport {
 /// it, and each sub-map's vertex under one naming its middle ring.
 void writeG2o(const PoseGraphExport& graph, std::ostream& out);
 
+/// Odometry's systematic heading error as estimateOdometryBias() fits it: over a step that turns
+/// by dphi and drives d metres, odometry reads (1 + rotation_scale) dphi + drift_rad_per_m d.
+struct OdometryBias {
+  double rotation_scale = 0.0, drift_rad_per_m = 0.0;
+  double rotation_scale_sd = 0.0, drift_sd = 0.0;  ///< their standard errors (0: not fitted)
+  int intervals = 0;                               ///< consecutive sub-map pairs the fit used
+};
+
+/// Fits OdometryBias to the optimised graph (`graph`: its sub-maps' vertices and middle rings):
+/// per pair of consecutive sub-maps, odometry's heading change between their middle rings
+/// (`rings`' poses, summed ring by ring) less the graph's, against the graph's turn and the
+/// distance driven; least squares with a Cauchy kernel (a pair the graph got wrong does not
+/// pull), each parameter fitted only where the run both turns and drives enough for it.
+OdometryBias estimateOdometryBias(const std::vector<SonarRing>& rings, const PoseGraphExport& graph);
+
+/// The rings with their odometry corrected for `bias`, ring step by ring step from the first
+/// ring's pose (kept): each step's turn less the drift, over 1 + rotation_scale.
+std::vector<SonarRing> correctOdometryBias(const std::vector<SonarRing>& rings, const OdometryBias& bias);
+
 /// What the pose graph did.
 struct PoseGraphResult {
   std::vector<Pose2> poses;  ///< per ring given, the corrected pose (map frame: odometry's at the first ring)
@@ -228,6 +259,11 @@ struct PoseGraphResult {
   bool noise_estimated = false;  ///< it was estimated from the run (else: PoseGraphOptions::odometry_noise)
   ConsistencyVerdict consistency;  ///< the check (kept_odometry: `poses` are odometry's)
   PoseGraphExport graph;           ///< the graph as optimised (empty with fewer than two sub-maps)
+  /// Odometry's systematic error (PoseGraphOptions::bias_rounds): the last fit made (of what the
+  /// correction before it left), and the total correction the final graph ran from (zero where
+  /// no fit was significant).
+  OdometryBias bias_fit, bias_applied;
+  int bias_rounds = 0;  ///< graphs run again from corrected odometry
 };
 
 /// One correlative match: the pose of the source (points in its own frame) in the target's
