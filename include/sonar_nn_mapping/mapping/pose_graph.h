@@ -234,7 +234,8 @@ struct OdometryBias {
 /// per pair of consecutive sub-maps, odometry's heading change between their middle rings
 /// (`rings`' poses, summed ring by ring) less the graph's, against the graph's turn and the
 /// distance driven; least squares with a Cauchy kernel (a pair the graph got wrong does not
-/// pull), each parameter fitted only where the run both turns and drives enough for it.
+/// pull), the rotation scale only where the run turns a full turn in all, the drift only where
+/// it drives two metres (else each is 0 with no standard error).
 OdometryBias estimateOdometryBias(const std::vector<SonarRing>& rings, const PoseGraphExport& graph);
 
 /// The rings with their odometry corrected for `bias`, ring step by ring step from the first
