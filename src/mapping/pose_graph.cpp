@@ -1246,11 +1246,10 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
   PoseGraphResult result = optimiseOnce(rings, inserter, robot, options);
   // Odometry's systematic error: fitted to the graph, corrected where significant, the graph
   // run again from the corrected odometry; each round's fit is of what the last left.
-  OdometryBias total;
+  OdometryBias total, fit;
   std::vector<SonarRing> corrected;
   for (int round = 0; round < options.bias_rounds; ++round) {
-    const OdometryBias fit = estimateOdometryBias(round == 0 ? rings : corrected, result.graph);
-    result.bias_fit = fit;
+    fit = estimateOdometryBias(round == 0 ? rings : corrected, result.graph);
     OdometryBias step;
     if (fit.rotation_scale_sd > 0.0 && std::abs(fit.rotation_scale) >= options.bias_min_z * fit.rotation_scale_sd)
       step.rotation_scale = fit.rotation_scale;
@@ -1264,10 +1263,10 @@ PoseGraphResult optimiseTrajectory(const std::vector<SonarRing>& rings, const Ri
     total = next;
     corrected = correctOdometryBias(rings, total);
     result = optimiseOnce(corrected, inserter, robot, options);
-    result.bias_fit = fit;
     result.bias_applied = total;
     result.bias_rounds = round + 1;
   }
+  result.bias_fit = fit;
   return result;
 }
 

@@ -54,7 +54,7 @@ SimulatedRun simulateRun(const Plant& plant, const RobotConfig& robot, const Tra
       f.t = ring * period + bank * period / banks;
       f.true_pose = trajectory.poseAt(f.t, robot.motion);
       if (noisy_odometry) {
-        // (Without a bias the true pose itself: the runs noise alone makes stay as they were.)
+        // Without a bias, the true pose itself: runs with noise alone come out as they always did.
         const Pose2 measured = options.odometry_bias.any() ? biasedTarget(previous_true, f.true_pose, options.odometry_bias) : f.true_pose;
         odom = noisyOdometryStep(odom, previous_true, measured, options.odometry_noise, odometry_rng);
       } else {
